@@ -1,0 +1,3 @@
+//! Resona: a SPICE-compatible circuit simulator.
+
+pub mod diag;
