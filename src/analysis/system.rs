@@ -1,0 +1,315 @@
+//! A circuit bound to its MNA system: the pattern (built once), the solver
+//! (analysed once), value and state arrays (allocated once), and the
+//! Newton–Raphson iteration shared by every analysis.
+
+use super::SimOptions;
+use crate::circuit::Circuit;
+use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
+use crate::error::SimError;
+use crate::mna::{LinearSolver, MatrixPattern, PatternBuilder, SolverError, SparseLuSolver, Stamp, UnknownKind};
+
+/// The parameters of one Newton–Raphson solve.
+#[derive(Clone, Copy, Debug)]
+pub struct NewtonParams {
+    /// DC or transient.
+    pub mode: AnalysisMode,
+    /// Time, s.
+    pub time: f64,
+    /// Integration coefficients (transient).
+    pub integration: Integration,
+    /// Scale of all independent sources, 0..=1.
+    pub source_factor: f64,
+    /// Extra conductance from every node to ground, S (gmin stepping).
+    pub gshunt: f64,
+    /// Iteration limit.
+    pub max_iter: usize,
+    /// Start nonlinear junctions from their initial guesses.
+    pub init_junctions: bool,
+}
+
+/// Why a Newton solve stopped without converging.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NewtonFailure {
+    /// The iteration limit was reached; `worst` is the unknown furthest from converged.
+    NoConvergence {
+        /// 1-based unknown index.
+        worst: usize,
+    },
+    /// The matrix was singular; `unknown` is one that could not be determined.
+    Singular {
+        /// 1-based unknown index, if known.
+        unknown: Option<usize>,
+    },
+    /// The solution contained NaN/inf.
+    NonFinite {
+        /// 1-based unknown index.
+        unknown: usize,
+    },
+}
+
+/// Counters of work done, for the run summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Newton iterations (matrix loads and factorisations).
+    pub newton_iterations: usize,
+    /// Accepted time points.
+    pub accepted_steps: usize,
+    /// Rejected time steps (truncation error or Newton failure).
+    pub rejected_steps: usize,
+}
+
+/// A circuit bound to its MNA system.
+pub struct System {
+    circuit: Circuit,
+    pattern: MatrixPattern,
+    solver: Box<dyn LinearSolver>,
+    values: Vec<f64>,
+    rhs: Vec<f64>,
+    /// State vectors: [present, last accepted, the one before].
+    states: [Vec<f64>; 3],
+    kinds: Vec<UnknownKind>,
+    nonlinear: bool,
+    /// Options in force.
+    pub options: SimOptions,
+    /// Work counters.
+    pub stats: Stats,
+}
+
+impl System {
+    /// Binds `circuit`: builds the pattern once and runs the symbolic analysis.
+    pub fn new(mut circuit: Circuit, options: SimOptions) -> Result<Self, SimError> {
+        let n = circuit.size();
+        let mut pb = PatternBuilder::new(n);
+        let nstates = {
+            let mut binder = Binder::new(&mut pb);
+            for d in circuit.devices_mut() {
+                d.bind(&mut binder);
+            }
+            binder.state_count()
+        };
+        let pattern = pb.finish();
+        let solver = SparseLuSolver::new(&pattern)
+            .map_err(|e| SimError::Circuit(format!("cannot analyse the MNA matrix: {e}")))?;
+        let mut kinds = vec![UnknownKind::Voltage];
+        kinds.extend(circuit.unknowns().iter().map(|u| u.kind));
+        let nonlinear = circuit.devices().iter().any(|d| d.is_nonlinear());
+        Ok(System {
+            values: pattern.new_values(),
+            rhs: vec![0.0; n + 1],
+            states: [vec![0.0; nstates], vec![0.0; nstates], vec![0.0; nstates]],
+            pattern,
+            solver: Box::new(solver),
+            circuit,
+            kinds,
+            nonlinear,
+            options,
+            stats: Stats::default(),
+        })
+    }
+
+    /// The bound circuit.
+    pub fn circuit(&self) -> &Circuit {
+        &self.circuit
+    }
+    /// The bound circuit, mutably (device values may change; the pattern may not).
+    pub fn circuit_mut(&mut self) -> &mut Circuit {
+        &mut self.circuit
+    }
+    /// Releases the circuit.
+    pub fn into_circuit(self) -> Circuit {
+        self.circuit
+    }
+    /// Number of unknowns.
+    pub fn size(&self) -> usize {
+        self.circuit.size()
+    }
+    /// Whether any device is nonlinear.
+    pub fn is_nonlinear(&self) -> bool {
+        self.nonlinear
+    }
+    /// Structural non-zeros of the MNA matrix.
+    pub fn nnz(&self) -> usize {
+        self.pattern.nnz()
+    }
+    /// Whether unknown `i` is a voltage or a current.
+    pub fn kind(&self, i: usize) -> UnknownKind {
+        self.kinds[i]
+    }
+    /// The state vector at the last accepted point.
+    pub fn accepted_state(&self) -> &[f64] {
+        &self.states[1]
+    }
+    /// The state vector at the last accepted point, mutably.
+    pub fn accepted_state_mut(&mut self) -> &mut [f64] {
+        &mut self.states[1]
+    }
+    /// The state vector before the last accepted point, mutably.
+    pub fn previous_state_mut(&mut self) -> &mut [f64] {
+        &mut self.states[2]
+    }
+    /// Makes the present state the accepted one (shifting history).
+    pub fn accept_state(&mut self) {
+        self.states.rotate_right(1);
+        // states[1] is now the present state just computed; states[0] is scratch.
+    }
+    /// Copies the accepted state into the history slot before it (used after the
+    /// operating point, so the first step has a consistent two-point history).
+    pub fn duplicate_accepted_state(&mut self) {
+        let (a, b) = self.states.split_at_mut(2);
+        b[0].copy_from_slice(&a[1]);
+    }
+    /// Copies the present (just evaluated) state into the accepted slot.
+    pub fn present_state_as_accepted(&mut self) {
+        let (a, b) = self.states.split_at_mut(1);
+        b[0].copy_from_slice(&a[0]);
+    }
+    /// Sets every device's UIC initial state from `x`.
+    pub fn set_initial_state(&mut self, x: &[f64]) {
+        let st = &mut self.states[1];
+        for d in self.circuit.devices() {
+            d.initial_state(x, st);
+        }
+        let (a, b) = self.states.split_at_mut(2);
+        b[0].copy_from_slice(&a[1]);
+    }
+
+    /// Collects every device's breakpoints in (t_from, t_to].
+    pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
+        for d in self.circuit.devices() {
+            d.breakpoints(t_from, t_to, out);
+        }
+    }
+
+    /// Loads every device at `x` into the matrix and right-hand side.
+    fn load(&mut self, x: &[f64], p: &NewtonParams) -> bool {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.rhs.iter_mut().for_each(|v| *v = 0.0);
+        let (present, hist) = self.states.split_at_mut(1);
+        let ctx = LoadContext {
+            x,
+            mode: p.mode,
+            time: p.time,
+            source_factor: p.source_factor,
+            integration: p.integration,
+            history: [&hist[0], &hist[1]],
+            gmin: self.options.gmin,
+            temp: self.options.temp,
+            init_junctions: p.init_junctions,
+        };
+        let mut stamp = Stamp::new(self.pattern.slot_map(), &mut self.values, &mut self.rhs, &mut present[0]);
+        for d in self.circuit.devices_mut() {
+            d.load(&ctx, &mut stamp);
+        }
+        let limited = stamp.limited;
+        if p.gshunt > 0.0 {
+            for i in 1..self.kinds.len() {
+                if self.kinds[i] == UnknownKind::Voltage {
+                    let k = self.pattern.diagonal_index(i);
+                    self.values[k] += p.gshunt;
+                }
+            }
+        }
+        limited
+    }
+
+    /// Newton–Raphson from the initial guess in `x` (length n + 1, x[0] = 0).
+    /// On success `x` holds the solution and the present state vector holds
+    /// the devices' states at it; returns the iterations used.
+    pub fn newton(&mut self, x: &mut [f64], p: &NewtonParams) -> Result<usize, NewtonFailure> {
+        let n = self.size();
+        let opts = &self.options;
+        let (reltol, vntol, abstol) = (opts.reltol, opts.vntol, opts.abstol);
+        let mut first = p.init_junctions;
+        let mut worst = 1;
+        for iter in 0..p.max_iter.max(1) {
+            let params = NewtonParams {
+                init_junctions: first,
+                ..*p
+            };
+            let limited = self.load(x, &params);
+            first = false;
+            self.stats.newton_iterations += 1;
+            if let Err(e) = self.solver.factor(&self.values) {
+                let SolverError::Singular { unknown } = e else {
+                    return Err(NewtonFailure::Singular { unknown: None });
+                };
+                return Err(NewtonFailure::Singular { unknown });
+            }
+            if let Err(SolverError::Singular { unknown }) = self.solver.solve(&mut self.rhs) {
+                return Err(match unknown {
+                    Some(u) if self.values.iter().any(|v| !v.is_finite()) => NewtonFailure::NonFinite { unknown: u },
+                    _ => NewtonFailure::Singular { unknown },
+                });
+            }
+            // Convergence: every unknown moved less than its tolerance.
+            let mut converged = !limited;
+            let mut worst_ratio = 0.0;
+            for i in 1..=n {
+                let new = self.rhs[i];
+                let old = x[i];
+                let atol = if self.kinds[i] == UnknownKind::Voltage { vntol } else { abstol };
+                let tol = reltol * new.abs().max(old.abs()) + atol;
+                let ratio = (new - old).abs() / tol;
+                if ratio > 1.0 {
+                    converged = false;
+                }
+                if ratio > worst_ratio {
+                    worst_ratio = ratio;
+                    worst = i;
+                }
+            }
+            x[1..=n].copy_from_slice(&self.rhs[1..=n]);
+            x[0] = 0.0;
+            if !self.nonlinear || (converged && iter > 0) {
+                if !self.nonlinear {
+                    // A linear circuit: the solve is exact; refresh the states at it.
+                    let params = NewtonParams {
+                        init_junctions: false,
+                        ..*p
+                    };
+                    self.load(x, &params);
+                }
+                return Ok(iter + 1);
+            }
+        }
+        Err(NewtonFailure::NoConvergence { worst })
+    }
+
+    /// A readable description of unknown `i` and the elements touching it.
+    pub fn describe_unknown(&self, i: usize) -> String {
+        let c = &self.circuit;
+        let mut s = c.describe(i);
+        if self.kinds.get(i) == Some(&UnknownKind::Voltage) {
+            let mut names = Vec::new();
+            let mut edges: Vec<Edge> = Vec::new();
+            for d in c.devices() {
+                edges.clear();
+                d.edges(&mut edges);
+                if edges.iter().any(|e| e.a == i || e.b == i) {
+                    names.push(d.name().to_string());
+                }
+            }
+            if !names.is_empty() {
+                names.truncate(6);
+                s.push_str(&format!(" (connected to {})", names.join(", ")));
+            }
+        }
+        s
+    }
+
+    /// Turns a Newton failure into an error message fragment.
+    pub fn describe_failure(&self, f: &NewtonFailure) -> String {
+        match f {
+            NewtonFailure::NoConvergence { worst } => {
+                format!("Newton iteration did not converge; worst: {}", self.describe_unknown(*worst))
+            }
+            NewtonFailure::Singular { unknown: Some(u) } => {
+                format!("singular matrix; cannot determine {}", self.describe_unknown(*u))
+            }
+            NewtonFailure::Singular { unknown: None } => "singular matrix".to_string(),
+            NewtonFailure::NonFinite { unknown } => {
+                format!("a device produced NaN or infinity; first affected: {}", self.describe_unknown(*unknown))
+            }
+        }
+    }
+}

@@ -1,0 +1,310 @@
+//! Transient analysis: trapezoidal or Gear-2 integration with variable steps
+//! controlled by the local truncation error, breakpoints at source corners,
+//! step rejection, TMAX and UIC.
+//!
+//! The truncation error of every unknown is estimated from the divided
+//! difference of order p + 1 over the new point and the p + 1 accepted points
+//! before it (p = order of the step): LTE ≈ C·h^(p+1)·x^(p+1), with C = 1/2
+//! for backward Euler, 1/12 for trapezoidal and 2/9 for Gear-2. A step is
+//! accepted when LTE ≤ trtol·(reltol·|x| + abstol) for every unknown (vntol for
+//! voltages); the next step is chosen from the same estimate.
+
+use super::{NewtonParams, System, operating_point};
+use super::{Method, OperatingPoint};
+use crate::devices::{AnalysisMode, Integration};
+use crate::error::SimError;
+use crate::mna::UnknownKind;
+
+/// The settings of one transient run (`.tran TSTEP TSTOP [TSTART [TMAX]] [UIC]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransientOptions {
+    /// Printing increment, s; also bounds the first step.
+    pub tstep: f64,
+    /// Final time, s.
+    pub tstop: f64,
+    /// Output starts here, s (the simulation always starts at 0).
+    pub tstart: f64,
+    /// Maximum step, s; default min(TSTEP, (TSTOP − TSTART)/50).
+    pub tmax: Option<f64>,
+    /// Skip the operating point; start from initial conditions.
+    pub uic: bool,
+    /// Node initial conditions (`.ic`), as (unknown index, volts).
+    pub ic: Vec<(usize, f64)>,
+}
+
+impl TransientOptions {
+    /// `.tran tstep tstop` with everything else default.
+    pub fn new(tstep: f64, tstop: f64) -> Self {
+        TransientOptions {
+            tstep,
+            tstop,
+            tstart: 0.0,
+            tmax: None,
+            uic: false,
+            ic: Vec::new(),
+        }
+    }
+    /// The maximum step in force, s.
+    pub fn max_step(&self) -> f64 {
+        self.tmax
+            .unwrap_or_else(|| self.tstep.min((self.tstop - self.tstart) / 50.0))
+            .min(self.tstop)
+    }
+}
+
+/// What a transient run produced besides the waveforms it streamed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransientResult {
+    /// The operating point it started from (None with UIC).
+    pub op: Option<OperatingPoint>,
+    /// The solution at TSTOP.
+    pub final_x: Vec<f64>,
+    /// Accepted time points (including t = 0).
+    pub points: usize,
+}
+
+/// Divided-difference truncation-error constant times (p+1)! for order `p`.
+fn lte_factor(method: Method, order: usize) -> f64 {
+    match (order, method) {
+        (1, _) => 0.5 * 2.0,
+        (_, Method::Trapezoidal) => 6.0 / 12.0,
+        (_, Method::Gear2) => 6.0 * 2.0 / 9.0,
+    }
+}
+
+/// Runs a transient analysis, calling `sink(t, x)` at t = 0 (if TSTART = 0)
+/// and at every accepted time point with t ≥ TSTART. If the run fails, every
+/// point already passed to `sink` stays valid.
+pub fn transient(
+    sys: &mut System,
+    opts: &TransientOptions,
+    sink: &mut dyn FnMut(f64, &[f64]) -> Result<(), SimError>,
+) -> Result<TransientResult, SimError> {
+    if !(opts.tstop > 0.0 && opts.tstop.is_finite()) {
+        return Err(SimError::Analysis(format!("TSTOP must be positive and finite, got {}", opts.tstop)));
+    }
+    if !(opts.tstep > 0.0 && opts.tstep.is_finite()) {
+        return Err(SimError::Analysis(format!("TSTEP must be positive and finite, got {}", opts.tstep)));
+    }
+    if !(0.0..opts.tstop).contains(&opts.tstart) {
+        return Err(SimError::Analysis(format!(
+            "TSTART must lie in [0, TSTOP), got {} with TSTOP = {}",
+            opts.tstart, opts.tstop
+        )));
+    }
+    let hmax = opts.max_step();
+    if !(hmax > 0.0) {
+        return Err(SimError::Analysis(format!("TMAX must be positive, got {hmax}")));
+    }
+    let hmin = (hmax * 1e-11).max(opts.tstop * 1e-15);
+    let n = sys.size();
+    if sys.options.max_points > 0 {
+        let est = (opts.tstop / hmax).ceil();
+        if est > sys.options.max_points as f64 {
+            return Err(SimError::Analysis(format!(
+                "the run needs at least {est:.0} time points (TSTOP/TMAX), more than the limit of {}",
+                sys.options.max_points
+            )));
+        }
+    }
+
+    // Initial point.
+    let (op, x0) = if opts.uic {
+        let mut x = vec![0.0; n + 1];
+        for &(i, v) in &opts.ic {
+            x[i] = v;
+        }
+        sys.set_initial_state(&x);
+        (None, x)
+    } else {
+        let op = operating_point(sys, None)?;
+        let x = op.x.clone();
+        (Some(op), x)
+    };
+    let method = sys.options.method;
+    let (reltol, vntol, abstol, trtol) = (
+        sys.options.reltol,
+        sys.options.vntol,
+        sys.options.abstol,
+        sys.options.trtol,
+    );
+    let atol: Vec<f64> = (0..=n)
+        .map(|i| if i > 0 && sys.kind(i) == UnknownKind::Current { abstol } else { vntol })
+        .collect();
+
+    // Breakpoints: source corners and TSTOP.
+    let mut bps = Vec::new();
+    sys.breakpoints(0.0, opts.tstop, &mut bps);
+    bps.push(opts.tstop);
+    bps.retain(|t| t.is_finite());
+    bps.sort_by(|a, b| a.total_cmp(b));
+    bps.dedup_by(|a, b| (*a - *b).abs() <= hmin);
+    let mut next_bp = 0;
+
+    // History of accepted points, newest first: times and solutions.
+    const DEPTH: usize = 4;
+    let mut hist_t: Vec<f64> = Vec::with_capacity(DEPTH);
+    let mut hist_x: Vec<Vec<f64>> = Vec::with_capacity(DEPTH);
+    hist_t.push(0.0);
+    hist_x.push(x0.clone());
+    let mut spare: Vec<Vec<f64>> = Vec::new();
+
+    let mut points = 0usize;
+    if opts.tstart <= 0.0 {
+        sink(0.0, &x0)?;
+    }
+    points += 1;
+    sys.stats.accepted_steps += 1;
+
+    let mut t = 0.0;
+    let mut h = (opts.tstep.min(opts.tstop / 100.0) / 10.0).min(hmax);
+    let mut order = 1usize; // first step (and the step after a breakpoint) is backward Euler
+    let mut h_prev = h;
+    let mut x = x0;
+    let mut dd = vec![0.0f64; DEPTH + 1];
+    let mut tt = vec![0.0f64; DEPTH + 1];
+    let max_iter = sys.options.itl4.max(3);
+
+    while t < opts.tstop - hmin {
+        while next_bp < bps.len() && bps[next_bp] <= t + hmin {
+            next_bp += 1;
+        }
+        let bp = bps.get(next_bp).copied().unwrap_or(opts.tstop);
+        let mut hit_bp = false;
+        if t + h >= bp - hmin {
+            h = bp - t;
+            hit_bp = true;
+        } else if t + 1.5 * h > bp {
+            h = 0.5 * (bp - t);
+        }
+        let integration = match (order, method) {
+            (1, _) => Integration::backward_euler(h),
+            (_, Method::Trapezoidal) => Integration::trapezoidal(h),
+            (_, Method::Gear2) => Integration::gear2(h, h_prev),
+        };
+        // Predictor: linear extrapolation through the last two accepted points.
+        let xp = &hist_x[0];
+        if hist_x.len() >= 2 {
+            let r = h / (hist_t[0] - hist_t[1]);
+            for i in 1..=n {
+                x[i] = xp[i] + (xp[i] - hist_x[1][i]) * r;
+            }
+        } else {
+            x.copy_from_slice(xp);
+        }
+        let params = NewtonParams {
+            mode: AnalysisMode::Transient,
+            time: t + h,
+            integration,
+            source_factor: 1.0,
+            gshunt: 0.0,
+            max_iter,
+            init_junctions: false,
+        };
+        if let Err(f) = sys.newton(&mut x, &params) {
+            sys.stats.rejected_steps += 1;
+            if matches!(f, super::NewtonFailure::NonFinite { .. }) && h <= hmin * 8.0 {
+                return Err(SimError::NonFinite {
+                    time: Some(t + h),
+                    detail: sys.describe_failure(&f),
+                });
+            }
+            h /= 8.0;
+            order = 1;
+            if h < hmin {
+                return Err(match f {
+                    super::NewtonFailure::Singular { .. } => SimError::Singular {
+                        time: Some(t),
+                        detail: sys.describe_failure(&f),
+                    },
+                    _ => SimError::TimestepTooSmall {
+                        time: t,
+                        detail: sys.describe_failure(&f),
+                    },
+                });
+            }
+            continue;
+        }
+
+        // Truncation error from divided differences.
+        let p = order;
+        let mut h_new = 2.0 * h;
+        if hist_x.len() > p {
+            let npts = p + 2;
+            tt[0] = t + h;
+            for k in 1..npts {
+                tt[k] = hist_t[k - 1];
+            }
+            let factor = lte_factor(method, p) * h.powi(p as i32 + 1);
+            let mut worst = f64::INFINITY;
+            for i in 1..=n {
+                dd[0] = x[i];
+                for k in 1..npts {
+                    dd[k] = hist_x[k - 1][i];
+                }
+                for level in 1..npts {
+                    for k in 0..npts - level {
+                        dd[k] = (dd[k] - dd[k + 1]) / (tt[k] - tt[k + level]);
+                    }
+                }
+                let lte = factor * dd[0].abs();
+                let tol = trtol * (reltol * x[i].abs().max(hist_x[0][i].abs()) + atol[i]);
+                if lte > 0.0 {
+                    let r = tol / lte;
+                    if r < worst {
+                        worst = r;
+                    }
+                }
+            }
+            if worst.is_finite() {
+                h_new = h * worst.powf(1.0 / (p as f64 + 1.0)).clamp(0.125, 2.0) * 0.9f64.min(1.0);
+            }
+            if worst < 1.0 && h > hmin * 1.01 {
+                // Reject: the error is too large for this step.
+                sys.stats.rejected_steps += 1;
+                h = h_new.max(hmin);
+                continue;
+            }
+        }
+
+        // Accept.
+        t += h;
+        h_prev = h;
+        sys.accept_state();
+        sys.stats.accepted_steps += 1;
+        if t >= opts.tstart {
+            sink(t, &x)?;
+        }
+        points += 1;
+        let mut newest = spare.pop().unwrap_or_else(|| vec![0.0; n + 1]);
+        newest.copy_from_slice(&x);
+        hist_t.insert(0, t);
+        hist_x.insert(0, newest);
+        if hist_x.len() > DEPTH {
+            hist_t.pop();
+            if let Some(v) = hist_x.pop() {
+                spare.push(v);
+            }
+        }
+        if hit_bp {
+            // Restart at order 1 after a corner, with history from here only.
+            order = 1;
+            hist_t.truncate(1);
+            while hist_x.len() > 1 {
+                if let Some(v) = hist_x.pop() {
+                    spare.push(v);
+                }
+            }
+            let gap = bps.get(next_bp + 1).map(|b| b - t).unwrap_or(hmax);
+            h = h_new.min(hmax).min(0.1 * gap).max(hmin * 10.0);
+        } else {
+            order = 2;
+            h = h_new.min(hmax);
+        }
+    }
+    Ok(TransientResult {
+        op,
+        final_x: x,
+        points,
+    })
+}

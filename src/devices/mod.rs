@@ -1,0 +1,237 @@
+//! Circuit devices. Each device kind lives in its own file and owns its
+//! construction, its stamp pattern (`bind`) and its evaluation (`load`);
+//! devices see only [`Binder`], [`LoadContext`] and [`Stamp`], never the
+//! linear solver.
+
+mod capacitor;
+mod cccs;
+mod ccvs;
+mod inductor;
+mod isource;
+mod resistor;
+mod vccs;
+mod vcvs;
+mod vsource;
+pub mod waveform;
+
+pub use capacitor::Capacitor;
+pub use cccs::Cccs;
+pub use ccvs::Ccvs;
+pub use inductor::Inductor;
+pub use isource::CurrentSource;
+pub use resistor::Resistor;
+pub use vccs::Vccs;
+pub use vcvs::Vcvs;
+pub use vsource::VoltageSource;
+pub use waveform::Waveform;
+
+use crate::mna::{ConductanceSlots, PatternBuilder, Slot, Stamp};
+
+/// What an analysis asks a device to be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnalysisMode {
+    /// DC operating point: capacitors open, inductors shorted, sources at their
+    /// DC (time-zero) value.
+    Dc,
+    /// A transient time step: charges integrated with [`Integration`].
+    Transient,
+}
+
+/// Coefficients of the integration formula for one time step: the derivative
+/// of a state is `c0·q(n+1) + c1·q(n) + c2·q(n−1) + cb·q'(n)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Integration {
+    /// Coefficient of the new value, 1/s.
+    pub c0: f64,
+    /// Coefficient of the last accepted value, 1/s.
+    pub c1: f64,
+    /// Coefficient of the value before that, 1/s.
+    pub c2: f64,
+    /// Coefficient of the last accepted derivative (dimensionless).
+    pub cb: f64,
+}
+
+impl Integration {
+    /// Backward Euler with step `h` (s).
+    pub fn backward_euler(h: f64) -> Self {
+        Integration {
+            c0: 1.0 / h,
+            c1: -1.0 / h,
+            c2: 0.0,
+            cb: 0.0,
+        }
+    }
+    /// The trapezoidal rule with step `h` (s).
+    pub fn trapezoidal(h: f64) -> Self {
+        Integration {
+            c0: 2.0 / h,
+            c1: -2.0 / h,
+            c2: 0.0,
+            cb: -1.0,
+        }
+    }
+    /// Variable-step BDF2 (Gear-2) with step `h` and previous step `h_prev` (s).
+    pub fn gear2(h: f64, h_prev: f64) -> Self {
+        let r = h / h_prev;
+        Integration {
+            c0: (1.0 + 2.0 * r) / ((1.0 + r) * h),
+            c1: -(1.0 + r) / h,
+            c2: r * r / ((1.0 + r) * h),
+            cb: 0.0,
+        }
+    }
+}
+
+/// Everything a device may read while it is evaluated.
+pub struct LoadContext<'a> {
+    /// The present Newton iterate; index 0 (ground) is 0.
+    pub x: &'a [f64],
+    /// DC or transient.
+    pub mode: AnalysisMode,
+    /// Simulation time (s); 0 in DC.
+    pub time: f64,
+    /// Scale applied to every independent source (source stepping), 0..=1.
+    pub source_factor: f64,
+    /// Integration coefficients (transient only).
+    pub integration: Integration,
+    /// State vectors at the last accepted time point (`history[0]`) and the one
+    /// before (`history[1]`).
+    pub history: [&'a [f64]; 2],
+    /// Minimum conductance across nonlinear junctions, S.
+    pub gmin: f64,
+    /// Circuit temperature, °C.
+    pub temp: f64,
+    /// The first iteration of a DC solution: nonlinear devices start from
+    /// their initial junction voltages instead of `x`.
+    pub init_junctions: bool,
+}
+
+impl LoadContext<'_> {
+    /// Voltage of unknown `i` (0 = ground).
+    #[inline]
+    pub fn v(&self, i: usize) -> f64 {
+        self.x[i]
+    }
+    /// Voltage difference v(a) − v(b).
+    #[inline]
+    pub fn vd(&self, a: usize, b: usize) -> f64 {
+        self.x[a] - self.x[b]
+    }
+
+    /// Integrates the charge-like state held at `slot` (its derivative at
+    /// `slot + 1`): stores `q`, returns `(c0, dq/dt)` where `c0` is the
+    /// factor turning a capacitance into a companion conductance. In DC it
+    /// stores `q`, a zero derivative, and returns `(0, 0)`.
+    #[inline]
+    pub fn integrate(&self, state: &mut [f64], slot: usize, q: f64) -> (f64, f64) {
+        state[slot] = q;
+        match self.mode {
+            AnalysisMode::Dc => {
+                state[slot + 1] = 0.0;
+                (0.0, 0.0)
+            }
+            AnalysisMode::Transient => {
+                let k = &self.integration;
+                let i = k.c0 * q
+                    + k.c1 * self.history[0][slot]
+                    + k.c2 * self.history[1][slot]
+                    + k.cb * self.history[0][slot + 1];
+                state[slot + 1] = i;
+                (k.c0, i)
+            }
+        }
+    }
+}
+
+/// Hands out matrix entries and state slots while the circuit is bound.
+pub struct Binder<'a> {
+    pattern: &'a mut PatternBuilder,
+    states: usize,
+}
+
+impl<'a> Binder<'a> {
+    /// A binder over a pattern builder.
+    pub fn new(pattern: &'a mut PatternBuilder) -> Self {
+        Binder { pattern, states: 0 }
+    }
+    /// Requests the matrix entry (row, col), 1-based (0 = ground, discarded).
+    pub fn entry(&mut self, row: usize, col: usize) -> Slot {
+        self.pattern.entry(row, col)
+    }
+    /// Requests the four entries of a conductance between `a` and `b`.
+    pub fn conductance(&mut self, a: usize, b: usize) -> ConductanceSlots {
+        ConductanceSlots {
+            aa: self.entry(a, a),
+            bb: self.entry(b, b),
+            ab: self.entry(a, b),
+            ba: self.entry(b, a),
+        }
+    }
+    /// Allocates `n` consecutive state slots and returns the first index.
+    pub fn states(&mut self, n: usize) -> usize {
+        let s = self.states;
+        self.states += n;
+        s
+    }
+    /// Number of state slots allocated so far.
+    pub fn state_count(&self) -> usize {
+        self.states
+    }
+}
+
+/// How a device connects two nodes, for the structural checks run before
+/// solving.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeKind {
+    /// A DC-conducting path (resistor, junction, VCCS output…).
+    Conductive,
+    /// A voltage-defining branch (V, E, H, voltage-form B).
+    VoltageDefining,
+    /// An inductor: conducts at DC, defines voltage in a loop sense.
+    Inductive,
+    /// A capacitor: no DC path.
+    Capacitive,
+    /// An independent or controlled current source: no DC path.
+    CurrentSource,
+}
+
+/// One connection between two nodes (unknown indices, 0 = ground).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    /// First node.
+    pub a: usize,
+    /// Second node.
+    pub b: usize,
+    /// What kind of connection it is.
+    pub kind: EdgeKind,
+}
+
+/// A circuit device.
+pub trait Device: Send + Sync + std::fmt::Debug {
+    /// The element's full (hierarchical, lower-case) name, e.g. `x1.r4`.
+    fn name(&self) -> &str;
+    /// Requests matrix entries and state slots; called once per circuit.
+    fn bind(&mut self, b: &mut Binder);
+    /// Evaluates the device at `ctx` and stamps its linearisation.
+    fn load(&mut self, ctx: &LoadContext, out: &mut Stamp);
+    /// Whether the device is nonlinear (needs more than one Newton iteration).
+    fn is_nonlinear(&self) -> bool {
+        false
+    }
+    /// Time points in (t_from, t_to] where the device's sources have corners.
+    fn breakpoints(&self, _t_from: f64, _t_to: f64, _out: &mut Vec<f64>) {}
+    /// Sets the initial state for a transient that skips the operating point
+    /// (UIC): charges from `IC=` values or from the node voltages in `x`.
+    fn initial_state(&self, _x: &[f64], _state: &mut [f64]) {}
+    /// The device's connections, for structural checks.
+    fn edges(&self, _out: &mut Vec<Edge>) {}
+    /// Branch-current unknowns the device owns (for `I(name)` outputs).
+    fn branch(&self) -> Option<usize> {
+        None
+    }
+    /// Scales the device's principal value (resistance, capacitance, gain…),
+    /// for tolerance analysis; returns false if the device has none.
+    fn scale_value(&mut self, _factor: f64) -> bool {
+        false
+    }
+}

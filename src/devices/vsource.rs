@@ -1,0 +1,97 @@
+//! Independent voltage source (a branch-current unknown).
+
+use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
+use crate::mna::{Slot, Stamp};
+
+/// An independent voltage source: v(p) − v(n) = value(t). Its branch current
+/// (A) flows from `p` through the source to `n` (SPICE's `i(vname)`).
+#[derive(Debug, Clone)]
+pub struct VoltageSource {
+    name: String,
+    p: usize,
+    n: usize,
+    branch: usize,
+    dc: f64,
+    waveform: Option<Waveform>,
+    slots: [Slot; 4],
+}
+
+impl VoltageSource {
+    /// A source with DC value `dc` (V) and an optional transient waveform.
+    /// The operating point uses the waveform's value at t = 0 when one is given.
+    pub fn new(
+        name: impl Into<String>,
+        p: usize,
+        n: usize,
+        branch: usize,
+        dc: f64,
+        waveform: Option<Waveform>,
+    ) -> Self {
+        VoltageSource {
+            name: name.into(),
+            p,
+            n,
+            branch,
+            dc,
+            waveform,
+            slots: [Slot::default(); 4],
+        }
+    }
+
+    /// The source value at `time` in `mode`, before source stepping.
+    pub fn value(&self, mode: AnalysisMode, time: f64) -> f64 {
+        match (&self.waveform, mode) {
+            (Some(w), AnalysisMode::Transient) => w.value(time),
+            (Some(w), AnalysisMode::Dc) => w.value(0.0),
+            (None, _) => self.dc,
+        }
+    }
+
+    /// Replaces the transient waveform (used by frequency sweeps).
+    pub fn set_waveform(&mut self, waveform: Option<Waveform>) {
+        self.waveform = waveform;
+    }
+
+    /// The transient waveform, if any.
+    pub fn waveform(&self) -> Option<&Waveform> {
+        self.waveform.as_ref()
+    }
+}
+
+impl Device for VoltageSource {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn bind(&mut self, b: &mut Binder) {
+        let k = self.branch;
+        self.slots = [
+            b.entry(self.p, k),
+            b.entry(self.n, k),
+            b.entry(k, self.p),
+            b.entry(k, self.n),
+        ];
+    }
+    fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
+        let [pk, nk, kp, kn] = self.slots;
+        out.add(pk, 1.0);
+        out.add(nk, -1.0);
+        out.add(kp, 1.0);
+        out.add(kn, -1.0);
+        out.add_rhs(self.branch, self.value(ctx.mode, ctx.time) * ctx.source_factor);
+    }
+    fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
+        if let Some(w) = &self.waveform {
+            w.breakpoints(t_from, t_to, out);
+        }
+    }
+    fn edges(&self, out: &mut Vec<Edge>) {
+        out.push(Edge {
+            a: self.p,
+            b: self.n,
+            kind: EdgeKind::VoltageDefining,
+        });
+    }
+    fn branch(&self) -> Option<usize> {
+        Some(self.branch)
+    }
+}

@@ -1,0 +1,329 @@
+//! Time functions of independent sources: DC, SIN, PULSE, PWL, EXP, with
+//! ngspice semantics. Frequencies in Hz, phases in degrees, times in s.
+
+use std::f64::consts::PI;
+
+/// The value of an independent source as a function of time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Waveform {
+    /// A constant.
+    Dc(f64),
+    /// `SIN(VO VA FREQ TD THETA PHASE)`:
+    /// `VO + VA·exp(−(t−TD)·THETA)·sin(2π·FREQ·(t−TD) + PHASE·π/180)` for t ≥ TD.
+    Sin {
+        /// Offset.
+        vo: f64,
+        /// Peak amplitude.
+        va: f64,
+        /// Frequency, Hz.
+        freq: f64,
+        /// Delay, s.
+        td: f64,
+        /// Damping factor, 1/s.
+        theta: f64,
+        /// Phase, degrees.
+        phase: f64,
+    },
+    /// `PULSE(V1 V2 TD TR TF PW PER [NP])`.
+    Pulse {
+        /// Initial value.
+        v1: f64,
+        /// Pulsed value.
+        v2: f64,
+        /// Delay, s.
+        td: f64,
+        /// Rise time, s.
+        tr: f64,
+        /// Fall time, s.
+        tf: f64,
+        /// Pulse width, s.
+        pw: f64,
+        /// Period, s.
+        per: f64,
+        /// Number of pulses (0 = unlimited).
+        np: usize,
+    },
+    /// `PWL(t1 v1 t2 v2 …)`, linear between points, constant outside; `r` is the
+    /// repeat start time (None = no repeat), `td` a delay.
+    Pwl {
+        /// (time, value) pairs, times non-decreasing.
+        points: Vec<(f64, f64)>,
+        /// Repeat from this time to the last point, if set.
+        r: Option<f64>,
+        /// Delay, s.
+        td: f64,
+    },
+    /// `EXP(V1 V2 TD1 TAU1 TD2 TAU2)`.
+    Exp {
+        /// Initial value.
+        v1: f64,
+        /// Target value.
+        v2: f64,
+        /// Rise delay, s.
+        td1: f64,
+        /// Rise time constant, s.
+        tau1: f64,
+        /// Fall delay, s.
+        td2: f64,
+        /// Fall time constant, s.
+        tau2: f64,
+    },
+}
+
+impl Waveform {
+    /// The value at time `t` (s).
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            Waveform::Dc(v) => v,
+            Waveform::Sin {
+                vo,
+                va,
+                freq,
+                td,
+                theta,
+                phase,
+            } => {
+                let ph = phase * PI / 180.0;
+                if t < td {
+                    vo + va * ph.sin()
+                } else {
+                    let s = t - td;
+                    vo + va * (-s * theta).exp() * (2.0 * PI * freq * s + ph).sin()
+                }
+            }
+            Waveform::Pulse {
+                v1,
+                v2,
+                td,
+                tr,
+                tf,
+                pw,
+                per,
+                np,
+            } => {
+                if t < td {
+                    return v1;
+                }
+                let mut s = t - td;
+                if per > 0.0 {
+                    let k = (s / per).floor();
+                    if np == 0 || (k as usize) < np {
+                        s -= k * per;
+                    } else {
+                        return v1;
+                    }
+                }
+                if s < tr {
+                    v1 + (v2 - v1) * s / tr
+                } else if s < tr + pw {
+                    v2
+                } else if s < tr + pw + tf {
+                    v2 + (v1 - v2) * (s - tr - pw) / tf
+                } else {
+                    v1
+                }
+            }
+            Waveform::Pwl { ref points, r, td } => pwl_value(points, r, t - td),
+            Waveform::Exp {
+                v1,
+                v2,
+                td1,
+                tau1,
+                td2,
+                tau2,
+            } => {
+                let mut v = v1;
+                if t >= td1 {
+                    v += (v2 - v1) * (1.0 - (-(t - td1) / tau1).exp());
+                }
+                if t >= td2 {
+                    v += (v1 - v2) * (1.0 - (-(t - td2) / tau2).exp());
+                }
+                v
+            }
+        }
+    }
+
+    /// Appends the waveform's corners in (t_from, t_to] to `out`.
+    pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
+        let mut push = |t: f64| {
+            if t > t_from && t <= t_to {
+                out.push(t);
+            }
+        };
+        match *self {
+            Waveform::Dc(_) => {}
+            Waveform::Sin { td, .. } => push(td),
+            Waveform::Pulse {
+                td,
+                tr,
+                tf,
+                pw,
+                per,
+                np,
+                ..
+            } => {
+                let corners = [0.0, tr, tr + pw, tr + pw + tf];
+                if per > 0.0 {
+                    let first = ((t_from - td) / per).floor().max(0.0) as usize;
+                    let mut k = first;
+                    loop {
+                        if np != 0 && k >= np {
+                            break;
+                        }
+                        let base = td + k as f64 * per;
+                        if base > t_to {
+                            break;
+                        }
+                        for c in corners {
+                            push(base + c);
+                        }
+                        k += 1;
+                    }
+                } else {
+                    for c in corners {
+                        push(td + c);
+                    }
+                }
+            }
+            Waveform::Pwl { ref points, r, td } => {
+                match (r, points.last()) {
+                    (Some(r), Some(&(tlast, _))) if tlast > r => {
+                        let period = tlast - r;
+                        for &(tp, _) in points {
+                            push(td + tp);
+                        }
+                        // repeated copies
+                        let mut k = 1usize;
+                        loop {
+                            let shift = td + tlast + (k - 1) as f64 * period;
+                            if shift > t_to {
+                                break;
+                            }
+                            for &(tp, _) in points.iter().filter(|p| p.0 >= r) {
+                                push(shift + tp - r);
+                            }
+                            k += 1;
+                        }
+                    }
+                    _ => {
+                        for &(tp, _) in points {
+                            push(td + tp);
+                        }
+                    }
+                }
+            }
+            Waveform::Exp { td1, td2, .. } => {
+                push(td1);
+                push(td2);
+            }
+        }
+    }
+}
+
+fn pwl_value(points: &[(f64, f64)], r: Option<f64>, t: f64) -> f64 {
+    let Some(&(t0, v0)) = points.first() else {
+        return 0.0;
+    };
+    let &(tl, vl) = points.last().expect("non-empty");
+    let mut t = t;
+    if t > tl {
+        match r {
+            Some(r) if tl > r => t = r + (t - tl) % (tl - r),
+            _ => return vl,
+        }
+    }
+    if t <= t0 {
+        return v0;
+    }
+    let k = points.partition_point(|p| p.0 <= t);
+    let (ta, va) = points[k - 1];
+    if k >= points.len() {
+        return va;
+    }
+    let (tb, vb) = points[k];
+    if tb > ta {
+        va + (vb - va) * (t - ta) / (tb - ta)
+    } else {
+        vb
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_matches_formula() {
+        let w = Waveform::Sin {
+            vo: 0.5,
+            va: 2.0,
+            freq: 1e3,
+            td: 1e-4,
+            theta: 100.0,
+            phase: 30.0,
+        };
+        assert_eq!(w.value(0.0), 0.5 + 2.0 * (PI / 6.0).sin());
+        let t: f64 = 3.3e-4;
+        let s = t - 1e-4;
+        let want = 0.5 + 2.0 * (-s * 100.0).exp() * (2.0 * PI * 1e3 * s + PI / 6.0).sin();
+        assert!((w.value(t) - want).abs() < 1e-15);
+    }
+
+    #[test]
+    fn pulse_corners_and_values() {
+        let w = Waveform::Pulse {
+            v1: 0.0,
+            v2: 1.0,
+            td: 1.0,
+            tr: 0.5,
+            tf: 0.5,
+            pw: 1.0,
+            per: 4.0,
+            np: 0,
+        };
+        assert_eq!(w.value(0.5), 0.0);
+        assert_eq!(w.value(1.25), 0.5);
+        assert_eq!(w.value(2.0), 1.0);
+        assert_eq!(w.value(2.75), 0.5);
+        assert_eq!(w.value(3.5), 0.0);
+        assert_eq!(w.value(6.0), 1.0);
+        let mut bp = Vec::new();
+        w.breakpoints(0.0, 6.0, &mut bp);
+        assert_eq!(bp, vec![1.0, 1.5, 2.5, 3.0, 5.0, 5.5]);
+    }
+
+    #[test]
+    fn pwl_interpolates_and_repeats() {
+        let w = Waveform::Pwl {
+            points: vec![(0.0, 0.0), (1.0, 2.0), (2.0, 0.0)],
+            r: Some(0.0),
+            td: 0.0,
+        };
+        assert_eq!(w.value(0.5), 1.0);
+        assert_eq!(w.value(1.5), 1.0);
+        assert!((w.value(2.5) - 1.0).abs() < 1e-12);
+        let once = Waveform::Pwl {
+            points: vec![(0.0, 0.0), (1.0, 2.0)],
+            r: None,
+            td: 0.5,
+        };
+        assert_eq!(once.value(0.2), 0.0);
+        assert_eq!(once.value(1.0), 1.0);
+        assert_eq!(once.value(9.0), 2.0);
+    }
+
+    #[test]
+    fn exp_rises_and_falls() {
+        let w = Waveform::Exp {
+            v1: 0.0,
+            v2: 1.0,
+            td1: 0.0,
+            tau1: 1.0,
+            td2: 10.0,
+            tau2: 1.0,
+        };
+        assert!((w.value(1.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
+        assert!(w.value(30.0).abs() < 1e-8);
+    }
+}

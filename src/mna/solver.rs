@@ -1,0 +1,176 @@
+//! The linear-solver seam: symbolic analysis once per pattern, numeric
+//! refactorisation per Newton iteration, solve in place. Devices never see it.
+
+use super::MatrixPattern;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::lu::{LuSymbolicParams, NumericLu, SymbolicLu, factorize_symbolic_lu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par};
+
+/// Why a linear solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    /// The matrix is (numerically) singular; `unknown` is the 1-based index of
+    /// an unknown whose solution came out non-finite, when known.
+    #[error("singular matrix")]
+    Singular {
+        /// An unknown whose value could not be determined (1-based), if found.
+        unknown: Option<usize>,
+    },
+    /// The symbolic analysis failed (out of memory, or structurally singular).
+    #[error("sparse LU analysis failed: {0}")]
+    Analysis(String),
+}
+
+/// A linear solver for one fixed sparsity pattern.
+pub trait LinearSolver: Send {
+    /// Factors the matrix with the given values (length `nnz + 1`, last is trash).
+    fn factor(&mut self, values: &[f64]) -> Result<(), SolverError>;
+    /// Solves in place: on entry `rhs[1..=n]` is the right-hand side, on exit the
+    /// solution; `rhs[0]` (ground) is left untouched.
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolverError>;
+}
+
+/// faer's sparse LU with COLAMD ordering and partial pivoting: analysed once,
+/// refactored per iteration without allocating.
+pub struct SparseLuSolver {
+    n: usize,
+    nnz: usize,
+    symbolic_matrix: SymbolicSparseColMat<usize>,
+    symbolic_lu: SymbolicLu<usize>,
+    numeric: NumericLu<usize, f64>,
+    factor_mem: MemBuffer,
+    solve_mem: MemBuffer,
+    factored: bool,
+}
+
+impl SparseLuSolver {
+    /// Runs the symbolic analysis of `pattern`.
+    pub fn new(pattern: &MatrixPattern) -> Result<Self, SolverError> {
+        let n = pattern.size();
+        let symbolic_matrix = SymbolicSparseColMat::<usize>::new_checked(
+            n,
+            n,
+            pattern.col_ptr().to_vec(),
+            None,
+            pattern.row_idx().to_vec(),
+        );
+        let symbolic_lu =
+            factorize_symbolic_lu(symbolic_matrix.rb(), LuSymbolicParams::default())
+                .map_err(|e| SolverError::Analysis(format!("{e:?}")))?;
+        let factor_req: StackReq =
+            symbolic_lu.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
+        let solve_req: StackReq = symbolic_lu.solve_in_place_scratch::<f64>(1, Par::Seq);
+        Ok(SparseLuSolver {
+            n,
+            nnz: pattern.nnz(),
+            symbolic_matrix,
+            symbolic_lu,
+            numeric: NumericLu::new(),
+            factor_mem: MemBuffer::new(factor_req),
+            solve_mem: MemBuffer::new(solve_req),
+            factored: false,
+        })
+    }
+}
+
+use faer::reborrow::Reborrow;
+
+impl LinearSolver for SparseLuSolver {
+    fn factor(&mut self, values: &[f64]) -> Result<(), SolverError> {
+        self.factored = false;
+        if self.n == 0 {
+            self.factored = true;
+            return Ok(());
+        }
+        let a = SparseColMatRef::new(self.symbolic_matrix.rb(), &values[..self.nnz]);
+        let stack = MemStack::new(&mut self.factor_mem);
+        match self.symbolic_lu.factorize_numeric_lu(
+            &mut self.numeric,
+            a,
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
+            Ok(_) => {
+                self.factored = true;
+                Ok(())
+            }
+            Err(_) => Err(SolverError::Singular { unknown: None }),
+        }
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolverError> {
+        if !self.factored {
+            return Err(SolverError::Singular { unknown: None });
+        }
+        if self.n == 0 {
+            return Ok(());
+        }
+        let lu = faer::sparse::linalg::lu::LuRef::new_unchecked(&self.symbolic_lu, &self.numeric);
+        let b = MatMut::from_column_major_slice_mut(&mut rhs[1..=self.n], self.n, 1);
+        let stack = MemStack::new(&mut self.solve_mem);
+        lu.solve_in_place_with_conj(Conj::No, b, Par::Seq, stack);
+        if let Some(k) = rhs[1..=self.n].iter().position(|v| !v.is_finite()) {
+            return Err(SolverError::Singular {
+                unknown: Some(k + 1),
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mna::PatternBuilder;
+
+    #[test]
+    fn solves_small_system_and_refactors() {
+        // [2 1; 1 3] x = [3; 5] -> x = [0.8, 1.4]
+        let mut p = PatternBuilder::new(2);
+        let s11 = p.entry(1, 1);
+        let s12 = p.entry(1, 2);
+        let s21 = p.entry(2, 1);
+        let s22 = p.entry(2, 2);
+        let g = p.entry(0, 1);
+        let pat = p.finish();
+        let mut solver = SparseLuSolver::new(&pat).unwrap();
+        let mut v = pat.new_values();
+        for (s, x) in [(s11, 2.0), (s12, 1.0), (s21, 1.0), (s22, 3.0), (g, 99.0)] {
+            v[pat.value_index(s)] += x;
+        }
+        solver.factor(&v).unwrap();
+        let mut rhs = vec![0.0, 3.0, 5.0];
+        solver.solve(&mut rhs).unwrap();
+        assert!((rhs[1] - 0.8).abs() < 1e-14 && (rhs[2] - 1.4).abs() < 1e-14);
+        // refactor with new numbers, same pattern: [0 1; 1 0] needs pivoting
+        v.iter_mut().for_each(|x| *x = 0.0);
+        v[pat.value_index(s12)] = 1.0;
+        v[pat.value_index(s21)] = 1.0;
+        solver.factor(&v).unwrap();
+        let mut rhs = vec![0.0, 7.0, -2.0];
+        solver.solve(&mut rhs).unwrap();
+        assert!((rhs[1] + 2.0).abs() < 1e-14 && (rhs[2] - 7.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn singular_matrix_is_reported() {
+        let mut p = PatternBuilder::new(2);
+        let s11 = p.entry(1, 1);
+        let s12 = p.entry(1, 2);
+        let s21 = p.entry(2, 1);
+        let s22 = p.entry(2, 2);
+        let pat = p.finish();
+        let mut solver = SparseLuSolver::new(&pat).unwrap();
+        let mut v = pat.new_values();
+        for (s, x) in [(s11, 1.0), (s12, 1.0), (s21, 1.0), (s22, 1.0)] {
+            v[pat.value_index(s)] += x;
+        }
+        let r = solver.factor(&v).and_then(|_| {
+            let mut rhs = vec![0.0, 1.0, 2.0];
+            solver.solve(&mut rhs)
+        });
+        assert!(matches!(r, Err(SolverError::Singular { .. })));
+    }
+}
