@@ -6,3 +6,4 @@ pub mod devices;
 pub mod analysis;
 pub mod circuit;
 pub mod error;
+pub mod output;

@@ -1,0 +1,76 @@
+//! Output vectors and writers: CSV (csv crate) and SPICE ASCII raw files.
+
+mod raw;
+mod vectors;
+
+pub use raw::write_raw;
+pub use vectors::{OutputVector, resolve_vectors};
+
+use crate::error::SimError;
+use std::io::Write;
+
+/// Streams transient rows to a CSV file as they are computed: header
+/// `time,<vector>,…`, one row per accepted time point, flushed regularly so a
+/// failed run keeps what it computed.
+pub struct CsvSink<W: Write> {
+    writer: csv::Writer<W>,
+    vectors: Vec<OutputVector>,
+    row: Vec<String>,
+    rows: usize,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// Writes the header and returns the sink.
+    pub fn new(inner: W, vectors: Vec<OutputVector>, x_label: &str) -> Result<Self, SimError> {
+        let mut writer = csv::WriterBuilder::new().from_writer(inner);
+        let mut header = vec![x_label.to_string()];
+        header.extend(vectors.iter().map(|v| v.name.clone()));
+        writer
+            .write_record(&header)
+            .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
+        Ok(CsvSink {
+            writer,
+            vectors,
+            row: Vec::new(),
+            rows: 0,
+        })
+    }
+
+    /// Appends one row: `t` and every vector evaluated on `x`.
+    pub fn push(&mut self, t: f64, x: &[f64]) -> Result<(), SimError> {
+        self.row.clear();
+        self.row.push(format_number(t));
+        for v in &self.vectors {
+            self.row.push(format_number(v.value(x)));
+        }
+        self.writer
+            .write_record(&self.row)
+            .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
+        self.rows += 1;
+        if self.rows % 4096 == 0 {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Flushes buffered rows to the file.
+    pub fn flush(&mut self) -> Result<(), SimError> {
+        self.writer
+            .flush()
+            .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+}
+
+/// Formats a number for CSV with full round-trip precision.
+pub fn format_number(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
