@@ -1,9 +1,10 @@
 //! Resona: a SPICE-compatible circuit simulator.
 
-pub mod diag;
-pub mod mna;
-pub mod devices;
 pub mod analysis;
 pub mod circuit;
+pub mod devices;
+pub mod diag;
 pub mod error;
+pub mod expr;
+pub mod mna;
 pub mod output;
