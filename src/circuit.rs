@@ -144,6 +144,21 @@ impl CircuitBuilder {
         self.circuit.nodes.insert(name.to_string(), i);
         i
     }
+    /// The index of an existing node (0 for ground), or None.
+    pub fn node_index(&self, name: &str) -> Option<usize> {
+        if is_ground(name) {
+            return Some(0);
+        }
+        self.circuit.nodes.get(name).copied()
+    }
+    /// The index of an existing node, or ground (0) if it does not exist.
+    pub fn node_index_or_ground(&self, name: &str) -> usize {
+        self.node_index(name).unwrap_or(0)
+    }
+    /// The index of an existing node (0 for ground), or None (alias of [`Self::node_index`]).
+    pub fn node_index_or_none(&self, name: &str) -> Option<usize> {
+        self.node_index(name)
+    }
     /// Whether node `name` exists already.
     pub fn has_node(&self, name: &str) -> bool {
         is_ground(name) || self.circuit.nodes.contains_key(name)

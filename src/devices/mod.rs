@@ -3,6 +3,7 @@
 //! devices see only [`Binder`], [`LoadContext`] and [`Stamp`], never the
 //! linear solver.
 
+mod behavioral;
 mod capacitor;
 mod cccs;
 mod ccvs;
@@ -14,6 +15,7 @@ mod vcvs;
 mod vsource;
 pub mod waveform;
 
+pub use behavioral::{Behavioral, BehavioralInput, BehavioralKind};
 pub use capacitor::Capacitor;
 pub use cccs::Cccs;
 pub use ccvs::Ccvs;

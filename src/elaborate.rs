@@ -1,0 +1,1065 @@
+//! Elaboration: a parsed deck becomes a flat [`Circuit`]. Subcircuits are
+//! flattened with hierarchical names (element `x1.r4`, node `x1.n2`),
+//! parameters evaluated with lexical scoping (instance overrides, then the
+//! subcircuit's defaults, then global `.param`s), nodes and branch currents
+//! numbered, devices built, and the structure checked before anything is
+//! solved.
+
+use crate::analysis::{Method, SimOptions, TransientOptions};
+use crate::circuit::{Circuit, CircuitBuilder, closest_name, is_ground};
+use crate::devices::{
+    Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device, Edge, EdgeKind,
+    Inductor, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
+};
+use crate::diag::Loc;
+use crate::expr::{Env, Expr, Program};
+use crate::netlist::{
+    BehavioralOutput, Body, CurrentControl, Deck, Directive, Element, ElementKind, ModelDef, NetlistError,
+    OptionValue, SourceSpec, Subckt, TransientSource, VoltageControl, Warning,
+};
+use std::collections::{HashMap, HashSet};
+
+/// Deepest subcircuit nesting accepted (deeper means runaway recursion).
+pub const MAX_DEPTH: usize = 64;
+
+/// An analysis requested by the netlist.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnalysisRequest {
+    /// `.op`
+    Op,
+    /// `.tran`
+    Tran(TransientOptions),
+}
+
+/// The result of elaboration: the flat circuit and what the netlist asks for.
+#[derive(Debug)]
+pub struct Elaborated {
+    /// The flat circuit.
+    pub circuit: Circuit,
+    /// `.options` (and `.temp`) applied to the defaults.
+    pub options: SimOptions,
+    /// Analyses in netlist order.
+    pub analyses: Vec<AnalysisRequest>,
+    /// Output vectors from `.save`/`.print`/`.probe` (empty = all node voltages).
+    pub saves: Vec<String>,
+    /// Top-level parameter values.
+    pub params: HashMap<String, f64>,
+    /// Warnings from parsing and elaboration.
+    pub warnings: Vec<Warning>,
+}
+
+/// Overrides applied while elaborating (used by sweeps and tolerance analysis).
+#[derive(Clone, Debug, Default)]
+pub struct ElaborateOptions {
+    /// Top-level parameters set before the netlist's own `.param`s are read
+    /// (they take precedence over them).
+    pub param_overrides: HashMap<String, f64>,
+}
+
+/// Elaborates a parsed deck.
+pub fn elaborate(deck: &Deck) -> Result<Elaborated, NetlistError> {
+    elaborate_with(deck, &ElaborateOptions::default())
+}
+
+/// Elaborates a parsed deck with overrides.
+pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, NetlistError> {
+    let mut warnings = deck.warnings.clone();
+    let top = &deck.body;
+
+    // Global parameters.
+    let mut global = Scope::root();
+    for (k, v) in &eo.param_overrides {
+        global.values.insert(k.clone(), *v);
+    }
+    global.define_all(&top.params, &top.funcs, None)?;
+    let global_nodes: HashSet<String> = top
+        .directives
+        .iter()
+        .filter_map(|d| match d {
+            Directive::Global { nodes, .. } => Some(nodes.clone()),
+            _ => None,
+        })
+        .flatten()
+        .collect();
+
+    // Pass 1: flatten into elements with resolved node names and scopes.
+    let mut flat = Vec::new();
+    let mut ctx = Flatten {
+        flat: &mut flat,
+        global_nodes: &global_nodes,
+        warnings: &mut warnings,
+    };
+    let defs = vec![top];
+    ctx.body(top, &defs, "", &HashMap::new(), &global, 0)?;
+
+    // Pass 2: nodes in order of appearance, then branch unknowns.
+    let mut b = CircuitBuilder::new(deck.title.trim());
+    let mut seen = HashMap::new();
+    for fe in &flat {
+        if let Some(prev) = seen.insert(fe.name.clone(), fe.element.loc.clone()) {
+            return Err(NetlistError::new(
+                fe.element.loc.clone(),
+                format!("duplicate element name '{}' (first defined at {prev})", fe.name),
+            ));
+        }
+        for n in fe.nodes.iter().chain(&fe.control_nodes) {
+            b.node(n);
+        }
+    }
+    for fe in &flat {
+        if has_branch(&fe.element.kind) {
+            b.branch(&fe.name);
+        }
+    }
+
+    // Pass 3: devices.
+    let mut options = SimOptions::default();
+    apply_options(&top.directives, &global, &mut options, &mut warnings)?;
+    let tran_settings = top.directives.iter().find_map(|d| match d {
+        Directive::Tran { tstep, tstop, .. } => Some((tstep, tstop)),
+        _ => None,
+    });
+    let (tstep_default, tstop_default) = match tran_settings {
+        Some((a, b)) => (
+            global.eval(a, &top_loc(deck)).unwrap_or(0.0),
+            global.eval(b, &top_loc(deck)).unwrap_or(0.0),
+        ),
+        None => (0.0, 0.0),
+    };
+    for fe in &flat {
+        let dev = build_device(fe, &mut b, &options, tstep_default, tstop_default)?;
+        b.add_boxed(dev);
+    }
+    let circuit = b.finish();
+    check_structure(&circuit, &flat)?;
+
+    // Analyses and outputs.
+    let mut analyses = Vec::new();
+    let mut saves = Vec::new();
+    let mut ic = Vec::new();
+    for d in &top.directives {
+        match d {
+            Directive::Ic { items, loc } => {
+                for (node, e) in items {
+                    let i = circuit.node(node).ok_or_else(|| unknown_node(&circuit, node, loc))?;
+                    ic.push((i, global.eval(e, loc)?));
+                }
+            }
+            Directive::Save { vectors, .. } => saves.extend(vectors.iter().cloned()),
+            _ => {}
+        }
+    }
+    for d in &top.directives {
+        match d {
+            Directive::Op { .. } => analyses.push(AnalysisRequest::Op),
+            Directive::Tran {
+                tstep,
+                tstop,
+                tstart,
+                tmax,
+                uic,
+                loc,
+            } => {
+                let tstep = positive(global.eval(tstep, loc)?, "TSTEP", loc)?;
+                let tstop = positive(global.eval(tstop, loc)?, "TSTOP", loc)?;
+                let tstart = match tstart {
+                    Some(e) => global.eval(e, loc)?,
+                    None => 0.0,
+                };
+                if !(0.0..tstop).contains(&tstart) {
+                    return Err(NetlistError::new(
+                        loc.clone(),
+                        format!(".tran: TSTART = {tstart} must lie in [0, TSTOP = {tstop})"),
+                    ));
+                }
+                let tmax = match tmax {
+                    Some(e) => Some(positive(global.eval(e, loc)?, "TMAX", loc)?),
+                    None => None,
+                };
+                analyses.push(AnalysisRequest::Tran(TransientOptions {
+                    tstep,
+                    tstop,
+                    tstart,
+                    tmax,
+                    uic: *uic,
+                    ic: ic.clone(),
+                }));
+            }
+            Directive::Other { name, loc, .. } => warnings.push(Warning {
+                loc: loc.clone(),
+                message: format!("'{name}' is not run by Resona; ignored"),
+            }),
+            Directive::Nodeset { loc, .. } => warnings.push(Warning {
+                loc: loc.clone(),
+                message: "'.nodeset' is ignored (the operating point is found without it)".into(),
+            }),
+            _ => {}
+        }
+    }
+    let params = global.values.clone();
+    Ok(Elaborated {
+        circuit,
+        options,
+        analyses,
+        saves,
+        params,
+        warnings,
+    })
+}
+
+fn top_loc(deck: &Deck) -> Loc {
+    deck.body
+        .elements
+        .first()
+        .map(|e| e.loc.clone())
+        .unwrap_or_else(|| Loc::new("<netlist>".into(), 1, 0))
+}
+
+fn positive(v: f64, what: &str, loc: &Loc) -> Result<f64, NetlistError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(NetlistError::new(loc.clone(), format!("{what} must be positive and finite, got {v}")))
+    }
+}
+
+fn unknown_node(c: &Circuit, node: &str, loc: &Loc) -> NetlistError {
+    let e = NetlistError::new(loc.clone(), format!("unknown node '{node}'"));
+    match closest_name(node, c.node_names()) {
+        Some(s) => e.with_hint(format!("did you mean '{s}'?")),
+        None => e,
+    }
+}
+
+/// A parameter scope: values defined here, then the parent's.
+#[derive(Clone, Debug, Default)]
+struct Scope {
+    values: HashMap<String, f64>,
+    funcs: HashMap<String, (Vec<String>, Expr)>,
+    parent: Option<Box<Scope>>,
+}
+
+struct ScopeEnv<'a>(&'a Scope);
+
+impl Env for ScopeEnv<'_> {
+    fn param(&self, name: &str) -> Option<f64> {
+        self.0.lookup(name)
+    }
+    fn call(&self, name: &str, args: &[f64]) -> Option<f64> {
+        let (formals, body) = self.0.func(name)?;
+        if formals.len() != args.len() {
+            return None;
+        }
+        let mut local = Scope {
+            parent: Some(Box::new(self.0.clone())),
+            ..Default::default()
+        };
+        for (f, a) in formals.iter().zip(args) {
+            local.values.insert(f.clone(), *a);
+        }
+        body.eval(&ScopeEnv(&local)).ok()
+    }
+}
+
+impl Scope {
+    fn root() -> Self {
+        Scope::default()
+    }
+    fn child(&self) -> Self {
+        Scope {
+            parent: Some(Box::new(self.clone())),
+            ..Default::default()
+        }
+    }
+    fn lookup(&self, name: &str) -> Option<f64> {
+        match self.values.get(name) {
+            Some(v) => Some(*v),
+            None => match name {
+                "temp" => None,
+                _ => self.parent.as_ref().and_then(|p| p.lookup(name)),
+            },
+        }
+    }
+    fn func(&self, name: &str) -> Option<&(Vec<String>, Expr)> {
+        self.funcs
+            .get(name)
+            .or_else(|| self.parent.as_ref().and_then(|p| p.func(name)))
+    }
+    fn eval(&self, e: &Expr, loc: &Loc) -> Result<f64, NetlistError> {
+        let v = e.eval(&ScopeEnv(self)).map_err(|err| {
+            let mut ne = NetlistError::new(loc.clone(), format!("{err}"));
+            if let crate::expr::EvalError::UndefinedParam(p) = &err {
+                let names: Vec<&str> = self.all_names();
+                if let Some(s) = closest_name(p, names.into_iter()) {
+                    ne = ne.with_hint(format!("did you mean '{s}'?"));
+                }
+            }
+            ne
+        })?;
+        if !v.is_finite() {
+            return Err(NetlistError::new(loc.clone(), format!("value is not finite ({v})")));
+        }
+        Ok(v)
+    }
+    fn all_names(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = self.values.keys().map(String::as_str).collect();
+        if let Some(p) = &self.parent {
+            v.extend(p.all_names());
+        }
+        v
+    }
+    /// Defines `.param`s in order (each may use the ones before it, and the
+    /// ones after it when they do not depend on it).
+    fn define_all(
+        &mut self,
+        params: &[crate::netlist::ParamDef],
+        funcs: &[crate::netlist::FuncDef],
+        _loc: Option<&Loc>,
+    ) -> Result<(), NetlistError> {
+        for f in funcs {
+            self.funcs.insert(f.name.clone(), (f.args.clone(), f.body.clone()));
+        }
+        let mut pending: Vec<&crate::netlist::ParamDef> = params.iter().collect();
+        // Repeatedly evaluate what can be evaluated; bounded by the count.
+        for _ in 0..=params.len() {
+            if pending.is_empty() {
+                break;
+            }
+            let mut rest = Vec::new();
+            let mut progressed = false;
+            for p in pending {
+                if self.values.contains_key(&p.name) && self.parent.is_none() && self.is_override(&p.name) {
+                    progressed = true;
+                    continue;
+                }
+                match p.value.eval(&ScopeEnv(self)) {
+                    Ok(v) if v.is_finite() => {
+                        self.values.insert(p.name.clone(), v);
+                        progressed = true;
+                    }
+                    _ => rest.push(p),
+                }
+            }
+            pending = rest;
+            if !progressed {
+                break;
+            }
+        }
+        if let Some(p) = pending.first() {
+            // Report the first failure with its real cause.
+            let v = self.eval(&p.value, &p.loc)?;
+            return Err(NetlistError::new(
+                p.loc.clone(),
+                format!("parameter '{}' could not be evaluated ({v})", p.name),
+            ));
+        }
+        Ok(())
+    }
+    fn is_override(&self, _name: &str) -> bool {
+        true
+    }
+}
+
+/// One flattened element instance.
+struct FlatElement<'a> {
+    name: String,
+    element: &'a Element,
+    nodes: Vec<String>,
+    scope: std::rc::Rc<Scope>,
+    /// Hierarchical prefix ("" at top level, "x1." inside x1).
+    prefix: String,
+    /// Pin map of the enclosing instance (to resolve node names inside expressions).
+    node_map: std::rc::Rc<HashMap<String, String>>,
+    models: Vec<&'a ModelDef>,
+    /// Controlling node names (E/G), mapped to the flat circuit.
+    control_nodes: Vec<String>,
+}
+
+struct Flatten<'a, 'b> {
+    flat: &'b mut Vec<FlatElement<'a>>,
+    global_nodes: &'b HashSet<String>,
+    warnings: &'b mut Vec<Warning>,
+}
+
+impl<'a> Flatten<'a, '_> {
+    fn map_node(&self, node: &str, prefix: &str, pins: &HashMap<String, String>) -> String {
+        if is_ground(node) {
+            return "0".to_string();
+        }
+        if let Some(m) = pins.get(node) {
+            return m.clone();
+        }
+        if prefix.is_empty() || self.global_nodes.contains(node) {
+            return node.to_string();
+        }
+        format!("{prefix}{node}")
+    }
+
+    /// Flattens `body` (the top level or one subcircuit instance).
+    fn body(
+        &mut self,
+        body: &'a Body,
+        defs: &[&'a Body],
+        prefix: &str,
+        pins: &HashMap<String, String>,
+        scope: &Scope,
+        depth: usize,
+    ) -> Result<(), NetlistError> {
+        let scope_rc = std::rc::Rc::new(scope.clone());
+        let pins_rc = std::rc::Rc::new(pins.clone());
+        let mut models: Vec<&'a ModelDef> = Vec::new();
+        for d in defs.iter().rev() {
+            models.extend(d.models.iter());
+        }
+        for d in &body.directives {
+            if !prefix.is_empty() {
+                if let Directive::Tran { loc, .. } | Directive::Op { loc } = d {
+                    self.warnings.push(Warning {
+                        loc: loc.clone(),
+                        message: "analysis directive inside a subcircuit is ignored".into(),
+                    });
+                }
+            }
+        }
+        for el in &body.elements {
+            let name = format!("{prefix}{}", el.name);
+            if let ElementKind::Instance {
+                nodes,
+                subckt,
+                params,
+            } = &el.kind
+            {
+                let def = find_subckt(defs, subckt).ok_or_else(|| {
+                    let mut names: Vec<&str> = Vec::new();
+                    for d in defs {
+                        names.extend(d.subckts.iter().map(|s| s.name.as_str()));
+                    }
+                    let e = NetlistError::new(el.loc.clone(), format!("unknown subcircuit '{subckt}' in instance '{}'", el.name));
+                    match closest_name(subckt, names.into_iter()) {
+                        Some(s) => e.with_hint(format!("did you mean '{s}'?")),
+                        None => e.with_hint("define it with .subckt or .include the file that does"),
+                    }
+                })?;
+                if def.pins.len() != nodes.len() {
+                    return Err(NetlistError::new(
+                        el.loc.clone(),
+                        format!(
+                            "instance '{}' connects {} node(s) but subcircuit '{}' has {} pin(s) ({})",
+                            el.name,
+                            nodes.len(),
+                            def.name,
+                            def.pins.len(),
+                            def.pins.join(" ")
+                        ),
+                    )
+                    .with_hint(format!("'{}' is defined at {}", def.name, def.loc)));
+                }
+                if depth + 1 > MAX_DEPTH {
+                    return Err(NetlistError::new(
+                        el.loc.clone(),
+                        format!(
+                            "subcircuit nesting deeper than {MAX_DEPTH} levels at '{name}': recursive instantiation of '{}'?",
+                            def.name
+                        ),
+                    ));
+                }
+                // Instance scope: defaults, overridden by instance values (evaluated in the caller's scope).
+                let mut child = scope.child();
+                for (k, v) in params {
+                    if !def.params.iter().any(|p| &p.name == k) {
+                        let names = def.params.iter().map(|p| p.name.as_str());
+                        let e = NetlistError::new(
+                            el.loc.clone(),
+                            format!("subcircuit '{}' has no parameter '{k}'", def.name),
+                        );
+                        return Err(match closest_name(k, names) {
+                            Some(s) => e.with_hint(format!("did you mean '{s}'?")),
+                            None => e,
+                        });
+                    }
+                    child.values.insert(k.clone(), scope.eval(v, &el.loc)?);
+                }
+                let mut defaults = Vec::new();
+                for p in &def.params {
+                    if !child.values.contains_key(&p.name) {
+                        defaults.push(p.clone());
+                    }
+                }
+                child.define_all(&defaults, &[], Some(&el.loc))?;
+                child.define_all(&def.body.params, &def.body.funcs, Some(&el.loc))?;
+                let mut child_pins = HashMap::new();
+                for (pin, actual) in def.pins.iter().zip(nodes) {
+                    child_pins.insert(pin.clone(), self.map_node(actual, prefix, pins));
+                }
+                let mut child_defs = defs.to_vec();
+                child_defs.push(&def.body);
+                let child_prefix = format!("{name}.");
+                self.body(&def.body, &child_defs, &child_prefix, &child_pins, &child, depth + 1)?;
+                continue;
+            }
+            let nodes = el
+                .kind
+                .nodes()
+                .into_iter()
+                .map(|n| self.map_node(n, prefix, pins))
+                .collect();
+            let control_nodes = match &el.kind {
+                ElementKind::Vcvs { control, .. } | ElementKind::Vccs { control, .. } => match control {
+                    VoltageControl::Linear { control, .. } => control.to_vec(),
+                    VoltageControl::Poly { control, .. } => control.iter().flat_map(|c| c.iter().cloned()).collect(),
+                    _ => Vec::new(),
+                },
+                _ => Vec::new(),
+            }
+            .into_iter()
+            .map(|n| self.map_node(&n, prefix, pins))
+            .collect();
+            self.flat.push(FlatElement {
+                name,
+                element: el,
+                nodes,
+                scope: scope_rc.clone(),
+                prefix: prefix.to_string(),
+                node_map: pins_rc.clone(),
+                models: models.clone(),
+                control_nodes,
+            });
+        }
+        Ok(())
+    }
+}
+
+fn find_subckt<'a>(defs: &[&'a Body], name: &str) -> Option<&'a Subckt> {
+    defs.iter().rev().find_map(|d| d.subckt(name))
+}
+
+fn has_branch(k: &ElementKind) -> bool {
+    matches!(
+        k,
+        ElementKind::VoltageSource { .. }
+            | ElementKind::Inductor { .. }
+            | ElementKind::Vcvs { .. }
+            | ElementKind::Ccvs { .. }
+            | ElementKind::Behavioral {
+                output: BehavioralOutput::Voltage,
+                ..
+            }
+    )
+}
+
+impl FlatElement<'_> {
+    fn loc(&self) -> &Loc {
+        &self.element.loc
+    }
+    fn eval(&self, e: &Expr) -> Result<f64, NetlistError> {
+        self.scope.eval(e, self.loc())
+    }
+    fn node(&self, b: &CircuitBuilder, k: usize) -> usize {
+        // Every node was created in pass 2.
+        b.node_index_or_ground(&self.nodes[k])
+    }
+    fn control_node(&self, b: &CircuitBuilder, k: usize) -> usize {
+        b.node_index_or_ground(&self.control_nodes[k])
+    }
+    fn err(&self, msg: impl Into<String>) -> NetlistError {
+        NetlistError::new(self.loc().clone(), msg)
+    }
+    fn map_node_name(&self, n: &str) -> String {
+        if is_ground(n) {
+            return "0".into();
+        }
+        if let Some(m) = self.node_map.get(n) {
+            return m.clone();
+        }
+        format!("{}{n}", self.prefix)
+    }
+    fn map_source_name(&self, s: &str) -> String {
+        format!("{}{s}", self.prefix)
+    }
+    fn branch_of(&self, b: &CircuitBuilder, source: &str) -> Result<usize, NetlistError> {
+        let full = self.map_source_name(source);
+        b.branch_of(&full).ok_or_else(|| {
+            self.err(format!(
+                "'{}' refers to the current of '{source}', which is not a voltage source, inductor or voltage-output source in this scope",
+                self.element.name
+            ))
+        })
+    }
+}
+
+fn finite_nonzero(fe: &FlatElement, v: f64, what: &str) -> Result<f64, NetlistError> {
+    if v == 0.0 {
+        return Err(fe.err(format!("{what} of '{}' must not be zero", fe.name)));
+    }
+    Ok(v)
+}
+
+fn param<'e>(params: &'e [(String, Expr)], name: &str) -> Option<&'e Expr> {
+    params.iter().find(|(k, _)| k == name).map(|(_, v)| v)
+}
+
+fn build_device(
+    fe: &FlatElement,
+    b: &mut CircuitBuilder,
+    options: &SimOptions,
+    tstep: f64,
+    tstop: f64,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let name = fe.name.clone();
+    let n0 = fe.node(b, 0);
+    let n1 = if fe.nodes.len() > 1 { fe.node(b, 1) } else { 0 };
+    let _ = options;
+    Ok(match &fe.element.kind {
+        ElementKind::Resistor {
+            value,
+            model,
+            params,
+            ..
+        } => {
+            let v = match (value, param(params, "r")) {
+                (Some(v), _) | (None, Some(v)) => fe.eval(v)?,
+                (None, None) => {
+                    let m = model.as_ref().and_then(|m| fe.models.iter().find(|d| &d.name == m));
+                    match m.and_then(|m| param(&m.params, "r")) {
+                        Some(v) => fe.eval(v)?,
+                        None => return Err(fe.err(format!("resistor '{name}' has no value"))),
+                    }
+                }
+            };
+            let m = match param(params, "m") {
+                Some(e) => fe.eval(e)?,
+                None => 1.0,
+            };
+            Box::new(Resistor::new(name, n0, n1, finite_nonzero(fe, v, "resistance")? / m))
+        }
+        ElementKind::Capacitor { value, ic, params, .. } => {
+            let m = match param(params, "m") {
+                Some(e) => fe.eval(e)?,
+                None => 1.0,
+            };
+            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
+            Box::new(Capacitor::new(name, n0, n1, fe.eval(value)? * m, ic))
+        }
+        ElementKind::Inductor { value, ic, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
+            Box::new(Inductor::new(name, n0, n1, k, finite_nonzero(fe, fe.eval(value)?, "inductance")?, ic))
+        }
+        ElementKind::VoltageSource { source, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            Box::new(VoltageSource::new(name, n0, n1, k, dc, w))
+        }
+        ElementKind::CurrentSource { source, .. } => {
+            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            Box::new(CurrentSource::new(name, n0, n1, dc, w))
+        }
+        ElementKind::Vcvs { control, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            match control {
+                VoltageControl::Linear { gain, .. } => {
+                    let (cp, cn) = (fe.control_node(b, 0), fe.control_node(b, 1));
+                    Box::new(Vcvs::new(name, n0, n1, cp, cn, k, fe.eval(gain)?))
+                }
+                VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, e)?,
+                other => return Err(unsupported_control(fe, other)),
+            }
+        }
+        ElementKind::Vccs { control, .. } => match control {
+            VoltageControl::Linear { gain, .. } => {
+                let (cp, cn) = (fe.control_node(b, 0), fe.control_node(b, 1));
+                Box::new(Vccs::new(name, n0, n1, cp, cn, fe.eval(gain)?))
+            }
+            VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Current, e)?,
+            other => return Err(unsupported_control(fe, other)),
+        },
+        ElementKind::Cccs { control, .. } => match control {
+            CurrentControl::Linear { source, gain } => {
+                let kc = fe.branch_of(b, source)?;
+                Box::new(Cccs::new(name, n0, n1, kc, fe.eval(gain)?))
+            }
+            CurrentControl::Poly { .. } => {
+                return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
+            }
+        },
+        ElementKind::Ccvs { control, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            match control {
+                CurrentControl::Linear { source, gain } => {
+                    let kc = fe.branch_of(b, source)?;
+                    Box::new(Ccvs::new(name, n0, n1, kc, k, fe.eval(gain)?))
+                }
+                CurrentControl::Poly { .. } => {
+                    return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
+                }
+            }
+        }
+        ElementKind::Behavioral { output, expr, .. } => {
+            let kind = match output {
+                BehavioralOutput::Voltage => BehavioralKind::Voltage {
+                    branch: b.branch_of(&name).expect("branch allocated"),
+                },
+                BehavioralOutput::Current => BehavioralKind::Current,
+            };
+            behavioral(fe, b, n0, n1, kind, expr)?
+        }
+        ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
+            return Err(fe.err(format!("semiconductor device '{name}' is not supported yet")));
+        }
+        ElementKind::Instance { .. } => unreachable!("instances are flattened"),
+    })
+}
+
+fn unsupported_control(fe: &FlatElement, c: &VoltageControl) -> NetlistError {
+    let what = match c {
+        VoltageControl::Poly { .. } => "POLY",
+        VoltageControl::Table { .. } => "TABLE",
+        _ => "this",
+    };
+    fe.err(format!("{what} controlled sources are not supported yet ('{}')", fe.name))
+}
+
+/// Builds a behavioural source: parameters substituted, node and source names
+/// mapped to the flat circuit, then compiled.
+fn behavioral(
+    fe: &FlatElement,
+    b: &CircuitBuilder,
+    p: usize,
+    n: usize,
+    kind: BehavioralKind,
+    expr: &Expr,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let scope = &fe.scope;
+    let substituted = expr.substitute(&|name| match name {
+        "time" | "temp" => None,
+        _ => scope.lookup(name),
+    });
+    let mapped = substituted.map_names(&|node| fe.map_node_name(node), &|src| fe.map_source_name(src));
+    let mut inputs: Vec<BehavioralInput> = Vec::new();
+    let mut error: Option<String> = None;
+    let mut keys: Vec<Expr> = Vec::new();
+    let resolve = |leaf: &Expr| -> Option<BehavioralInput> {
+        match leaf {
+            Expr::Voltage(a, bn) => {
+                let ia = b.node_index_or_none(a)?;
+                let ib = match bn {
+                    Some(x) => b.node_index_or_none(x)?,
+                    None => 0,
+                };
+                Some(BehavioralInput::Unknowns { plus: ia, minus: ib })
+            }
+            Expr::Current(s) => b.branch_of(s).map(|k| BehavioralInput::Unknowns { plus: k, minus: 0 }),
+            Expr::Ident(i) if i == "time" => Some(BehavioralInput::Time),
+            Expr::Ident(i) if i == "temp" => Some(BehavioralInput::Temperature),
+            _ => None,
+        }
+    };
+    // Assign input slots in order of first appearance.
+    mapped.visit(&mut |e| {
+        if matches!(e, Expr::Voltage(..) | Expr::Current(_) | Expr::Ident(_)) && !keys.contains(e) {
+            match resolve(e) {
+                Some(inp) => {
+                    keys.push(e.clone());
+                    inputs.push(inp);
+                }
+                None => {
+                    if error.is_none() {
+                        error = Some(match e {
+                            Expr::Voltage(a, _) => format!("unknown node in '{}' of '{}'", describe_leaf(e, a), fe.name),
+                            Expr::Current(s) => format!("i({s}) in '{}': no such voltage source", fe.name),
+                            Expr::Ident(i) => format!("undefined parameter '{i}' in '{}'", fe.name),
+                            _ => "unresolved input".into(),
+                        });
+                    }
+                }
+            }
+        }
+    });
+    if let Some(e) = error {
+        return Err(fe.err(e));
+    }
+    let program = Program::compile(&mapped, &|leaf| keys.iter().position(|k| k == leaf))
+        .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))?;
+    Ok(Box::new(Behavioral::new(fe.name.clone(), p, n, kind, program, inputs)))
+}
+
+fn describe_leaf(_e: &Expr, a: &str) -> String {
+    format!("v({a})")
+}
+
+/// Evaluates a source's DC value and transient waveform (ngspice defaults:
+/// PULSE TR/TF default to TSTEP, PW/PER to TSTOP).
+fn source_values(
+    fe: &FlatElement,
+    s: &SourceSpec,
+    tstep: f64,
+    tstop: f64,
+) -> Result<(f64, Option<Waveform>), NetlistError> {
+    let dc = match &s.dc {
+        Some(e) => fe.eval(e)?,
+        None => 0.0,
+    };
+    let args = |v: &Vec<Expr>, max: usize, what: &str| -> Result<Vec<f64>, NetlistError> {
+        if v.len() > max {
+            return Err(fe.err(format!("{what} takes at most {max} values, got {}", v.len())));
+        }
+        v.iter().map(|e| fe.eval(e)).collect()
+    };
+    let w = match &s.transient {
+        None => None,
+        Some(TransientSource::Sin(v)) => {
+            let a = args(v, 6, "SIN")?;
+            if a.len() < 3 {
+                return Err(fe.err(format!("SIN of '{}' needs at least VO VA FREQ", fe.name)));
+            }
+            let g = |k: usize| a.get(k).copied().unwrap_or(0.0);
+            Some(Waveform::Sin {
+                vo: g(0),
+                va: g(1),
+                freq: g(2),
+                td: g(3),
+                theta: g(4),
+                phase: g(5),
+            })
+        }
+        Some(TransientSource::Pulse(v)) => {
+            let a = args(v, 8, "PULSE")?;
+            if a.len() < 2 {
+                return Err(fe.err(format!("PULSE of '{}' needs at least V1 V2", fe.name)));
+            }
+            let g = |k: usize, d: f64| a.get(k).copied().filter(|x| *x != 0.0 || k < 3).unwrap_or(d);
+            let tr = g(3, tstep);
+            let tf = g(4, tstep);
+            let pw = g(5, tstop);
+            let per = g(6, tstop.max(tr + tf + pw));
+            let np = a.get(7).map(|x| *x as usize).unwrap_or(0);
+            Some(Waveform::Pulse {
+                v1: a[0],
+                v2: a[1],
+                td: g(2, 0.0),
+                tr: if tr > 0.0 { tr } else { tstop.max(1e-12) * 1e-6 },
+                tf: if tf > 0.0 { tf } else { tstop.max(1e-12) * 1e-6 },
+                pw,
+                per,
+                np,
+            })
+        }
+        Some(TransientSource::Pwl { points, options }) => {
+            let mut pts = Vec::with_capacity(points.len());
+            for (t, v) in points {
+                let (t, v) = (fe.eval(t)?, fe.eval(v)?);
+                if let Some(&(tp, _)) = pts.last() {
+                    if t < tp {
+                        return Err(fe.err(format!("PWL times of '{}' must not decrease ({t} after {tp})", fe.name)));
+                    }
+                }
+                pts.push((t, v));
+            }
+            if pts.is_empty() {
+                return Err(fe.err(format!("PWL of '{}' has no points", fe.name)));
+            }
+            let mut r = None;
+            let mut td = 0.0;
+            for (k, e) in options {
+                match k.as_str() {
+                    "r" => r = Some(fe.eval(e)?),
+                    "td" => td = fe.eval(e)?,
+                    other => return Err(fe.err(format!("unknown PWL option '{other}'"))),
+                }
+            }
+            Some(Waveform::Pwl { points: pts, r, td })
+        }
+        Some(TransientSource::Exp(v)) => {
+            let a = args(v, 6, "EXP")?;
+            if a.len() < 2 {
+                return Err(fe.err(format!("EXP of '{}' needs at least V1 V2", fe.name)));
+            }
+            let g = |k: usize, d: f64| a.get(k).copied().unwrap_or(d);
+            let td1 = g(2, 0.0);
+            let tau1 = g(3, tstep);
+            Some(Waveform::Exp {
+                v1: a[0],
+                v2: a[1],
+                td1,
+                tau1: if tau1 > 0.0 { tau1 } else { 1e-12 },
+                td2: g(4, td1 + tstep),
+                tau2: {
+                    let t = g(5, tstep);
+                    if t > 0.0 { t } else { 1e-12 }
+                },
+            })
+        }
+    };
+    Ok((dc, w))
+}
+
+/// Option names Resona accepts and ignores (they tune other simulators).
+const IGNORED_OPTIONS: &[&str] = &[
+    "acct", "noacct", "list", "nolist", "node", "nonode", "opts", "nopage", "numdgt", "ingold", "post", "probe",
+    "pivrel", "pivtol", "keepopinfo", "savecurrents", "noinit", "brief", "warn", "maxwarns", "interp", "rshunt",
+    "cshunt", "defad", "defas", "defl", "defw", "limpts", "lvlcod", "lvltim", "itl3", "itl5", "itl6", "maxord",
+    "xmu", "autostop", "ngbehavior", "seed", "gminsteps", "srcsteps", "klu", "sparse",
+];
+
+fn apply_options(
+    directives: &[Directive],
+    scope: &Scope,
+    o: &mut SimOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), NetlistError> {
+    for d in directives {
+        match d {
+            Directive::Temp { value, loc } => o.temp = scope.eval(value, loc)?,
+            Directive::Options { items, loc } => {
+                for (k, v) in items {
+                    let num = |v: &OptionValue| -> Result<f64, NetlistError> {
+                        match v {
+                            OptionValue::Number(e) => scope.eval(e, loc),
+                            OptionValue::Word(w) => Err(NetlistError::new(loc.clone(), format!("option '{k}' needs a number, got '{w}'"))),
+                            OptionValue::Flag => Err(NetlistError::new(loc.clone(), format!("option '{k}' needs a value"))),
+                        }
+                    };
+                    let pos = |x: f64| -> Result<f64, NetlistError> {
+                        if x > 0.0 && x.is_finite() {
+                            Ok(x)
+                        } else {
+                            Err(NetlistError::new(loc.clone(), format!("option '{k}' must be positive, got {x}")))
+                        }
+                    };
+                    match k.as_str() {
+                        "reltol" => o.reltol = pos(num(v)?)?,
+                        "abstol" => o.abstol = pos(num(v)?)?,
+                        "vntol" => o.vntol = pos(num(v)?)?,
+                        "chgtol" => o.chgtol = pos(num(v)?)?,
+                        "trtol" => o.trtol = pos(num(v)?)?,
+                        "gmin" => o.gmin = num(v)?.max(0.0),
+                        "itl1" => o.itl1 = pos(num(v)?)? as usize,
+                        "itl2" => o.itl2 = pos(num(v)?)? as usize,
+                        "itl4" => o.itl4 = pos(num(v)?)? as usize,
+                        "temp" => o.temp = num(v)?,
+                        "tnom" => o.tnom = num(v)?,
+                        "method" => {
+                            let w = match v {
+                                OptionValue::Word(w) => w.as_str(),
+                                _ => "",
+                            };
+                            o.method = match w {
+                                "trap" | "trapezoidal" => Method::Trapezoidal,
+                                "gear" => Method::Gear2,
+                                other => {
+                                    return Err(NetlistError::new(
+                                        loc.clone(),
+                                        format!("unknown integration method '{other}' (use trap or gear)"),
+                                    ));
+                                }
+                            };
+                        }
+                        other if IGNORED_OPTIONS.contains(&other) => warnings.push(Warning {
+                            loc: loc.clone(),
+                            message: format!("option '{other}' has no effect in Resona; ignored"),
+                        }),
+                        other => {
+                            let known = ["reltol", "abstol", "vntol", "chgtol", "trtol", "gmin", "itl1", "itl2", "itl4", "temp", "tnom", "method"];
+                            let e = NetlistError::new(loc.clone(), format!("unknown option '{other}'"));
+                            return Err(match closest_name(other, known.into_iter()) {
+                                Some(s) => e.with_hint(format!("did you mean '{s}'?")),
+                                None => e.with_hint("see docs/netlist.md for the options Resona accepts"),
+                            });
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Structural checks: every node needs a DC path to ground, and no loop may
+/// consist only of voltage sources and inductors.
+fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError> {
+    let n = c.size();
+    let loc_of = |name: &str| flat.iter().find(|f| f.name == name).map(|f| f.loc().clone());
+    let mut dc = UnionFind::new(n + 1);
+    let mut vl = UnionFind::new(n + 1);
+    let mut edges: Vec<Edge> = Vec::new();
+    let mut touched = vec![0usize; n + 1];
+    for d in c.devices() {
+        edges.clear();
+        d.edges(&mut edges);
+        for e in &edges {
+            touched[e.a] += 1;
+            touched[e.b] += 1;
+            match e.kind {
+                EdgeKind::Conductive => {
+                    dc.union(e.a, e.b);
+                }
+                EdgeKind::VoltageDefining | EdgeKind::Inductive => {
+                    dc.union(e.a, e.b);
+                    if !vl.union(e.a, e.b) {
+                        let loc = loc_of(d.name()).unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
+                        return Err(NetlistError::new(
+                            loc,
+                            format!(
+                                "'{}' closes a loop of voltage sources and/or inductors (between {} and {}): the loop current is undetermined",
+                                d.name(),
+                                c.describe(e.a),
+                                c.describe(e.b)
+                            ),
+                        ));
+                    }
+                }
+                EdgeKind::Capacitive | EdgeKind::CurrentSource => {}
+            }
+        }
+    }
+    let mut floating = Vec::new();
+    for i in 1..=n {
+        if c.unknown(i).kind == crate::mna::UnknownKind::Voltage && dc.find(i) != dc.find(0) {
+            floating.push(i);
+        }
+    }
+    if let Some(&i) = floating.first() {
+        let name = &c.unknown(i).name;
+        // The element that introduced the node, for the location.
+        let fe = flat.iter().find(|f| f.nodes.iter().any(|x| x == name));
+        let loc = fe.map(|f| f.loc().clone()).unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
+        let names: Vec<String> = floating.iter().take(8).map(|&k| c.unknown(k).name.clone()).collect();
+        let what = if touched[i] <= 1 { "is connected to only one terminal and has" } else { "has" };
+        return Err(NetlistError::new(
+            loc,
+            format!(
+                "node '{name}' {what} no DC path to ground{}",
+                if names.len() > 1 { format!(" (nor do: {})", names[1..].join(", ")) } else { String::new() }
+            ),
+        )
+        .with_hint("every node needs a resistive, source or inductor path to ground; add e.g. a large resistor to 0"));
+    }
+    Ok(())
+}
+
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind { parent: (0..n).collect() }
+    }
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+    /// Joins the sets of a and b; false if they were already joined.
+    fn union(&mut self, a: usize, b: usize) -> bool {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return false;
+        }
+        self.parent[ra] = rb;
+        true
+    }
+}
