@@ -2,3 +2,4 @@
 
 pub mod diag;
 pub mod expr;
+pub mod netlist;

@@ -1,0 +1,722 @@
+//! Element statements: the first letter of the name selects the kind.
+
+use super::stmt::{R, Stmt};
+use super::token::{Kind, Token};
+use super::types::*;
+use crate::expr::Expr;
+
+const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q X";
+
+/// Parses an element statement (the first token is its name).
+pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
+    let Some(name_tok) = st.toks.first() else {
+        return Err(st.err_at(0, 1, "empty statement"));
+    };
+    let name = st.lower(name_tok);
+    let rest = &st.toks[1..];
+    let letter = name.chars().next().unwrap_or(' ');
+    if name_tok.kind != Kind::Word || !letter.is_ascii_alphabetic() {
+        return Err(st
+            .err_tok(name_tok, format!("cannot parse statement {}", st.quoted()))
+            .with_hint(format!(
+                "a statement starts with an element name or a '.' directive; {SUPPORTED}"
+            )));
+    }
+    let kind = match letter {
+        'r' => passive(st, rest, 'r')?,
+        'c' => passive(st, rest, 'c')?,
+        'l' => passive(st, rest, 'l')?,
+        'v' | 'i' => {
+            let nodes = two_nodes(st, rest)?;
+            let source = source_spec(st, &rest[2..])?;
+            if letter == 'v' {
+                ElementKind::VoltageSource { nodes, source }
+            } else {
+                ElementKind::CurrentSource { nodes, source }
+            }
+        }
+        'e' | 'g' => {
+            let nodes = two_nodes(st, rest)?;
+            let control = voltage_control(st, &rest[2..], letter)?;
+            if letter == 'e' {
+                ElementKind::Vcvs { nodes, control }
+            } else {
+                ElementKind::Vccs { nodes, control }
+            }
+        }
+        'f' | 'h' => {
+            let nodes = two_nodes(st, rest)?;
+            let control = current_control(st, &rest[2..])?;
+            if letter == 'f' {
+                ElementKind::Cccs { nodes, control }
+            } else {
+                ElementKind::Ccvs { nodes, control }
+            }
+        }
+        'b' => behavioral(st, rest)?,
+        'd' | 'j' | 'q' => semiconductor(st, rest, letter)?,
+        'x' => instance(st, rest)?,
+        'm' => {
+            return Err(st
+                .err_tok(
+                    name_tok,
+                    format!("MOSFET elements are not supported ('{name}')"),
+                )
+                .with_hint(
+                    "Resona has no MOSFET models; replace the device by a macromodel (E/G/B sources)",
+                ));
+        }
+        other => {
+            let known = match other {
+                'k' => Some("a coupled-inductor (K) element"),
+                's' => Some("a voltage-controlled switch"),
+                'w' => Some("a current-controlled switch"),
+                't' | 'o' | 'u' => Some("a transmission line"),
+                'z' => Some("a MESFET"),
+                'a' => Some("an XSPICE code model"),
+                'n' | 'p' | 'y' => Some("a device Resona does not implement"),
+                _ => None,
+            };
+            let e = st.err_tok(
+                name_tok,
+                format!("unknown element letter '{other}' in {}", st.quoted()),
+            );
+            return Err(match known {
+                Some(what) => e.with_hint(format!(
+                    "'{other}' is {what} in SPICE, which Resona does not support; {SUPPORTED}"
+                )),
+                None => e.with_hint(SUPPORTED),
+            });
+        }
+    };
+    Ok(Element {
+        name,
+        kind,
+        loc: st.loc_tok(name_tok),
+    })
+}
+
+fn two_nodes(st: &Stmt, toks: &[Token]) -> R<[String; 2]> {
+    Ok([
+        st.node(toks.first(), "first node")?,
+        st.node(toks.get(1), "second node")?,
+    ])
+}
+
+/// R, C, L: `n+ n- [value] [model] [k=v ...]`; PSpice's `n+ n- model value` is accepted
+/// too. Two bare words are read as value (a parameter name) then model.
+fn passive(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
+    let nodes = two_nodes(st, toks)?;
+    let tail = &toks[2..];
+    let k = st.first_kv(tail);
+    let pos = &tail[..k];
+    let mut value = None;
+    let mut model = None;
+    match pos {
+        [] => {}
+        [v] => value = Some(st.value(v)?),
+        [a, b] => {
+            if !st.is_value(a) && st.is_value(b) && a.kind == Kind::Word {
+                model = Some(st.lower(a));
+                value = Some(st.value(b)?);
+            } else if b.kind == Kind::Word && !st.is_value(b) {
+                value = Some(st.value(a)?);
+                model = Some(st.lower(b));
+            } else {
+                return Err(st.err_tok(b, format!("unexpected '{}'", st.text(b))));
+            }
+        }
+        [_, _, extra, ..] => {
+            return Err(st.err_tok(extra, format!("unexpected '{}'", st.text(extra))));
+        }
+    }
+    let mut ic = None;
+    let mut params = Vec::new();
+    let value_keys: &[&str] = match letter {
+        'r' => &["r", "resistance"],
+        'c' => &["c", "capacitance"],
+        _ => &["l", "inductance"],
+    };
+    for (key, tok, v) in st.kv_single(&tail[k..])? {
+        if value_keys.contains(&key.as_str()) {
+            if value.is_some() {
+                return Err(st.err_tok(&tok, format!("value given twice ('{key}=')")));
+            }
+            value = Some(v);
+        } else if key == "ic" && letter != 'r' {
+            ic = Some(v);
+        } else {
+            params.push((key, v));
+        }
+    }
+    let what = match letter {
+        'r' => "resistor",
+        'c' => "capacitor",
+        _ => "inductor",
+    };
+    Ok(match letter {
+        'r' => {
+            if value.is_none() && model.is_none() {
+                return Err(st
+                    .err_end(format!("{what} needs a value in {}", st.quoted()))
+                    .with_hint("write e.g. 'r1 a b 10k' or 'r1 a b r=10k'"));
+            }
+            ElementKind::Resistor {
+                nodes,
+                value,
+                model,
+                params,
+            }
+        }
+        _ => {
+            let Some(value) = value else {
+                return Err(st.err_end(format!("{what} needs a value in {}", st.quoted())));
+            };
+            if letter == 'c' {
+                ElementKind::Capacitor {
+                    nodes,
+                    value,
+                    model,
+                    ic,
+                    params,
+                }
+            } else {
+                ElementKind::Inductor {
+                    nodes,
+                    value,
+                    model,
+                    ic,
+                    params,
+                }
+            }
+        }
+    })
+}
+
+const SOURCE_WORDS: &[&str] = &[
+    "dc", "ac", "sin", "pulse", "pwl", "exp", "sffm", "am", "distof1", "distof2", "trnoise",
+    "trrandom",
+];
+
+fn is_source_word(st: &Stmt, t: &Token) -> bool {
+    t.kind == Kind::Word && SOURCE_WORDS.contains(&st.lower(t).as_str())
+}
+
+/// V and I: `[[DC] v] [AC mag [phase]] [SIN(...) | PULSE(...) | PWL(...) [r=..] [td=..] |
+/// EXP(...)]`, waveform parentheses optional, commas allowed.
+fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
+    let mut spec = SourceSpec::default();
+    let mut i = 0;
+    let value_here = |i: usize| {
+        toks.get(i).filter(|t| match t.kind {
+            Kind::Word => !is_source_word(st, t) && !st.is_kv_at(toks, i),
+            Kind::Brace | Kind::Quote => true,
+            _ => false,
+        })
+    };
+    while i < toks.len() {
+        let t = &toks[i];
+        if st.is_kv_at(toks, i) {
+            let kvs = st.kv_single(&toks[i..])?;
+            for (key, tok, v) in kvs {
+                match (&mut spec.transient, key.as_str()) {
+                    (Some(TransientSource::Pwl { options, .. }), "r" | "td") => {
+                        options.push((key, v))
+                    }
+                    (_, "dc") if spec.dc.is_none() => spec.dc = Some(v),
+                    _ => {
+                        return Err(
+                            st.err_tok(&tok, format!("unexpected parameter '{key}=' on a source"))
+                        );
+                    }
+                }
+            }
+            break;
+        }
+        let word = if t.kind == Kind::Word {
+            st.lower(t)
+        } else {
+            String::new()
+        };
+        match word.as_str() {
+            "dc" => {
+                let Some(v) = value_here(i + 1) else {
+                    return Err(st.err_tok(t, "'DC' needs a value"));
+                };
+                if spec.dc.is_some() {
+                    return Err(st.err_tok(t, "DC value given twice"));
+                }
+                spec.dc = Some(st.value(v)?);
+                i += 2;
+            }
+            "ac" => {
+                i += 1;
+                let mag = match value_here(i) {
+                    Some(v) => {
+                        i += 1;
+                        st.value(v)?
+                    }
+                    None => Expr::Number(1.0),
+                };
+                let phase = match value_here(i) {
+                    Some(v) => {
+                        i += 1;
+                        Some(st.value(v)?)
+                    }
+                    None => None,
+                };
+                spec.ac = Some((mag, phase));
+            }
+            "sin" | "pulse" | "pwl" | "exp" => {
+                if spec.transient.is_some() {
+                    return Err(st.err_tok(t, "a source has at most one transient waveform"));
+                }
+                i += 1;
+                let (args, next) = if toks.get(i).is_some_and(|x| x.kind == Kind::LParen) {
+                    let close = matching_paren(toks, i).ok_or_else(|| {
+                        st.err_tok(
+                            &toks[i],
+                            format!("missing ')' after {}(", word.to_uppercase()),
+                        )
+                    })?;
+                    (st.flat_values(&toks[i + 1..close])?, close + 1)
+                } else {
+                    let mut j = i;
+                    let mut vals = Vec::new();
+                    while j < toks.len() {
+                        if toks[j].kind == Kind::Comma {
+                            j += 1;
+                            continue;
+                        }
+                        match value_here(j) {
+                            Some(v) => vals.push(st.value(v)?),
+                            None => break,
+                        }
+                        j += 1;
+                    }
+                    (vals, j)
+                };
+                spec.transient = Some(waveform(st, t, &word, args)?);
+                i = next;
+            }
+            "sffm" | "am" | "distof1" | "distof2" | "trnoise" | "trrandom" => {
+                return Err(st.err_tok(t, format!("source function '{word}' is not supported")));
+            }
+            _ => {
+                if value_here(i).is_some()
+                    && spec.dc.is_none()
+                    && spec.ac.is_none()
+                    && spec.transient.is_none()
+                {
+                    spec.dc = Some(st.value(t)?);
+                    i += 1;
+                } else {
+                    return Err(st.err_tok(
+                        t,
+                        format!("unexpected '{}' in source {}", st.text(t), st.quoted()),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(spec)
+}
+
+fn waveform(st: &Stmt, t: &Token, word: &str, args: Vec<Expr>) -> R<TransientSource> {
+    let n = args.len();
+    let check = |lo: usize, hi: usize, form: &str| {
+        if n < lo || n > hi {
+            Err(st.err_tok(
+                t,
+                format!(
+                    "{} takes {lo} to {hi} values ({form}), got {n}",
+                    word.to_uppercase()
+                ),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    Ok(match word {
+        "sin" => {
+            check(2, 6, "VO VA FREQ TD THETA PHASE")?;
+            TransientSource::Sin(args)
+        }
+        "pulse" => {
+            check(2, 8, "V1 V2 TD TR TF PW PER NP")?;
+            TransientSource::Pulse(args)
+        }
+        "exp" => {
+            check(2, 6, "V1 V2 TD1 TAU1 TD2 TAU2")?;
+            TransientSource::Exp(args)
+        }
+        _ => {
+            if n < 2 || n % 2 != 0 {
+                return Err(st.err_tok(t, format!("PWL needs time/value pairs, got {n} value(s)")));
+            }
+            let mut it = args.into_iter();
+            let mut points = Vec::with_capacity(n / 2);
+            while let (Some(a), Some(b)) = (it.next(), it.next()) {
+                points.push((a, b));
+            }
+            TransientSource::Pwl {
+                points,
+                options: Vec::new(),
+            }
+        }
+    })
+}
+
+/// Index of the `)` matching the `(` at `open`.
+fn matching_paren(toks: &[Token], open: usize) -> Option<usize> {
+    let mut depth = 0usize;
+    for (j, t) in toks.iter().enumerate().skip(open) {
+        match t.kind {
+            Kind::LParen => depth += 1,
+            Kind::RParen => {
+                depth = depth.saturating_sub(1);
+                if depth == 0 {
+                    return Some(j);
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Parses `POLY(k)` at `toks[0..]`; returns k and the index after `)`.
+fn poly_degree(st: &Stmt, toks: &[Token]) -> R<(usize, usize)> {
+    let (Some(open), Some(k), Some(close)) = (toks.get(1), toks.get(2), toks.get(3)) else {
+        return Err(st.err_tok(&toks[0], "POLY needs a dimension: POLY(k)"));
+    };
+    if open.kind != Kind::LParen || close.kind != Kind::RParen || k.kind != Kind::Word {
+        return Err(st.err_tok(&toks[0], "POLY needs a dimension: POLY(k)"));
+    }
+    let n = st
+        .text(k)
+        .parse::<usize>()
+        .ok()
+        .filter(|n| (1..=20).contains(n))
+        .ok_or_else(|| st.err_tok(k, format!("bad POLY dimension '{}'", st.text(k))))?;
+    Ok((n, 4))
+}
+
+fn is_word(toks: &[Token], i: usize) -> bool {
+    toks.get(i).is_some_and(|t| t.kind == Kind::Word)
+}
+
+/// E and G control laws after the two output nodes.
+fn voltage_control(st: &Stmt, toks: &[Token], letter: char) -> R<VoltageControl> {
+    let Some(first) = toks.first() else {
+        return Err(st.err_end(format!(
+            "missing controlling nodes and gain in {}",
+            st.quoted()
+        )));
+    };
+    let w = if first.kind == Kind::Word {
+        st.lower(first)
+    } else {
+        String::new()
+    };
+    let next_kind = toks.get(1).map(|t| t.kind);
+    let abm_word = w == "value" || (letter == 'e' && w == "vol") || (letter == 'g' && w == "cur");
+    if w == "poly" && next_kind == Some(Kind::LParen) {
+        let (k, mut i) = poly_degree(st, toks)?;
+        let mut control = Vec::with_capacity(k);
+        for _ in 0..k {
+            let t = toks.get(i);
+            if t.is_some_and(|t| t.kind == Kind::LParen) {
+                let a = st.node(toks.get(i + 1), "controlling node")?;
+                let mut j = i + 2;
+                if toks.get(j).is_some_and(|t| t.kind == Kind::Comma) {
+                    j += 1;
+                }
+                let b = st.node(toks.get(j), "controlling node")?;
+                match toks.get(j + 1) {
+                    Some(t) if t.kind == Kind::RParen => {}
+                    Some(t) => return Err(st.err_tok(t, "expected ')' after a control node pair")),
+                    None => return Err(st.err_end("expected ')' after a control node pair")),
+                }
+                control.push([a, b]);
+                i = j + 2;
+            } else {
+                let a = st.node(t, "controlling node")?;
+                let b = st.node(toks.get(i + 1), "controlling node")?;
+                control.push([a, b]);
+                i += 2;
+            }
+        }
+        let coeffs = st.flat_values(&toks[i.min(toks.len())..])?;
+        if coeffs.is_empty() {
+            return Err(st.err_end(format!("POLY({k}) needs coefficients")));
+        }
+        return Ok(VoltageControl::Poly { control, coeffs });
+    }
+    if abm_word
+        && matches!(
+            next_kind,
+            Some(Kind::Eq) | Some(Kind::Brace) | Some(Kind::Quote)
+        )
+    {
+        let mut i = 1;
+        if toks[i].kind == Kind::Eq {
+            i += 1;
+        }
+        return Ok(VoltageControl::Value(rest_expr(st, toks, i, "VALUE")?));
+    }
+    if w == "table" && toks.len() > 1 {
+        let input_tok = &toks[1];
+        let input = st.value(input_tok)?;
+        let mut i = 2;
+        if toks.get(i).is_some_and(|t| t.kind == Kind::Eq) {
+            i += 1;
+        }
+        let vals = st.flat_values(&toks[i.min(toks.len())..])?;
+        if vals.len() < 2 || vals.len() % 2 != 0 {
+            return Err(st.err_tok(
+                first,
+                format!("TABLE needs (x,y) pairs, got {} value(s)", vals.len()),
+            ));
+        }
+        let mut it = vals.into_iter();
+        let mut points = Vec::new();
+        while let (Some(a), Some(b)) = (it.next(), it.next()) {
+            points.push((a, b));
+        }
+        return Ok(VoltageControl::Table { input, points });
+    }
+    if matches!(w.as_str(), "laplace" | "freq" | "chebyshev") {
+        return Err(st.err_tok(
+            first,
+            format!("{} sources are not supported", w.to_uppercase()),
+        ));
+    }
+    match toks {
+        [a, b, g] if is_word(toks, 0) && is_word(toks, 1) => Ok(VoltageControl::Linear {
+            control: [st.lower(a), st.lower(b)],
+            gain: st.value(g)?,
+        }),
+        [_, _, _, extra, ..] => Err(st.err_tok(extra, format!("unexpected '{}'", st.text(extra)))),
+        _ => Err(st
+            .err_end(format!("expected 'nc+ nc- gain' in {}", st.quoted()))
+            .with_hint("linear form: E/G name n+ n- nc+ nc- gain; or POLY(k), VALUE={..}, TABLE")),
+    }
+}
+
+/// The expression from `toks[i]` on: one braced/quoted token, or the raw rest of the line.
+fn rest_expr(st: &Stmt, toks: &[Token], i: usize, what: &str) -> R<Expr> {
+    let Some(t) = toks.get(i) else {
+        return Err(st.err_end(format!("{what} needs an expression")));
+    };
+    if toks.len() == i + 1 {
+        return st.value(t);
+    }
+    st.expr_range(t.start, st.line.text.len())
+}
+
+/// F and H control laws after the two output nodes.
+fn current_control(st: &Stmt, toks: &[Token]) -> R<CurrentControl> {
+    let first_word = toks
+        .first()
+        .filter(|t| t.kind == Kind::Word)
+        .map(|t| st.lower(t));
+    if first_word.as_deref() == Some("poly") && toks.get(1).is_some_and(|t| t.kind == Kind::LParen)
+    {
+        let (k, mut i) = poly_degree(st, toks)?;
+        let mut sources = Vec::with_capacity(k);
+        while sources.len() < k {
+            match toks.get(i) {
+                Some(t) if matches!(t.kind, Kind::Comma | Kind::LParen | Kind::RParen) => {}
+                t => sources.push(st.node(t, "controlling source name")?),
+            }
+            i += 1;
+        }
+        let coeffs = st.flat_values(&toks[i.min(toks.len())..])?;
+        if coeffs.is_empty() {
+            return Err(st.err_end(format!("POLY({k}) needs coefficients")));
+        }
+        return Ok(CurrentControl::Poly { sources, coeffs });
+    }
+    match toks {
+        [s, g] if s.kind == Kind::Word => Ok(CurrentControl::Linear {
+            source: st.lower(s),
+            gain: st.value(g)?,
+        }),
+        [_, _, extra, ..] => Err(st.err_tok(extra, format!("unexpected '{}'", st.text(extra)))),
+        _ => Err(st
+            .err_end(format!("expected 'vsrc gain' in {}", st.quoted()))
+            .with_hint("F/H name n+ n- vsrc gain, or POLY(k) v1 .. vk coefficients")),
+    }
+}
+
+/// `B n+ n- V={expr}` / `I={expr}` (or the unbraced expression to the end of the line).
+fn behavioral(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
+    let nodes = two_nodes(st, toks)?;
+    let tail = &toks[2..];
+    let Some(kw) = tail.first() else {
+        return Err(st.err_end("B source needs V={expr} or I={expr}"));
+    };
+    let output = match st.lower(kw).as_str() {
+        "v" if kw.kind == Kind::Word => BehavioralOutput::Voltage,
+        "i" if kw.kind == Kind::Word => BehavioralOutput::Current,
+        _ => {
+            return Err(st.err_tok(kw, "B source needs V={expr} or I={expr}"));
+        }
+    };
+    if tail.get(1).map(|t| t.kind) != Some(Kind::Eq) {
+        return Err(st.err_tok(kw, "expected '=' after V or I"));
+    }
+    let Some(e) = tail.get(2) else {
+        return Err(st.err_end("B source needs an expression"));
+    };
+    let braced = matches!(e.kind, Kind::Brace | Kind::Quote);
+    if braced && st.first_kv(&tail[3..]) == 0 {
+        let expr = st.value(e)?;
+        let params = st
+            .kv_single(&tail[3..])?
+            .into_iter()
+            .map(|(k, _, v)| (k, v))
+            .collect();
+        return Ok(ElementKind::Behavioral {
+            nodes,
+            output,
+            expr,
+            params,
+        });
+    }
+    let expr = rest_expr(st, tail, 2, "B source")?;
+    Ok(ElementKind::Behavioral {
+        nodes,
+        output,
+        expr,
+        params: Vec::new(),
+    })
+}
+
+/// D, J, Q. For Q the substrate rule is: after the three terminal nodes, if the second
+/// positional token is a bare word that is neither a number nor `off`, the first is the
+/// substrate node and the second the model; otherwise the first is the model. (So an area
+/// given as a bare parameter name must be braced: `q1 c b e qmod {a}`.)
+fn semiconductor(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
+    let n_nodes = if letter == 'd' { 2 } else { 3 };
+    let mut nodes = Vec::with_capacity(3);
+    for i in 0..n_nodes {
+        nodes.push(st.node(toks.get(i), "node")?);
+    }
+    let tail = &toks[n_nodes.min(toks.len())..];
+    let k = st.first_kv(tail);
+    let pos = &tail[..k];
+    let is_flag = |t: &Token| t.kind == Kind::Word && st.lower(t) == "off";
+    let bare = |t: &Token| t.kind == Kind::Word && !st.is_value(t) && !is_flag(t);
+    let (substrate, model_idx) =
+        if letter == 'q' && pos.len() >= 2 && bare(&pos[0]) && bare(&pos[1]) {
+            (Some(st.lower(&pos[0])), 1)
+        } else {
+            (None, 0)
+        };
+    let Some(model_tok) = pos.get(model_idx) else {
+        return Err(st.err_end(format!("missing model name in {}", st.quoted())));
+    };
+    if !bare(model_tok) {
+        return Err(st.err_tok(
+            model_tok,
+            format!("expected a model name, found '{}'", st.text(model_tok)),
+        ));
+    }
+    let model = st.lower(model_tok);
+    let mut area = None;
+    let mut off = false;
+    for t in &pos[model_idx + 1..] {
+        if is_flag(t) {
+            off = true;
+        } else if area.is_none() && t.kind != Kind::Eq {
+            area = Some(st.value(t)?);
+        } else {
+            return Err(st.err_tok(t, format!("unexpected '{}'", st.text(t))));
+        }
+    }
+    let mut ic = Vec::new();
+    let mut params = Vec::new();
+    for kv in st.kv_groups(&tail[k..])? {
+        match kv.key.as_str() {
+            "ic" => ic = kv.values,
+            "area" if kv.values.len() == 1 => area = kv.values.into_iter().next(),
+            _ if kv.values.len() == 1 => params.push((
+                kv.key,
+                kv.values.into_iter().next().unwrap_or(Expr::Number(0.0)),
+            )),
+            _ => return Err(st.err_tok(&kv.tok, format!("'{}' takes one value", kv.key))),
+        }
+    }
+    let mut it = nodes.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    Ok(match letter {
+        'd' => {
+            if ic.len() > 1 {
+                return Err(st.err_end("a diode takes one initial condition"));
+            }
+            ElementKind::Diode {
+                nodes: [next(), next()],
+                model,
+                area,
+                off,
+                ic: ic.into_iter().next(),
+                params,
+            }
+        }
+        'j' => ElementKind::Jfet {
+            nodes: [next(), next(), next()],
+            model,
+            area,
+            off,
+            ic,
+            params,
+        },
+        _ => ElementKind::Bjt {
+            nodes: [next(), next(), next()],
+            substrate,
+            model,
+            area,
+            off,
+            ic,
+            params,
+        },
+    })
+}
+
+/// `X n1 ... nk subckt [params:] [k=v ...]`: the subcircuit is the last word before the
+/// first `k=v` or `params:`.
+fn instance(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
+    let kv = st.first_kv(toks);
+    let params_at = toks
+        .iter()
+        .position(|t| t.kind == Kind::Word && st.lower(t).starts_with("params:"))
+        .unwrap_or(toks.len());
+    let cut = kv.min(params_at);
+    let pos = &toks[..cut];
+    let Some((sub, node_toks)) = pos.split_last() else {
+        return Err(st.err_end(format!("missing subcircuit name in {}", st.quoted())));
+    };
+    let mut nodes = Vec::with_capacity(node_toks.len());
+    for t in node_toks {
+        nodes.push(st.node(Some(t), "node")?);
+    }
+    let subckt = st.node(Some(sub), "subcircuit name")?;
+    let mut rest = &toks[cut..];
+    if let Some(t) = rest.first() {
+        if t.kind == Kind::Word && st.lower(t) == "params:" {
+            rest = &rest[1..];
+        }
+    }
+    let params = st
+        .kv_single(rest)?
+        .into_iter()
+        .map(|(k, _, v)| (k, v))
+        .collect();
+    Ok(ElementKind::Instance {
+        nodes,
+        subckt,
+        params,
+    })
+}

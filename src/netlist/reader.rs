@@ -1,0 +1,494 @@
+//! The statement loop: includes, library sections, subcircuit nesting, dispatch.
+
+use super::ParseOptions;
+use super::directive;
+use super::element::parse_element;
+use super::error::{NetlistError, clip};
+use super::source::{Line, SourceFile, build};
+use super::stmt::{R, Stmt};
+use super::token::{Kind, tokenize};
+use super::types::*;
+use crate::diag::Loc;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Deepest `.include` / `.lib` nesting accepted.
+pub const MAX_INCLUDE_DEPTH: usize = 64;
+
+/// Directives kept as [`Directive::Other`] with a warning.
+const NOT_RUN: &[&str] = &[
+    ".four",
+    ".meas",
+    ".measure",
+    ".ac",
+    ".dc",
+    ".step",
+    ".noise",
+    ".tf",
+    ".sens",
+    ".pz",
+    ".disto",
+    ".plot",
+    ".width",
+    ".backanno",
+    ".csparam",
+    ".save_all",
+];
+
+const KNOWN: &str = ".subckt .ends .param .func .include .inc .lib .endl .model .options \
+                     .tran .op .ic .nodeset .save .print .probe .temp .global .title .control \
+                     .end, and (not run) .four .meas .ac .dc .step .noise .tf";
+
+struct Scope {
+    name: String,
+    pins: Vec<String>,
+    params: Vec<ParamDef>,
+    body: Body,
+    loc: Loc,
+    source_line: Option<String>,
+}
+
+/// One file on the include chain.
+struct Frame {
+    canonical: Option<PathBuf>,
+    section: Option<String>,
+    display: String,
+}
+
+pub(crate) struct Reader<'o> {
+    opts: &'o ParseOptions,
+    warnings: Vec<Warning>,
+    scopes: Vec<Scope>,
+    funcs: HashMap<String, usize>,
+    chain: Vec<Frame>,
+    title: Option<String>,
+}
+
+impl<'o> Reader<'o> {
+    pub fn new(opts: &'o ParseOptions) -> Self {
+        Reader {
+            opts,
+            warnings: Vec::new(),
+            scopes: vec![Scope {
+                name: String::new(),
+                pins: Vec::new(),
+                params: Vec::new(),
+                body: Body::default(),
+                loc: Loc::new(Arc::from(""), 0, 0),
+                source_line: None,
+            }],
+            funcs: HashMap::new(),
+            chain: Vec::new(),
+            title: None,
+        }
+    }
+
+    /// Reads a top-level file (its first line is the title) and returns the deck.
+    pub fn read_top(
+        mut self,
+        file: &SourceFile,
+        dir: &Path,
+        canonical: Option<PathBuf>,
+    ) -> R<Deck> {
+        self.chain.push(Frame {
+            canonical,
+            section: None,
+            display: file.name.to_string(),
+        });
+        self.process(file, 0, file.lines.len(), dir)?;
+        self.chain.pop();
+        let top = self.scopes.pop().map(|s| s.body).unwrap_or_default();
+        Ok(Deck {
+            title: self
+                .title
+                .or_else(|| file.title.clone())
+                .unwrap_or_default(),
+            body: top,
+            warnings: self.warnings,
+        })
+    }
+
+    fn body(&mut self) -> &mut Body {
+        // There is always the top scope.
+        let n = self.scopes.len();
+        &mut self.scopes[n - 1].body
+    }
+
+    fn warn(&mut self, loc: Loc, message: impl Into<String>) {
+        self.warnings.push(Warning {
+            loc,
+            message: message.into(),
+        });
+    }
+
+    /// Processes logical lines `from..to` of `file`; `dir` resolves relative includes.
+    fn process(&mut self, file: &SourceFile, from: usize, to: usize, dir: &Path) -> R<()> {
+        let entry_depth = self.scopes.len();
+        let mut i = from;
+        while i < to {
+            let line = &file.lines[i];
+            i += 1;
+            let toks = match tokenize(&line.text) {
+                Ok(t) => t,
+                Err((off, len, msg)) => {
+                    let st = Stmt {
+                        file,
+                        line,
+                        toks: Vec::new(),
+                        funcs: &self.funcs,
+                    };
+                    return Err(st.err_at(off, len, msg));
+                }
+            };
+            let st = Stmt {
+                file,
+                line,
+                toks,
+                funcs: &self.funcs,
+            };
+            if line.orphan {
+                return Err(st
+                    .err_at(0, 1, "continuation line '+' without a statement to continue")
+                    .with_hint("a '+' line continues the previous statement; the title line cannot be continued"));
+            }
+            let Some(first) = st.toks.first().copied() else {
+                continue;
+            };
+            let head = st.lower(&first);
+            if first.kind != Kind::Word || !head.starts_with('.') {
+                let el = parse_element(&st)?;
+                self.body().elements.push(el);
+                continue;
+            }
+            let loc = st.loc();
+            match head.as_str() {
+                ".end" => break,
+                ".control" => {
+                    let mut j = i;
+                    while j < to && !first_word_is(&file.lines[j].text, ".endc") {
+                        j += 1;
+                    }
+                    if j >= to {
+                        self.warn(
+                            loc,
+                            ".control block without .endc: skipped to the end of the file",
+                        );
+                    } else {
+                        self.warn(
+                            loc,
+                            ".control ... .endc block skipped (ngspice scripting is not supported)",
+                        );
+                    }
+                    i = (j + 1).min(to.max(i));
+                }
+                ".endc" => self.warn(loc, "stray .endc ignored"),
+                ".endl" => self.warn(loc, "stray .endl ignored"),
+                ".title" => {
+                    let t = st.line.text[first.end..].trim().to_string();
+                    self.title = Some(t);
+                }
+                ".include" | ".inc" => {
+                    let (name, off, len) = path_arg(&st, first.end);
+                    if name.is_empty() {
+                        return Err(st.err_tok(&first, ".include needs a file name"));
+                    }
+                    self.include(file, line, &name, off, len, dir, None)?;
+                }
+                ".lib" => {
+                    let (name, off, len) = path_arg(&st, first.end);
+                    let quoted =
+                        off > 0 && matches!(st.line.text.as_bytes()[off - 1], b'"' | b'\'');
+                    let after = off + len + usize::from(quoted);
+                    let section = st.line.text.get(after..).unwrap_or("").trim();
+                    let section = section.trim_matches(['"', '\'']).to_lowercase();
+                    if name.is_empty() {
+                        return Err(st.err_tok(&first, ".lib needs a file name (and a section)"));
+                    }
+                    if !section.is_empty() {
+                        self.include(file, line, &name, off, len, dir, Some(section))?;
+                    } else {
+                        // `.lib name` alone: a section definition here (skip it unless
+                        // requested) or, without a matching `.endl`, PSpice's whole-file form.
+                        let mut j = i;
+                        while j < to && !first_word_is(&file.lines[j].text, ".endl") {
+                            j += 1;
+                        }
+                        if j < to {
+                            i = j + 1;
+                        } else {
+                            self.include(file, line, &name, off, len, dir, None)?;
+                        }
+                    }
+                }
+                ".subckt" => {
+                    let (name, pins, params) = directive::subckt_header(&st)?;
+                    let source_line = file.phys_line(loc.line).map(str::to_string);
+                    self.scopes.push(Scope {
+                        name,
+                        pins,
+                        params,
+                        body: Body::default(),
+                        loc,
+                        source_line,
+                    });
+                }
+                ".ends" => {
+                    if self.scopes.len() <= entry_depth {
+                        let msg = if self.scopes.len() > 1 {
+                            ".ends closes a .subckt opened in another file"
+                        } else {
+                            ".ends without a matching .subckt"
+                        };
+                        return Err(st.err_tok(&first, msg));
+                    }
+                    let Some(scope) = self.scopes.pop() else {
+                        return Err(st.err_tok(&first, ".ends without a matching .subckt"));
+                    };
+                    if let Some(t) = st.toks.get(1) {
+                        let n = st.lower(t);
+                        if n != scope.name {
+                            self.warn(
+                                st.loc_tok(t),
+                                format!(".ends {n} closes .subckt {}", scope.name),
+                            );
+                        }
+                    }
+                    let sub = Subckt {
+                        name: scope.name,
+                        pins: scope.pins,
+                        params: scope.params,
+                        body: scope.body,
+                        loc: scope.loc,
+                    };
+                    self.body().subckts.push(sub);
+                }
+                ".param" | ".params" => {
+                    let defs = directive::param(&st)?;
+                    self.body().params.extend(defs);
+                }
+                ".func" => {
+                    let f = directive::func(&st)?;
+                    drop(st);
+                    self.funcs.insert(f.name.clone(), f.args.len());
+                    self.body().funcs.push(f);
+                }
+                ".model" => {
+                    let m = directive::model(&st)?;
+                    self.body().models.push(m);
+                }
+                ".options" | ".option" | ".opt" | ".opts" => {
+                    let d = directive::options(&st)?;
+                    self.body().directives.push(d);
+                }
+                ".tran" => {
+                    let d = directive::tran(&st)?;
+                    self.body().directives.push(d);
+                }
+                ".op" => self.body().directives.push(Directive::Op { loc }),
+                ".ic" => {
+                    let items = directive::node_values(&st)?;
+                    self.body().directives.push(Directive::Ic { items, loc });
+                }
+                ".nodeset" => {
+                    let items = directive::node_values(&st)?;
+                    self.body()
+                        .directives
+                        .push(Directive::Nodeset { items, loc });
+                }
+                ".save" | ".print" | ".probe" => {
+                    let d = directive::save(&st)?;
+                    self.body().directives.push(d);
+                }
+                ".temp" => {
+                    let d = directive::temp(&st)?;
+                    self.body().directives.push(d);
+                }
+                ".global" => {
+                    let d = directive::global(&st)?;
+                    self.body().directives.push(d);
+                }
+                name if NOT_RUN.contains(&name) => {
+                    let args = st.line.text[first.end..].trim().to_string();
+                    let name = name.to_string();
+                    self.warn(
+                        loc.clone(),
+                        format!("'{name}' is not run by Resona (kept as an unexecuted directive)"),
+                    );
+                    self.body()
+                        .directives
+                        .push(Directive::Other { name, args, loc });
+                }
+                other => {
+                    return Err(st
+                        .err_tok(&first, format!("unknown directive '{}'", clip(other, 40)))
+                        .with_hint(format!("known directives: {KNOWN}")));
+                }
+            }
+        }
+        if self.scopes.len() > entry_depth {
+            let Some(s) = self.scopes.last() else {
+                return Ok(());
+            };
+            let mut e = NetlistError::new(
+                s.loc.clone(),
+                format!("missing .ends for .subckt '{}'", s.name),
+            )
+            .with_hint("every .subckt needs a matching .ends in the same file");
+            e.source_line = s.source_line.clone();
+            e.span = 7;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Expands `.include name` (section `None`) or `.lib name section` in place.
+    #[allow(clippy::too_many_arguments)]
+    fn include(
+        &mut self,
+        file: &SourceFile,
+        line: &Line,
+        name: &str,
+        off: usize,
+        len: usize,
+        dir: &Path,
+        section: Option<String>,
+    ) -> R<()> {
+        let what = if section.is_some() {
+            ".lib"
+        } else {
+            ".include"
+        };
+        let no_funcs = HashMap::new();
+        let st = Stmt {
+            file,
+            line,
+            toks: Vec::new(),
+            funcs: &no_funcs,
+        };
+        if self.chain.len() >= MAX_INCLUDE_DEPTH {
+            return Err(st.err_at(
+                off,
+                len,
+                format!("{what} nested more than {MAX_INCLUDE_DEPTH} levels deep"),
+            ));
+        }
+        let candidates = self.candidates(name, dir);
+        let Some(path) = candidates.iter().find(|p| p.is_file()).cloned() else {
+            let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+            return Err(st
+                .err_at(off, len, format!("cannot find {what} file '{name}'"))
+                .with_hint(format!("tried: {}", tried.join(", "))));
+        };
+        let canonical = std::fs::canonicalize(&path).ok();
+        let display = path.display().to_string();
+        if let Some(c) = &canonical {
+            if self
+                .chain
+                .iter()
+                .any(|f| f.canonical.as_ref() == Some(c) && f.section == section)
+            {
+                let mut names: Vec<&str> = self.chain.iter().map(|f| f.display.as_str()).collect();
+                names.push(&display);
+                return Err(st
+                    .err_at(
+                        off,
+                        len,
+                        format!("recursive {what}: {}", names.join(" -> ")),
+                    )
+                    .with_hint("a file may not include itself, directly or indirectly"));
+            }
+        }
+        let bytes = std::fs::read(&path).map_err(|e| {
+            st.err_at(
+                off,
+                len,
+                format!("cannot read {what} file '{display}': {e}"),
+            )
+        })?;
+        let inc = build(Arc::from(display.as_str()), &bytes, false);
+        let (from, to) = match &section {
+            None => (0, inc.lines.len()),
+            Some(sec) => find_section(&inc, sec).ok_or_else(|| {
+                st.err_at(
+                    off,
+                    len,
+                    format!("section '{sec}' not found in library '{display}'"),
+                )
+                .with_hint("the file should contain '.lib SECTION' ... '.endl'")
+            })?,
+        };
+        self.chain.push(Frame {
+            canonical,
+            section,
+            display,
+        });
+        let sub_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let r = self.process(&inc, from, to, &sub_dir);
+        self.chain.pop();
+        r
+    }
+
+    /// Where to look for an include: the including file's directory, then `include_dirs`;
+    /// backslashes are also tried as `/`.
+    fn candidates(&self, name: &str, dir: &Path) -> Vec<PathBuf> {
+        let mut names = vec![name.to_string()];
+        if name.contains('\\') {
+            names.push(name.replace('\\', "/"));
+        }
+        let mut out = Vec::new();
+        for n in &names {
+            let p = Path::new(n);
+            if p.is_absolute() {
+                out.push(p.to_path_buf());
+                continue;
+            }
+            out.push(dir.join(p));
+            for d in &self.opts.include_dirs {
+                out.push(d.join(p));
+            }
+        }
+        out.dedup();
+        out
+    }
+}
+
+/// The file-name argument starting after byte `from`: quoted (case and spaces kept) or the
+/// next whitespace-free word. Returns the name, its offset and its length.
+fn path_arg(st: &Stmt, from: usize) -> (String, usize, usize) {
+    let text = &st.line.text;
+    let rest = &text[from..];
+    let lead = rest.len() - rest.trim_start().len();
+    let start = from + lead;
+    let r = &text[start..];
+    if let Some(q) = r.chars().next().filter(|c| *c == '"' || *c == '\'') {
+        if let Some(end) = r[1..].find(q) {
+            return (r[1..1 + end].to_string(), start + 1, end);
+        }
+    }
+    let end = r.find(|c: char| c.is_whitespace()).unwrap_or(r.len());
+    (r[..end].to_string(), start, end)
+}
+
+fn first_word_is(text: &str, word: &str) -> bool {
+    text.split_whitespace()
+        .next()
+        .is_some_and(|w| w.eq_ignore_ascii_case(word))
+}
+
+/// Lines strictly between `.lib SECTION` and the next `.endl`.
+fn find_section(file: &SourceFile, section: &str) -> Option<(usize, usize)> {
+    let start = file.lines.iter().position(|l| {
+        let mut w = l.text.split_whitespace();
+        w.next().is_some_and(|x| x.eq_ignore_ascii_case(".lib"))
+            && w.next()
+                .is_some_and(|x| x.trim_matches(['"', '\'']).eq_ignore_ascii_case(section))
+            && w.next().is_none()
+    })? + 1;
+    let end = file.lines[start..]
+        .iter()
+        .position(|l| first_word_is(&l.text, ".endl"))
+        .map(|p| p + start)
+        .unwrap_or(file.lines.len());
+    Some((start, end))
+}

@@ -1,0 +1,282 @@
+//! One statement being parsed: its tokens, location mapping and value helpers.
+
+use super::error::{NetlistError, clip};
+use super::source::{Line, SourceFile};
+use super::token::{Kind, Token};
+use crate::diag::Loc;
+use crate::expr::{Expr, parse_expr_with, parse_number};
+use std::collections::HashMap;
+
+/// A `key = value[, value ...]` group.
+pub(crate) struct Kv {
+    /// Lowercase key.
+    pub key: String,
+    /// The key token.
+    pub tok: Token,
+    /// Comma-separated values (at least one).
+    pub values: Vec<Expr>,
+}
+
+/// A statement under parse.
+pub(crate) struct Stmt<'a> {
+    pub file: &'a SourceFile,
+    pub line: &'a Line,
+    pub toks: Vec<Token>,
+    pub funcs: &'a HashMap<String, usize>,
+}
+
+pub(crate) type R<T> = Result<T, NetlistError>;
+
+impl<'a> Stmt<'a> {
+    /// The text of a token.
+    pub fn text(&self, t: &Token) -> &'a str {
+        &self.line.text[t.start..t.end]
+    }
+
+    /// The lowercase text of a token.
+    pub fn lower(&self, t: &Token) -> String {
+        self.text(t).to_lowercase()
+    }
+
+    /// The location of byte `off` of the line text.
+    pub fn loc_at(&self, off: usize) -> Loc {
+        let (line, col) = self.line.pos(off);
+        Loc::new(self.file.name.clone(), line, col)
+    }
+
+    /// The statement's location (its first token).
+    pub fn loc(&self) -> Loc {
+        self.loc_at(self.toks.first().map(|t| t.start).unwrap_or(0))
+    }
+
+    /// The location of a token.
+    pub fn loc_tok(&self, t: &Token) -> Loc {
+        self.loc_at(t.start)
+    }
+
+    /// An error at byte `off` underlining `len` bytes.
+    pub fn err_at(&self, off: usize, len: usize, msg: impl Into<String>) -> NetlistError {
+        let loc = self.loc_at(off);
+        let source_line = self.file.phys_line(loc.line).map(str::to_string);
+        NetlistError {
+            loc,
+            message: msg.into(),
+            source_line,
+            hint: None,
+            span: u32::try_from(len.max(1)).unwrap_or(1),
+        }
+    }
+
+    /// An error at a token.
+    pub fn err_tok(&self, t: &Token, msg: impl Into<String>) -> NetlistError {
+        self.err_at(t.start, t.end - t.start, msg)
+    }
+
+    /// An error just past the last token (for "missing ..." errors).
+    pub fn err_end(&self, msg: impl Into<String>) -> NetlistError {
+        let end = self.toks.last().map(|t| t.end).unwrap_or(0);
+        let e = self.err_at(end.saturating_sub(1), 1, msg);
+        NetlistError {
+            loc: Loc {
+                col: e.loc.col + 1,
+                ..e.loc
+            },
+            ..e
+        }
+    }
+
+    /// The statement text quoted for messages.
+    pub fn quoted(&self) -> String {
+        format!("\"{}\"", clip(self.line.text.trim(), 60))
+    }
+
+    /// Parses the text in byte range `start..end` of the line as an expression. A range
+    /// that is exactly one `{...}` or quoted token is parsed without its delimiters.
+    pub fn expr_range(&self, start: usize, end: usize) -> R<Expr> {
+        let raw = &self.line.text[start..end];
+        let trimmed = raw.trim_end();
+        let (s, off) = if trimmed.len() >= 2
+            && ((trimmed.starts_with('\'') && trimmed.ends_with('\''))
+                || (trimmed.starts_with('"') && trimmed.ends_with('"')))
+            && !trimmed[1..trimmed.len() - 1].contains(['\'', '"'])
+        {
+            (&trimmed[1..trimmed.len() - 1], start + 1)
+        } else {
+            (trimmed, start)
+        };
+        let funcs = self.funcs;
+        parse_expr_with(s, &|n| funcs.get(n).copied()).map_err(|e| {
+            let at = off + e.offset.min(s.len());
+            let len = s[e.offset.min(s.len())..]
+                .split(|c: char| c.is_whitespace())
+                .next()
+                .map(str::len)
+                .unwrap_or(1);
+            self.err_at(
+                at,
+                len,
+                format!("bad expression '{}': {}", clip(s, 60), e.message),
+            )
+        })
+    }
+
+    /// Parses one token as a value: a number, `{expr}`, `'expr'` or an unbraced expression
+    /// word (a parameter name, `2*x`, ...).
+    pub fn value(&self, t: &Token) -> R<Expr> {
+        match t.kind {
+            Kind::Word => {
+                if let Some(v) = parse_number(self.text(t)) {
+                    return Ok(Expr::Number(v));
+                }
+                self.expr_range(t.start, t.end)
+            }
+            Kind::Brace | Kind::Quote => self.expr_range(t.start, t.end),
+            _ => Err(self.err_tok(t, format!("expected a value, found '{}'", self.text(t)))),
+        }
+    }
+
+    /// True if a token can only be a value: a number, `{...}` or a quoted expression.
+    pub fn is_value(&self, t: &Token) -> bool {
+        match t.kind {
+            Kind::Brace | Kind::Quote => true,
+            Kind::Word => parse_number(self.text(t)).is_some(),
+            _ => false,
+        }
+    }
+
+    /// True if `toks[i]` is a word followed by `=`.
+    pub fn is_kv_at(&self, toks: &[Token], i: usize) -> bool {
+        toks.get(i).is_some_and(|t| t.kind == Kind::Word)
+            && toks.get(i + 1).is_some_and(|t| t.kind == Kind::Eq)
+    }
+
+    /// Index of the first `word =` at parenthesis depth 0, or `toks.len()`.
+    pub fn first_kv(&self, toks: &[Token]) -> usize {
+        let mut depth = 0i32;
+        for i in 0..toks.len() {
+            match toks[i].kind {
+                Kind::LParen => depth += 1,
+                Kind::RParen => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 && self.is_kv_at(toks, i) {
+                return i;
+            }
+        }
+        toks.len()
+    }
+
+    /// A node name from a token (lowercase).
+    pub fn node(&self, t: Option<&Token>, what: &str) -> R<String> {
+        match t {
+            Some(t) if t.kind == Kind::Word => Ok(self.lower(t)),
+            Some(t) => Err(self.err_tok(t, format!("expected {what}, found '{}'", self.text(t)))),
+            None => Err(self.err_end(format!("missing {what} in {}", self.quoted()))),
+        }
+    }
+
+    /// Parses `key = value[, value...]` groups separated by spaces or commas. A value runs
+    /// up to the next `word =` at parenthesis depth 0, so unbraced expressions may contain
+    /// spaces (`.param a = b + 1`).
+    pub fn kv_groups(&self, toks: &[Token]) -> R<Vec<Kv>> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < toks.len() {
+            if toks[i].kind == Kind::Comma {
+                i += 1;
+                continue;
+            }
+            if !self.is_kv_at(toks, i) {
+                return Err(self.err_tok(
+                    &toks[i],
+                    format!("expected name=value, found '{}'", self.text(&toks[i])),
+                ));
+            }
+            let key_tok = toks[i];
+            let key = self.lower(&key_tok);
+            let key = key.strip_prefix("params:").unwrap_or(&key).to_string();
+            let vstart = i + 2;
+            let mut j = vstart;
+            let mut depth = 0i32;
+            while j < toks.len() {
+                match toks[j].kind {
+                    Kind::LParen => depth += 1,
+                    Kind::RParen => depth -= 1,
+                    _ => {}
+                }
+                if depth <= 0 && j > vstart && self.is_kv_at(toks, j) {
+                    break;
+                }
+                j += 1;
+            }
+            let mut vend = j;
+            while vend > vstart && toks[vend - 1].kind == Kind::Comma {
+                vend -= 1;
+            }
+            if vend == vstart {
+                return Err(self.err_tok(&key_tok, format!("missing value for '{key}'")));
+            }
+            let mut values = Vec::new();
+            let mut gstart = vstart;
+            let mut depth = 0i32;
+            for k in vstart..=vend {
+                let at_end = k == vend;
+                if !at_end {
+                    match toks[k].kind {
+                        Kind::LParen => depth += 1,
+                        Kind::RParen => depth -= 1,
+                        _ => {}
+                    }
+                }
+                if at_end || (depth == 0 && toks[k].kind == Kind::Comma) {
+                    if gstart == k {
+                        return Err(self.err_tok(&toks[k.min(vend - 1)], "empty value"));
+                    }
+                    let (s, e) = (toks[gstart].start, toks[k - 1].end);
+                    let v = if k - gstart == 1 {
+                        self.value(&toks[gstart])?
+                    } else {
+                        self.expr_range(s, e)?
+                    };
+                    values.push(v);
+                    gstart = k + 1;
+                }
+            }
+            out.push(Kv {
+                key,
+                tok: key_tok,
+                values,
+            });
+            i = j;
+        }
+        Ok(out)
+    }
+
+    /// Like [`kv_groups`](Self::kv_groups) but every key must have exactly one value.
+    pub fn kv_single(&self, toks: &[Token]) -> R<Vec<(String, Token, Expr)>> {
+        let mut out = Vec::new();
+        for kv in self.kv_groups(toks)? {
+            if kv.values.len() != 1 {
+                return Err(self.err_tok(
+                    &kv.tok,
+                    format!("'{}' takes one value, got {}", kv.key, kv.values.len()),
+                ));
+            }
+            let v = kv.values.into_iter().next().unwrap_or(Expr::Number(0.0));
+            out.push((kv.key, kv.tok, v));
+        }
+        Ok(out)
+    }
+
+    /// Values from a list of tokens, ignoring parentheses and commas (`(0,0.5,0.5)`).
+    pub fn flat_values(&self, toks: &[Token]) -> R<Vec<Expr>> {
+        let mut out = Vec::new();
+        for t in toks {
+            match t.kind {
+                Kind::LParen | Kind::RParen | Kind::Comma => {}
+                _ => out.push(self.value(t)?),
+            }
+        }
+        Ok(out)
+    }
+}
