@@ -1,10 +1,16 @@
 //! Resona: a SPICE-compatible circuit simulator.
+//!
+//! Data flows netlist text → [`netlist`] (parsed deck) → [`elaborate`] (flat
+//! [`circuit`]) → [`analysis::System`] (MNA pattern and solver) → analyses
+//! ([`analysis::operating_point`], [`analysis::transient`]) → [`output`].
 
 pub mod analysis;
 pub mod circuit;
 pub mod devices;
 pub mod diag;
+pub mod elaborate;
 pub mod error;
 pub mod expr;
 pub mod mna;
+pub mod netlist;
 pub mod output;
