@@ -14,3 +14,4 @@ pub mod expr;
 pub mod mna;
 pub mod netlist;
 pub mod output;
+pub mod load;
