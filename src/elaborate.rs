@@ -8,14 +8,14 @@
 use crate::analysis::{Method, SimOptions, TransientOptions};
 use crate::circuit::{Circuit, CircuitBuilder, closest_name, is_ground};
 use crate::devices::{
-    Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device, Edge, EdgeKind,
-    Inductor, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
+    Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
+    Edge, EdgeKind, Inductor, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
 };
 use crate::diag::Loc;
 use crate::expr::{Env, Expr, Program};
 use crate::netlist::{
-    BehavioralOutput, Body, CurrentControl, Deck, Directive, Element, ElementKind, ModelDef, NetlistError,
-    OptionValue, SourceSpec, Subckt, TransientSource, VoltageControl, Warning,
+    BehavioralOutput, Body, CurrentControl, Deck, Directive, Element, ElementKind, ModelDef,
+    NetlistError, OptionValue, SourceSpec, Subckt, TransientSource, VoltageControl, Warning,
 };
 use std::collections::{HashMap, HashSet};
 
@@ -99,7 +99,10 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         if let Some(prev) = seen.insert(fe.name.clone(), fe.element.loc.clone()) {
             return Err(NetlistError::new(
                 fe.element.loc.clone(),
-                format!("duplicate element name '{}' (first defined at {prev})", fe.name),
+                format!(
+                    "duplicate element name '{}' (first defined at {prev})",
+                    fe.name
+                ),
             ));
         }
         for n in fe.nodes.iter().chain(&fe.control_nodes) {
@@ -141,7 +144,9 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         match d {
             Directive::Ic { items, loc } => {
                 for (node, e) in items {
-                    let i = circuit.node(node).ok_or_else(|| unknown_node(&circuit, node, loc))?;
+                    let i = circuit
+                        .node(node)
+                        .ok_or_else(|| unknown_node(&circuit, node, loc))?;
                     ic.push((i, global.eval(e, loc)?));
                 }
             }
@@ -219,7 +224,10 @@ fn positive(v: f64, what: &str, loc: &Loc) -> Result<f64, NetlistError> {
     if v > 0.0 && v.is_finite() {
         Ok(v)
     } else {
-        Err(NetlistError::new(loc.clone(), format!("{what} must be positive and finite, got {v}")))
+        Err(NetlistError::new(
+            loc.clone(),
+            format!("{what} must be positive and finite, got {v}"),
+        ))
     }
 }
 
@@ -297,7 +305,10 @@ impl Scope {
             ne
         })?;
         if !v.is_finite() {
-            return Err(NetlistError::new(loc.clone(), format!("value is not finite ({v})")));
+            return Err(NetlistError::new(
+                loc.clone(),
+                format!("value is not finite ({v})"),
+            ));
         }
         Ok(v)
     }
@@ -317,7 +328,8 @@ impl Scope {
         _loc: Option<&Loc>,
     ) -> Result<(), NetlistError> {
         for f in funcs {
-            self.funcs.insert(f.name.clone(), (f.args.clone(), f.body.clone()));
+            self.funcs
+                .insert(f.name.clone(), (f.args.clone(), f.body.clone()));
         }
         let mut pending: Vec<&crate::netlist::ParamDef> = params.iter().collect();
         // Repeatedly evaluate what can be evaluated; bounded by the count.
@@ -328,7 +340,10 @@ impl Scope {
             let mut rest = Vec::new();
             let mut progressed = false;
             for p in pending {
-                if self.values.contains_key(&p.name) && self.parent.is_none() && self.is_override(&p.name) {
+                if self.values.contains_key(&p.name)
+                    && self.parent.is_none()
+                    && self.is_override(&p.name)
+                {
                     progressed = true;
                     continue;
                 }
@@ -412,13 +427,13 @@ impl<'a> Flatten<'a, '_> {
             models.extend(d.models.iter());
         }
         for d in &body.directives {
-            if !prefix.is_empty() {
-                if let Directive::Tran { loc, .. } | Directive::Op { loc } = d {
-                    self.warnings.push(Warning {
-                        loc: loc.clone(),
-                        message: "analysis directive inside a subcircuit is ignored".into(),
-                    });
-                }
+            if let (false, Directive::Tran { loc, .. } | Directive::Op { loc }) =
+                (prefix.is_empty(), d)
+            {
+                self.warnings.push(Warning {
+                    loc: loc.clone(),
+                    message: "analysis directive inside a subcircuit is ignored".into(),
+                });
             }
         }
         for el in &body.elements {
@@ -434,10 +449,15 @@ impl<'a> Flatten<'a, '_> {
                     for d in defs {
                         names.extend(d.subckts.iter().map(|s| s.name.as_str()));
                     }
-                    let e = NetlistError::new(el.loc.clone(), format!("unknown subcircuit '{subckt}' in instance '{}'", el.name));
+                    let e = NetlistError::new(
+                        el.loc.clone(),
+                        format!("unknown subcircuit '{subckt}' in instance '{}'", el.name),
+                    );
                     match closest_name(subckt, names.into_iter()) {
                         Some(s) => e.with_hint(format!("did you mean '{s}'?")),
-                        None => e.with_hint("define it with .subckt or .include the file that does"),
+                        None => {
+                            e.with_hint("define it with .subckt or .include the file that does")
+                        }
                     }
                 })?;
                 if def.pins.len() != nodes.len() {
@@ -494,7 +514,14 @@ impl<'a> Flatten<'a, '_> {
                 let mut child_defs = defs.to_vec();
                 child_defs.push(&def.body);
                 let child_prefix = format!("{name}.");
-                self.body(&def.body, &child_defs, &child_prefix, &child_pins, &child, depth + 1)?;
+                self.body(
+                    &def.body,
+                    &child_defs,
+                    &child_prefix,
+                    &child_pins,
+                    &child,
+                    depth + 1,
+                )?;
                 continue;
             }
             let nodes = el
@@ -504,11 +531,15 @@ impl<'a> Flatten<'a, '_> {
                 .map(|n| self.map_node(n, prefix, pins))
                 .collect();
             let control_nodes = match &el.kind {
-                ElementKind::Vcvs { control, .. } | ElementKind::Vccs { control, .. } => match control {
-                    VoltageControl::Linear { control, .. } => control.to_vec(),
-                    VoltageControl::Poly { control, .. } => control.iter().flat_map(|c| c.iter().cloned()).collect(),
-                    _ => Vec::new(),
-                },
+                ElementKind::Vcvs { control, .. } | ElementKind::Vccs { control, .. } => {
+                    match control {
+                        VoltageControl::Linear { control, .. } => control.to_vec(),
+                        VoltageControl::Poly { control, .. } => {
+                            control.iter().flat_map(|c| c.iter().cloned()).collect()
+                        }
+                        _ => Vec::new(),
+                    }
+                }
                 _ => Vec::new(),
             }
             .into_iter()
@@ -619,7 +650,9 @@ fn build_device(
             let v = match (value, param(params, "r")) {
                 (Some(v), _) | (None, Some(v)) => fe.eval(v)?,
                 (None, None) => {
-                    let m = model.as_ref().and_then(|m| fe.models.iter().find(|d| &d.name == m));
+                    let m = model
+                        .as_ref()
+                        .and_then(|m| fe.models.iter().find(|d| &d.name == m));
                     match m.and_then(|m| param(&m.params, "r")) {
                         Some(v) => fe.eval(v)?,
                         None => return Err(fe.err(format!("resistor '{name}' has no value"))),
@@ -630,9 +663,16 @@ fn build_device(
                 Some(e) => fe.eval(e)?,
                 None => 1.0,
             };
-            Box::new(Resistor::new(name, n0, n1, finite_nonzero(fe, v, "resistance")? / m))
+            Box::new(Resistor::new(
+                name,
+                n0,
+                n1,
+                finite_nonzero(fe, v, "resistance")? / m,
+            ))
         }
-        ElementKind::Capacitor { value, ic, params, .. } => {
+        ElementKind::Capacitor {
+            value, ic, params, ..
+        } => {
             let m = match param(params, "m") {
                 Some(e) => fe.eval(e)?,
                 None => 1.0,
@@ -643,7 +683,14 @@ fn build_device(
         ElementKind::Inductor { value, ic, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
             let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
-            Box::new(Inductor::new(name, n0, n1, k, finite_nonzero(fe, fe.eval(value)?, "inductance")?, ic))
+            Box::new(Inductor::new(
+                name,
+                n0,
+                n1,
+                k,
+                finite_nonzero(fe, fe.eval(value)?, "inductance")?,
+                ic,
+            ))
         }
         ElementKind::VoltageSource { source, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
@@ -661,7 +708,9 @@ fn build_device(
                     let (cp, cn) = (fe.control_node(b, 0), fe.control_node(b, 1));
                     Box::new(Vcvs::new(name, n0, n1, cp, cn, k, fe.eval(gain)?))
                 }
-                VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, e)?,
+                VoltageControl::Value(e) => {
+                    behavioral(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, e)?
+                }
                 other => return Err(unsupported_control(fe, other)),
             }
         }
@@ -679,7 +728,9 @@ fn build_device(
                 Box::new(Cccs::new(name, n0, n1, kc, fe.eval(gain)?))
             }
             CurrentControl::Poly { .. } => {
-                return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
+                return Err(fe.err(format!(
+                    "POLY current-controlled sources are not supported yet ('{name}')"
+                )));
             }
         },
         ElementKind::Ccvs { control, .. } => {
@@ -690,7 +741,9 @@ fn build_device(
                     Box::new(Ccvs::new(name, n0, n1, kc, k, fe.eval(gain)?))
                 }
                 CurrentControl::Poly { .. } => {
-                    return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
+                    return Err(fe.err(format!(
+                        "POLY current-controlled sources are not supported yet ('{name}')"
+                    )));
                 }
             }
         }
@@ -704,7 +757,9 @@ fn build_device(
             behavioral(fe, b, n0, n1, kind, expr)?
         }
         ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
-            return Err(fe.err(format!("semiconductor device '{name}' is not supported yet")));
+            return Err(fe.err(format!(
+                "semiconductor device '{name}' is not supported yet"
+            )));
         }
         ElementKind::Instance { .. } => unreachable!("instances are flattened"),
     })
@@ -716,7 +771,10 @@ fn unsupported_control(fe: &FlatElement, c: &VoltageControl) -> NetlistError {
         VoltageControl::Table { .. } => "TABLE",
         _ => "this",
     };
-    fe.err(format!("{what} controlled sources are not supported yet ('{}')", fe.name))
+    fe.err(format!(
+        "{what} controlled sources are not supported yet ('{}')",
+        fe.name
+    ))
 }
 
 /// Builds a behavioural source: parameters substituted, node and source names
@@ -734,7 +792,9 @@ fn behavioral(
         "time" | "temp" => None,
         _ => scope.lookup(name),
     });
-    let mapped = substituted.map_names(&|node| fe.map_node_name(node), &|src| fe.map_source_name(src));
+    let mapped = substituted.map_names(&|node| fe.map_node_name(node), &|src| {
+        fe.map_source_name(src)
+    });
     let mut inputs: Vec<BehavioralInput> = Vec::new();
     let mut error: Option<String> = None;
     let mut keys: Vec<Expr> = Vec::new();
@@ -746,9 +806,14 @@ fn behavioral(
                     Some(x) => b.node_index_or_none(x)?,
                     None => 0,
                 };
-                Some(BehavioralInput::Unknowns { plus: ia, minus: ib })
+                Some(BehavioralInput::Unknowns {
+                    plus: ia,
+                    minus: ib,
+                })
             }
-            Expr::Current(s) => b.branch_of(s).map(|k| BehavioralInput::Unknowns { plus: k, minus: 0 }),
+            Expr::Current(s) => b
+                .branch_of(s)
+                .map(|k| BehavioralInput::Unknowns { plus: k, minus: 0 }),
             Expr::Ident(i) if i == "time" => Some(BehavioralInput::Time),
             Expr::Ident(i) if i == "temp" => Some(BehavioralInput::Temperature),
             _ => None,
@@ -765,8 +830,16 @@ fn behavioral(
                 None => {
                     if error.is_none() {
                         error = Some(match e {
-                            Expr::Voltage(a, _) => format!("unknown node in '{}' of '{}'", describe_leaf(e, a), fe.name),
-                            Expr::Current(s) => format!("i({s}) in '{}': no such voltage source", fe.name),
+                            Expr::Voltage(a, _) => {
+                                format!(
+                                    "unknown node in '{}' of '{}'",
+                                    describe_leaf(e, a),
+                                    fe.name
+                                )
+                            }
+                            Expr::Current(s) => {
+                                format!("i({s}) in '{}': no such voltage source", fe.name)
+                            }
                             Expr::Ident(i) => format!("undefined parameter '{i}' in '{}'", fe.name),
                             _ => "unresolved input".into(),
                         });
@@ -780,7 +853,14 @@ fn behavioral(
     }
     let program = Program::compile(&mapped, &|leaf| keys.iter().position(|k| k == leaf))
         .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))?;
-    Ok(Box::new(Behavioral::new(fe.name.clone(), p, n, kind, program, inputs)))
+    Ok(Box::new(Behavioral::new(
+        fe.name.clone(),
+        p,
+        n,
+        kind,
+        program,
+        inputs,
+    )))
 }
 
 fn describe_leaf(_e: &Expr, a: &str) -> String {
@@ -801,7 +881,10 @@ fn source_values(
     };
     let args = |v: &Vec<Expr>, max: usize, what: &str| -> Result<Vec<f64>, NetlistError> {
         if v.len() > max {
-            return Err(fe.err(format!("{what} takes at most {max} values, got {}", v.len())));
+            return Err(fe.err(format!(
+                "{what} takes at most {max} values, got {}",
+                v.len()
+            )));
         }
         v.iter().map(|e| fe.eval(e)).collect()
     };
@@ -827,7 +910,12 @@ fn source_values(
             if a.len() < 2 {
                 return Err(fe.err(format!("PULSE of '{}' needs at least V1 V2", fe.name)));
             }
-            let g = |k: usize, d: f64| a.get(k).copied().filter(|x| *x != 0.0 || k < 3).unwrap_or(d);
+            let g = |k: usize, d: f64| {
+                a.get(k)
+                    .copied()
+                    .filter(|x| *x != 0.0 || k < 3)
+                    .unwrap_or(d)
+            };
             let tr = g(3, tstep);
             let tf = g(4, tstep);
             let pw = g(5, tstop);
@@ -837,8 +925,16 @@ fn source_values(
                 v1: a[0],
                 v2: a[1],
                 td: g(2, 0.0),
-                tr: if tr > 0.0 { tr } else { tstop.max(1e-12) * 1e-6 },
-                tf: if tf > 0.0 { tf } else { tstop.max(1e-12) * 1e-6 },
+                tr: if tr > 0.0 {
+                    tr
+                } else {
+                    tstop.max(1e-12) * 1e-6
+                },
+                tf: if tf > 0.0 {
+                    tf
+                } else {
+                    tstop.max(1e-12) * 1e-6
+                },
                 pw,
                 per,
                 np,
@@ -848,10 +944,13 @@ fn source_values(
             let mut pts = Vec::with_capacity(points.len());
             for (t, v) in points {
                 let (t, v) = (fe.eval(t)?, fe.eval(v)?);
-                if let Some(&(tp, _)) = pts.last() {
-                    if t < tp {
-                        return Err(fe.err(format!("PWL times of '{}' must not decrease ({t} after {tp})", fe.name)));
-                    }
+                if let Some(&(tp, _)) = pts.last()
+                    && t < tp
+                {
+                    return Err(fe.err(format!(
+                        "PWL times of '{}' must not decrease ({t} after {tp})",
+                        fe.name
+                    )));
                 }
                 pts.push((t, v));
             }
@@ -895,10 +994,48 @@ fn source_values(
 
 /// Option names Resona accepts and ignores (they tune other simulators).
 const IGNORED_OPTIONS: &[&str] = &[
-    "acct", "noacct", "list", "nolist", "node", "nonode", "opts", "nopage", "numdgt", "ingold", "post", "probe",
-    "pivrel", "pivtol", "keepopinfo", "savecurrents", "noinit", "brief", "warn", "maxwarns", "interp", "rshunt",
-    "cshunt", "defad", "defas", "defl", "defw", "limpts", "lvlcod", "lvltim", "itl3", "itl5", "itl6", "maxord",
-    "xmu", "autostop", "ngbehavior", "seed", "gminsteps", "srcsteps", "klu", "sparse",
+    "acct",
+    "noacct",
+    "list",
+    "nolist",
+    "node",
+    "nonode",
+    "opts",
+    "nopage",
+    "numdgt",
+    "ingold",
+    "post",
+    "probe",
+    "pivrel",
+    "pivtol",
+    "keepopinfo",
+    "savecurrents",
+    "noinit",
+    "brief",
+    "warn",
+    "maxwarns",
+    "interp",
+    "rshunt",
+    "cshunt",
+    "defad",
+    "defas",
+    "defl",
+    "defw",
+    "limpts",
+    "lvlcod",
+    "lvltim",
+    "itl3",
+    "itl5",
+    "itl6",
+    "maxord",
+    "xmu",
+    "autostop",
+    "ngbehavior",
+    "seed",
+    "gminsteps",
+    "srcsteps",
+    "klu",
+    "sparse",
 ];
 
 fn apply_options(
@@ -915,15 +1052,24 @@ fn apply_options(
                     let num = |v: &OptionValue| -> Result<f64, NetlistError> {
                         match v {
                             OptionValue::Number(e) => scope.eval(e, loc),
-                            OptionValue::Word(w) => Err(NetlistError::new(loc.clone(), format!("option '{k}' needs a number, got '{w}'"))),
-                            OptionValue::Flag => Err(NetlistError::new(loc.clone(), format!("option '{k}' needs a value"))),
+                            OptionValue::Word(w) => Err(NetlistError::new(
+                                loc.clone(),
+                                format!("option '{k}' needs a number, got '{w}'"),
+                            )),
+                            OptionValue::Flag => Err(NetlistError::new(
+                                loc.clone(),
+                                format!("option '{k}' needs a value"),
+                            )),
                         }
                     };
                     let pos = |x: f64| -> Result<f64, NetlistError> {
                         if x > 0.0 && x.is_finite() {
                             Ok(x)
                         } else {
-                            Err(NetlistError::new(loc.clone(), format!("option '{k}' must be positive, got {x}")))
+                            Err(NetlistError::new(
+                                loc.clone(),
+                                format!("option '{k}' must be positive, got {x}"),
+                            ))
                         }
                     };
                     match k.as_str() {
@@ -949,7 +1095,9 @@ fn apply_options(
                                 other => {
                                     return Err(NetlistError::new(
                                         loc.clone(),
-                                        format!("unknown integration method '{other}' (use trap or gear)"),
+                                        format!(
+                                            "unknown integration method '{other}' (use trap or gear)"
+                                        ),
                                     ));
                                 }
                             };
@@ -959,11 +1107,17 @@ fn apply_options(
                             message: format!("option '{other}' has no effect in Resona; ignored"),
                         }),
                         other => {
-                            let known = ["reltol", "abstol", "vntol", "chgtol", "trtol", "gmin", "itl1", "itl2", "itl4", "temp", "tnom", "method"];
-                            let e = NetlistError::new(loc.clone(), format!("unknown option '{other}'"));
+                            let known = [
+                                "reltol", "abstol", "vntol", "chgtol", "trtol", "gmin", "itl1",
+                                "itl2", "itl4", "temp", "tnom", "method",
+                            ];
+                            let e =
+                                NetlistError::new(loc.clone(), format!("unknown option '{other}'"));
                             return Err(match closest_name(other, known.into_iter()) {
                                 Some(s) => e.with_hint(format!("did you mean '{s}'?")),
-                                None => e.with_hint("see docs/netlist.md for the options Resona accepts"),
+                                None => e.with_hint(
+                                    "see docs/netlist.md for the options Resona accepts",
+                                ),
                             });
                         }
                     }
@@ -979,7 +1133,11 @@ fn apply_options(
 /// consist only of voltage sources and inductors.
 fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError> {
     let n = c.size();
-    let loc_of = |name: &str| flat.iter().find(|f| f.name == name).map(|f| f.loc().clone());
+    let loc_of = |name: &str| {
+        flat.iter()
+            .find(|f| f.name == name)
+            .map(|f| f.loc().clone())
+    };
     let mut dc = UnionFind::new(n + 1);
     let mut vl = UnionFind::new(n + 1);
     let mut edges: Vec<Edge> = Vec::new();
@@ -997,7 +1155,8 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
                 EdgeKind::VoltageDefining | EdgeKind::Inductive => {
                     dc.union(e.a, e.b);
                     if !vl.union(e.a, e.b) {
-                        let loc = loc_of(d.name()).unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
+                        let loc =
+                            loc_of(d.name()).unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
                         return Err(NetlistError::new(
                             loc,
                             format!(
@@ -1023,17 +1182,33 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
         let name = &c.unknown(i).name;
         // The element that introduced the node, for the location.
         let fe = flat.iter().find(|f| f.nodes.iter().any(|x| x == name));
-        let loc = fe.map(|f| f.loc().clone()).unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
-        let names: Vec<String> = floating.iter().take(8).map(|&k| c.unknown(k).name.clone()).collect();
-        let what = if touched[i] <= 1 { "is connected to only one terminal and has" } else { "has" };
+        let loc = fe
+            .map(|f| f.loc().clone())
+            .unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));
+        let names: Vec<String> = floating
+            .iter()
+            .take(8)
+            .map(|&k| c.unknown(k).name.clone())
+            .collect();
+        let what = if touched[i] <= 1 {
+            "is connected to only one terminal and has"
+        } else {
+            "has"
+        };
         return Err(NetlistError::new(
             loc,
             format!(
                 "node '{name}' {what} no DC path to ground{}",
-                if names.len() > 1 { format!(" (nor do: {})", names[1..].join(", ")) } else { String::new() }
+                if names.len() > 1 {
+                    format!(" (nor do: {})", names[1..].join(", "))
+                } else {
+                    String::new()
+                }
             ),
         )
-        .with_hint("every node needs a resistive, source or inductor path to ground; add e.g. a large resistor to 0"));
+        .with_hint(
+            "every node needs a resistive, source or inductor path to ground; add e.g. a large resistor to 0",
+        ));
     }
     Ok(())
 }
@@ -1044,7 +1219,9 @@ struct UnionFind {
 
 impl UnionFind {
     fn new(n: usize) -> Self {
-        UnionFind { parent: (0..n).collect() }
+        UnionFind {
+            parent: (0..n).collect(),
+        }
     }
     fn find(&mut self, mut i: usize) -> usize {
         while self.parent[i] != i {

@@ -4,6 +4,10 @@
 //! [`circuit`]) → [`analysis::System`] (MNA pattern and solver) → analyses
 //! ([`analysis::operating_point`], [`analysis::transient`]) → [`output`].
 
+// Numerical kernels index several parallel arrays at once; iterator chains
+// would obscure them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod circuit;
 pub mod devices;
@@ -11,7 +15,7 @@ pub mod diag;
 pub mod elaborate;
 pub mod error;
 pub mod expr;
+pub mod load;
 pub mod mna;
 pub mod netlist;
 pub mod output;
-pub mod load;

@@ -26,12 +26,13 @@ pub fn load_netlist_with(
 
 /// Fills in the source line of an error that points into a readable file.
 pub fn with_source_line(mut e: NetlistError) -> NetlistError {
-    if e.source_line.is_none() && e.loc.line > 0 {
-        if let Ok(bytes) = std::fs::read(&*e.loc.file) {
-            let text: String = bytes.iter().map(|&b| b as char).collect();
-            if let Some(line) = text.lines().nth(e.loc.line as usize - 1) {
-                e.source_line = Some(line.trim_end_matches('\r').to_string());
-            }
+    if e.source_line.is_none()
+        && e.loc.line > 0
+        && let Ok(bytes) = std::fs::read(&*e.loc.file)
+    {
+        let text: String = bytes.iter().map(|&b| b as char).collect();
+        if let Some(line) = text.lines().nth(e.loc.line as usize - 1) {
+            e.source_line = Some(line.trim_end_matches('\r').to_string());
         }
     }
     e

@@ -35,7 +35,9 @@ fn integrate(t_end: f64, h: f64) -> Vec<[f64; 4]> {
     out.push(s);
     for k in 0..steps {
         let t = k as f64 * h;
-        let add = |a: &[f64; 4], b: &[f64; 4], c: f64| -> [f64; 4] { std::array::from_fn(|i| a[i] + c * b[i]) };
+        let add = |a: &[f64; 4], b: &[f64; 4], c: f64| -> [f64; 4] {
+            std::array::from_fn(|i| a[i] + c * b[i])
+        };
         let k1 = rhs(t, &s);
         let k2 = rhs(t + h / 2.0, &add(&s, &k1, h / 2.0));
         let k3 = rhs(t + h / 2.0, &add(&s, &k2, h / 2.0));
@@ -92,7 +94,10 @@ fn pair_matches_equations_over_50_periods() {
     let t_end = 50.0 * period / rc;
     let h = (2.0 * std::f64::consts::PI / WN) / 4000.0;
     let traj = integrate(t_end + h, h);
-    let peak = traj.iter().map(|s| s[0].abs().max(s[2].abs())).fold(0.0, f64::max);
+    let peak = traj
+        .iter()
+        .map(|s| s[0].abs().max(s[2].abs()))
+        .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for &(t, v1, v2) in &samples {
         let tp = t / rc;
@@ -100,7 +105,13 @@ fn pair_matches_equations_over_50_periods() {
         worst = worst.max((v2 - hermite(&traj, h, tp, 2)).abs());
     }
     let rel = worst / peak;
-    eprintln!("peak {peak:.4} V, worst deviation {worst:.3e} V, relative {rel:.3e}, {} points", samples.len());
-    assert!(peak > 0.1, "the oscillation should be large at ω = 1.08 (peak {peak})");
+    eprintln!(
+        "peak {peak:.4} V, worst deviation {worst:.3e} V, relative {rel:.3e}, {} points",
+        samples.len()
+    );
+    assert!(
+        peak > 0.1,
+        "the oscillation should be large at ω = 1.08 (peak {peak})"
+    );
     assert!(rel <= 1e-3, "relative deviation {rel:.3e} exceeds 1e-3");
 }

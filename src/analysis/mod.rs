@@ -8,4 +8,4 @@ mod tran;
 pub use op::{OperatingPoint, operating_point};
 pub use options::{Method, SimOptions};
 pub use system::{NewtonFailure, NewtonParams, Stats, System};
-pub use tran::{TransientOptions, TransientResult, transient};
+pub use tran::{TransientOptions, TransientResult, TransientSink, transient};

@@ -16,7 +16,13 @@ pub struct OperatingPoint {
     pub method: &'static str,
 }
 
-fn params(sys: &System, source_factor: f64, gshunt: f64, max_iter: usize, init: bool) -> NewtonParams {
+fn params(
+    sys: &System,
+    source_factor: f64,
+    gshunt: f64,
+    max_iter: usize,
+    init: bool,
+) -> NewtonParams {
     let _ = sys;
     NewtonParams {
         mode: AnalysisMode::Dc,
@@ -31,7 +37,10 @@ fn params(sys: &System, source_factor: f64, gshunt: f64, max_iter: usize, init: 
 
 /// Solves the DC operating point, starting from `guess` (or zero). On success
 /// the system's accepted state holds the devices' DC states (charges).
-pub fn operating_point(sys: &mut System, guess: Option<&[f64]>) -> Result<OperatingPoint, SimError> {
+pub fn operating_point(
+    sys: &mut System,
+    guess: Option<&[f64]>,
+) -> Result<OperatingPoint, SimError> {
     let n = sys.size();
     let start = |g: Option<&[f64]>| -> Vec<f64> {
         match g {
@@ -81,7 +90,10 @@ pub fn operating_point(sys: &mut System, guess: Option<&[f64]>) -> Result<Operat
             steps += 1;
             let g_try = (g / factor).max(gmin * 0.999);
             let mut xt = x.clone();
-            if sys.newton(&mut xt, &params(sys, 1.0, g_try, itl2, false)).is_ok() {
+            if sys
+                .newton(&mut xt, &params(sys, 1.0, g_try, itl2, false))
+                .is_ok()
+            {
                 x = xt;
                 g = g_try;
                 factor = (factor * 2.0).min(10.0);
@@ -93,7 +105,11 @@ pub fn operating_point(sys: &mut System, guess: Option<&[f64]>) -> Result<Operat
                 }
             }
         }
-        if ok && sys.newton(&mut x, &params(sys, 1.0, 0.0, itl1, false)).is_ok() {
+        if ok
+            && sys
+                .newton(&mut x, &params(sys, 1.0, 0.0, itl1, false))
+                .is_ok()
+        {
             return finish(sys, x, "gmin stepping");
         }
     }
@@ -103,7 +119,9 @@ pub fn operating_point(sys: &mut System, guess: Option<&[f64]>) -> Result<Operat
     let mut lambda: f64 = 0.0;
     let mut step: f64 = 0.1;
     let mut steps = 0;
-    let mut ok = sys.newton(&mut x, &params(sys, 0.0, 0.0, itl1, true)).is_ok();
+    let mut ok = sys
+        .newton(&mut x, &params(sys, 0.0, 0.0, itl1, true))
+        .is_ok();
     while ok && lambda < 1.0 && steps < 1000 {
         steps += 1;
         let l_try = (lambda + step).min(1.0);

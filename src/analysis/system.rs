@@ -6,7 +6,9 @@ use super::SimOptions;
 use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
 use crate::error::SimError;
-use crate::mna::{LinearSolver, MatrixPattern, PatternBuilder, SolverError, SparseLuSolver, Stamp, UnknownKind};
+use crate::mna::{
+    LinearSolver, MatrixPattern, PatternBuilder, SolverError, SparseLuSolver, Stamp, UnknownKind,
+};
 
 /// The parameters of one Newton–Raphson solve.
 #[derive(Clone, Copy, Debug)]
@@ -196,7 +198,12 @@ impl System {
             temp: self.options.temp,
             init_junctions: p.init_junctions,
         };
-        let mut stamp = Stamp::new(self.pattern.slot_map(), &mut self.values, &mut self.rhs, &mut present[0]);
+        let mut stamp = Stamp::new(
+            self.pattern.slot_map(),
+            &mut self.values,
+            &mut self.rhs,
+            &mut present[0],
+        );
         for d in self.circuit.devices_mut() {
             d.load(&ctx, &mut stamp);
         }
@@ -237,7 +244,9 @@ impl System {
             }
             if let Err(SolverError::Singular { unknown }) = self.solver.solve(&mut self.rhs) {
                 return Err(match unknown {
-                    Some(u) if self.values.iter().any(|v| !v.is_finite()) => NewtonFailure::NonFinite { unknown: u },
+                    Some(u) if self.values.iter().any(|v| !v.is_finite()) => {
+                        NewtonFailure::NonFinite { unknown: u }
+                    }
                     _ => NewtonFailure::Singular { unknown },
                 });
             }
@@ -247,7 +256,11 @@ impl System {
             for i in 1..=n {
                 let new = self.rhs[i];
                 let old = x[i];
-                let atol = if self.kinds[i] == UnknownKind::Voltage { vntol } else { abstol };
+                let atol = if self.kinds[i] == UnknownKind::Voltage {
+                    vntol
+                } else {
+                    abstol
+                };
                 let tol = reltol * new.abs().max(old.abs()) + atol;
                 let ratio = (new - old).abs() / tol;
                 if ratio > 1.0 {
@@ -301,14 +314,23 @@ impl System {
     pub fn describe_failure(&self, f: &NewtonFailure) -> String {
         match f {
             NewtonFailure::NoConvergence { worst } => {
-                format!("Newton iteration did not converge; worst: {}", self.describe_unknown(*worst))
+                format!(
+                    "Newton iteration did not converge; worst: {}",
+                    self.describe_unknown(*worst)
+                )
             }
             NewtonFailure::Singular { unknown: Some(u) } => {
-                format!("singular matrix; cannot determine {}", self.describe_unknown(*u))
+                format!(
+                    "singular matrix; cannot determine {}",
+                    self.describe_unknown(*u)
+                )
             }
             NewtonFailure::Singular { unknown: None } => "singular matrix".to_string(),
             NewtonFailure::NonFinite { unknown } => {
-                format!("a device produced NaN or infinity; first affected: {}", self.describe_unknown(*unknown))
+                format!(
+                    "a device produced NaN or infinity; first affected: {}",
+                    self.describe_unknown(*unknown)
+                )
             }
         }
     }

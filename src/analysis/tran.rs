@@ -9,8 +9,8 @@
 //! accepted when LTE ≤ trtol·(reltol·|x| + abstol) for every unknown (vntol for
 //! voltages); the next step is chosen from the same estimate.
 
-use super::{NewtonParams, System, operating_point};
 use super::{Method, OperatingPoint};
+use super::{NewtonParams, System, operating_point};
 use crate::devices::{AnalysisMode, Integration};
 use crate::error::SimError;
 use crate::mna::UnknownKind;
@@ -63,6 +63,9 @@ pub struct TransientResult {
     pub points: usize,
 }
 
+/// Receives each accepted time point: time (s) and the solution vector.
+pub type TransientSink<'a> = dyn FnMut(f64, &[f64]) -> Result<(), SimError> + 'a;
+
 /// Divided-difference truncation-error constant times (p+1)! for order `p`.
 fn lte_factor(method: Method, order: usize) -> f64 {
     match (order, method) {
@@ -78,13 +81,19 @@ fn lte_factor(method: Method, order: usize) -> f64 {
 pub fn transient(
     sys: &mut System,
     opts: &TransientOptions,
-    sink: &mut dyn FnMut(f64, &[f64]) -> Result<(), SimError>,
+    sink: &mut TransientSink,
 ) -> Result<TransientResult, SimError> {
     if !(opts.tstop > 0.0 && opts.tstop.is_finite()) {
-        return Err(SimError::Analysis(format!("TSTOP must be positive and finite, got {}", opts.tstop)));
+        return Err(SimError::Analysis(format!(
+            "TSTOP must be positive and finite, got {}",
+            opts.tstop
+        )));
     }
     if !(opts.tstep > 0.0 && opts.tstep.is_finite()) {
-        return Err(SimError::Analysis(format!("TSTEP must be positive and finite, got {}", opts.tstep)));
+        return Err(SimError::Analysis(format!(
+            "TSTEP must be positive and finite, got {}",
+            opts.tstep
+        )));
     }
     if !(0.0..opts.tstop).contains(&opts.tstart) {
         return Err(SimError::Analysis(format!(
@@ -93,8 +102,10 @@ pub fn transient(
         )));
     }
     let hmax = opts.max_step();
-    if !(hmax > 0.0) {
-        return Err(SimError::Analysis(format!("TMAX must be positive, got {hmax}")));
+    if hmax.is_nan() || hmax <= 0.0 {
+        return Err(SimError::Analysis(format!(
+            "TMAX must be positive, got {hmax}"
+        )));
     }
     let hmin = (hmax * 1e-11).max(opts.tstop * 1e-15);
     let n = sys.size();
@@ -129,7 +140,13 @@ pub fn transient(
         sys.options.trtol,
     );
     let atol: Vec<f64> = (0..=n)
-        .map(|i| if i > 0 && sys.kind(i) == UnknownKind::Current { abstol } else { vntol })
+        .map(|i| {
+            if i > 0 && sys.kind(i) == UnknownKind::Current {
+                abstol
+            } else {
+                vntol
+            }
+        })
         .collect();
 
     // Breakpoints: source corners and TSTOP.
@@ -161,8 +178,8 @@ pub fn transient(
     let mut order = 1usize; // first step (and the step after a breakpoint) is backward Euler
     let mut h_prev = h;
     let mut x = x0;
-    let mut dd = vec![0.0f64; DEPTH + 1];
-    let mut tt = vec![0.0f64; DEPTH + 1];
+    let mut dd = [0.0f64; DEPTH + 1];
+    let mut tt = [0.0f64; DEPTH + 1];
     let max_iter = sys.options.itl4.max(3);
 
     while t < opts.tstop - hmin {
@@ -232,9 +249,7 @@ pub fn transient(
         if hist_x.len() > p {
             let npts = p + 2;
             tt[0] = t + h;
-            for k in 1..npts {
-                tt[k] = hist_t[k - 1];
-            }
+            tt[1..npts].copy_from_slice(&hist_t[..(npts - 1)]);
             let factor = lte_factor(method, p) * h.powi(p as i32 + 1);
             let mut worst = f64::INFINITY;
             for i in 1..=n {

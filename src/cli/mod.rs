@@ -15,7 +15,9 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a netlist's analyses (.op, .tran) and write the waveforms.
-    #[command(after_help = "Examples:\n  resona run netlists/duffing_pair.cir -o pair.csv\n  resona run amp.cir -r amp.raw -I ../models")]
+    #[command(
+        after_help = "Examples:\n  resona run netlists/duffing_pair.cir -o pair.csv\n  resona run amp.cir -r amp.raw -I ../models"
+    )]
     Run(run::RunArgs),
 }
 

@@ -58,7 +58,11 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
             AnalysisRequest::Op => {
                 let op = operating_point(&mut sys, None)?;
                 let mut out = std::io::stdout().lock();
-                writeln!(out, "# operating point ({}, {} iterations)", op.method, op.iterations)?;
+                writeln!(
+                    out,
+                    "# operating point ({}, {} iterations)",
+                    op.method, op.iterations
+                )?;
                 for (i, u) in sys.circuit().unknowns().iter().enumerate() {
                     writeln!(out, "{} = {:.9e}", u.vector_name(), op.x[i + 1])?;
                 }
@@ -68,7 +72,8 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 let want_raw = a.raw.is_some();
                 let writer: Box<dyn Write> = match &a.output {
                     Some(p) => Box::new(std::io::BufWriter::new(
-                        std::fs::File::create(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?,
+                        std::fs::File::create(p)
+                            .map_err(|e| format!("cannot create {}: {e}", p.display()))?,
                     )),
                     None => Box::new(std::io::BufWriter::new(std::io::stdout())),
                 };
@@ -96,7 +101,11 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 }
                 if let Err(e) = result {
                     let kept = match &a.output {
-                        Some(p) => format!("; the {} points computed before it are in {}", sink.rows(), p.display()),
+                        Some(p) => format!(
+                            "; the {} points computed before it are in {}",
+                            sink.rows(),
+                            p.display()
+                        ),
                         None => String::new(),
                     };
                     return Err(format!("{}: {e}{kept}", a.netlist.display()).into());
@@ -116,6 +125,13 @@ fn write_raw_file(
     let f = std::fs::File::create(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
     let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
     let values: Vec<Vec<f64>> = rows.iter().map(|r| r.1.clone()).collect();
-    write_raw(std::io::BufWriter::new(f), title, "Transient Analysis", vectors, &times, &values)?;
+    write_raw(
+        std::io::BufWriter::new(f),
+        title,
+        "Transient Analysis",
+        vectors,
+        &times,
+        &values,
+    )?;
     Ok(())
 }

@@ -116,7 +116,9 @@ impl Device for Behavioral {
                 BehavioralInput::Temperature => ctx.temp,
             };
         }
-        let f = self.program.eval(&self.values, &mut self.grad, &mut self.scratch);
+        let f = self
+            .program
+            .eval(&self.values, &mut self.grad, &mut self.scratch);
         // Linearisation: f(d) ≈ f0 + Σ g_k (d_k − d_k0); constant part f0 − Σ g_k d_k0.
         let mut constant = f;
         for (k, inp) in self.inputs.iter().enumerate() {

@@ -18,7 +18,13 @@ pub struct Capacitor {
 
 impl Capacitor {
     /// A capacitor of `capacitance` F between unknowns `a` and `b`.
-    pub fn new(name: impl Into<String>, a: usize, b: usize, capacitance: f64, ic: Option<f64>) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        a: usize,
+        b: usize,
+        capacitance: f64,
+        ic: Option<f64>,
+    ) -> Self {
         Capacitor {
             name: name.into(),
             a,

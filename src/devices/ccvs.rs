@@ -17,7 +17,14 @@ pub struct Ccvs {
 
 impl Ccvs {
     /// A CCVS with transresistance `r` (Ω), controlled by branch unknown `control`.
-    pub fn new(name: impl Into<String>, p: usize, n: usize, control: usize, branch: usize, r: f64) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        p: usize,
+        n: usize,
+        control: usize,
+        branch: usize,
+        r: f64,
+    ) -> Self {
         Ccvs {
             name: name.into(),
             p,

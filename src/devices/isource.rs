@@ -16,7 +16,13 @@ pub struct CurrentSource {
 
 impl CurrentSource {
     /// A source with DC value `dc` (A) and an optional transient waveform.
-    pub fn new(name: impl Into<String>, p: usize, n: usize, dc: f64, waveform: Option<Waveform>) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        p: usize,
+        n: usize,
+        dc: f64,
+        waveform: Option<Waveform>,
+    ) -> Self {
         CurrentSource {
             name: name.into(),
             p,

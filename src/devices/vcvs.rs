@@ -18,7 +18,15 @@ pub struct Vcvs {
 
 impl Vcvs {
     /// A VCVS with voltage gain `gain` (V/V).
-    pub fn new(name: impl Into<String>, p: usize, n: usize, cp: usize, cn: usize, branch: usize, gain: f64) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        p: usize,
+        n: usize,
+        cp: usize,
+        cn: usize,
+        branch: usize,
+        gain: f64,
+    ) -> Self {
         Vcvs {
             name: name.into(),
             p,

@@ -77,7 +77,10 @@ impl Device for VoltageSource {
         out.add(nk, -1.0);
         out.add(kp, 1.0);
         out.add(kn, -1.0);
-        out.add_rhs(self.branch, self.value(ctx.mode, ctx.time) * ctx.source_factor);
+        out.add_rhs(
+            self.branch,
+            self.value(ctx.mode, ctx.time) * ctx.source_factor,
+        );
     }
     fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
         if let Some(w) = &self.waveform {

@@ -31,7 +31,10 @@ impl PatternBuilder {
     /// discarded slot). Requesting an entry twice is allowed: both slots
     /// address the same value.
     pub fn entry(&mut self, row: usize, col: usize) -> Slot {
-        debug_assert!(row <= self.size && col <= self.size, "unknown index out of range");
+        debug_assert!(
+            row <= self.size && col <= self.size,
+            "unknown index out of range"
+        );
         if row == 0 || col == 0 {
             return Slot(0);
         }

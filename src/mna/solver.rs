@@ -55,9 +55,8 @@ impl SparseLuSolver {
             None,
             pattern.row_idx().to_vec(),
         );
-        let symbolic_lu =
-            factorize_symbolic_lu(symbolic_matrix.rb(), LuSymbolicParams::default())
-                .map_err(|e| SolverError::Analysis(format!("{e:?}")))?;
+        let symbolic_lu = factorize_symbolic_lu(symbolic_matrix.rb(), LuSymbolicParams::default())
+            .map_err(|e| SolverError::Analysis(format!("{e:?}")))?;
         let factor_req: StackReq =
             symbolic_lu.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
         let solve_req: StackReq = symbolic_lu.solve_in_place_scratch::<f64>(1, Par::Seq);

@@ -47,7 +47,7 @@ impl<W: Write> CsvSink<W> {
             .write_record(&self.row)
             .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
         self.rows += 1;
-        if self.rows % 4096 == 0 {
+        if self.rows.is_multiple_of(4096) {
             self.flush()?;
         }
         Ok(())

@@ -16,7 +16,7 @@ pub fn write_raw(
     rows: &[Vec<f64>],
 ) -> std::io::Result<()> {
     writeln!(w, "Title: {title}")?;
-    writeln!(w, "Date: {}", "resona")?;
+    writeln!(w, "Date: resona")?;
     writeln!(w, "Plotname: {plot}")?;
     writeln!(w, "Flags: real")?;
     writeln!(w, "No. Variables: {}", vectors.len() + 1)?;

@@ -70,7 +70,14 @@ pub fn resolve_vectors(circuit: &Circuit, names: &[String]) -> Result<Vec<Output
             let label = if b == 0 && !inner.contains(',') {
                 format!("v({})", inner.trim())
             } else {
-                format!("v({})", inner.split(',').map(str::trim).collect::<Vec<_>>().join(","))
+                format!(
+                    "v({})",
+                    inner
+                        .split(',')
+                        .map(str::trim)
+                        .collect::<Vec<_>>()
+                        .join(",")
+                )
             };
             out.push(OutputVector {
                 name: label,
