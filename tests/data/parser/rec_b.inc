@@ -1,0 +1,2 @@
+R1 a b 1k
+.include rec_a.inc

@@ -1,0 +1,1 @@
+.param mixed=1

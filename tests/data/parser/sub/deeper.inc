@@ -1,0 +1,1 @@
+.param deep=42
