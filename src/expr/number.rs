@@ -60,45 +60,62 @@ pub(crate) fn scan_number(b: &[u8]) -> Scan {
         }
         exp_end = k;
     }
-    // The text up to exp_end is plain ASCII, which Rust's float parser accepts (it also
-    // accepts `5.` and `.5`).
-    let Ok(text) = std::str::from_utf8(&b[..exp_end]) else {
+    // The mantissa is plain ASCII, which Rust's float parser accepts (also `5.` and `.5`).
+    let Ok(mantissa) = std::str::from_utf8(&b[..mantissa_end]) else {
         return Scan::Malformed(exp_end);
     };
-    let Ok(mut value) = text.parse::<f64>() else {
-        return Scan::Malformed(exp_end);
+    let exponent: i64 = if exp_end > mantissa_end {
+        let Ok(t) = std::str::from_utf8(&b[mantissa_end + 1..exp_end]) else {
+            return Scan::Malformed(exp_end);
+        };
+        // Saturate absurd exponents; they overflow to inf or 0 anyway.
+        t.parse::<i64>()
+            .unwrap_or(if t.starts_with('-') {
+                -100_000
+            } else {
+                100_000
+            })
+            .clamp(-100_000, 100_000)
+    } else {
+        0
     };
     let mut end = exp_end;
     let rest = &b[exp_end..];
     let lower = |k: usize| rest.get(k).map(|c| c.to_ascii_lowercase());
-    let scale = if lower(0) == Some(b'm') && lower(1) == Some(b'e') && lower(2) == Some(b'g') {
+    // Power-of-ten suffixes shift the decimal exponent, so `96.4n` is the double nearest
+    // to 96.4e-9 (no extra rounding from a multiplication).
+    let three = (lower(0), lower(1), lower(2));
+    let (power, factor) = if three == (Some(b'm'), Some(b'e'), Some(b'g')) {
         end += 3;
-        1e6
-    } else if lower(0) == Some(b'm') && lower(1) == Some(b'i') && lower(2) == Some(b'l') {
+        (6, 1.0)
+    } else if three == (Some(b'm'), Some(b'i'), Some(b'l')) {
         end += 3;
-        25.4e-6
+        (0, 25.4e-6)
     } else {
-        let s = match lower(0) {
-            Some(b'f') => 1e-15,
-            Some(b'p') => 1e-12,
-            Some(b'n') => 1e-9,
-            Some(b'u') => 1e-6,
-            Some(b'm') => 1e-3,
-            Some(b'k') => 1e3,
-            Some(b'g') => 1e9,
-            Some(b't') => 1e12,
-            _ => 1.0,
+        let p = match lower(0) {
+            Some(b'f') => Some(-15),
+            Some(b'p') => Some(-12),
+            Some(b'n') => Some(-9),
+            Some(b'u') => Some(-6),
+            Some(b'm') => Some(-3),
+            Some(b'k') => Some(3),
+            Some(b'g') => Some(9),
+            Some(b't') => Some(12),
+            _ => None,
         };
-        if s != 1.0 {
+        if p.is_some() {
             end += 1;
         }
-        s
+        (p.unwrap_or(0), 1.0)
     };
     while end < b.len() && b[end].is_ascii_alphabetic() {
         end += 1;
     }
-    value *= scale;
-    Scan::Number(value, end)
+    let text = format!("{mantissa}e{}", exponent + power);
+    let Ok(value) = text.parse::<f64>() else {
+        return Scan::Malformed(end);
+    };
+    Scan::Number(value * factor, end)
 }
 
 /// Parses a whole string as a SPICE number with an optional leading sign; `None` unless the

@@ -273,13 +273,23 @@ fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
                 }
                 i += 1;
                 let (args, next) = if toks.get(i).is_some_and(|x| x.kind == Kind::LParen) {
-                    let close = matching_paren(toks, i).ok_or_else(|| {
-                        st.err_tok(
-                            &toks[i],
-                            format!("missing ')' after {}(", word.to_uppercase()),
-                        )
-                    })?;
-                    (st.flat_values(&toks[i + 1..close])?, close + 1)
+                    // One parenthesised list; PWL may also be written `(t1,v1) (t2,v2) ...`.
+                    let mut vals = Vec::new();
+                    let mut j = i;
+                    while toks.get(j).is_some_and(|x| x.kind == Kind::LParen) {
+                        let close = matching_paren(toks, j).ok_or_else(|| {
+                            st.err_tok(
+                                &toks[j],
+                                format!("missing ')' after {}(", word.to_uppercase()),
+                            )
+                        })?;
+                        vals.extend(st.flat_values(&toks[j + 1..close])?);
+                        j = close + 1;
+                        if word != "pwl" {
+                            break;
+                        }
+                    }
+                    (vals, j)
                 } else {
                     let mut j = i;
                     let mut vals = Vec::new();

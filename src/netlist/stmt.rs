@@ -95,11 +95,11 @@ impl<'a> Stmt<'a> {
     pub fn expr_range(&self, start: usize, end: usize) -> R<Expr> {
         let raw = &self.line.text[start..end];
         let trimmed = raw.trim_end();
-        let (s, off) = if trimmed.len() >= 2
+        let quoted = trimmed.len() >= 2
             && ((trimmed.starts_with('\'') && trimmed.ends_with('\''))
                 || (trimmed.starts_with('"') && trimmed.ends_with('"')))
-            && !trimmed[1..trimmed.len() - 1].contains(['\'', '"'])
-        {
+            && !trimmed[1..trimmed.len() - 1].contains(['\'', '"']);
+        let (s, off) = if quoted || outer_braces(trimmed) {
             (&trimmed[1..trimmed.len() - 1], start + 1)
         } else {
             (trimmed, start)
@@ -279,4 +279,25 @@ impl<'a> Stmt<'a> {
         }
         Ok(out)
     }
+}
+
+/// True if `s` is one `{...}` group (the first `{` closes at the last byte).
+fn outer_braces(s: &str) -> bool {
+    if !s.starts_with('{') || !s.ends_with('}') {
+        return false;
+    }
+    let mut depth = 0usize;
+    for (i, c) in s.bytes().enumerate() {
+        match c {
+            b'{' => depth += 1,
+            b'}' => {
+                depth = depth.saturating_sub(1);
+                if depth == 0 {
+                    return i == s.len() - 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    false
 }
