@@ -284,6 +284,9 @@ impl Rng {
     }
 }
 
+/// An interval `(lo, hi)` for one input.
+type Domain = (f64, f64);
+
 fn slot(e: &Expr) -> Option<usize> {
     match e {
         Expr::Voltage(a, None) if a == "x" => Some(0),
@@ -317,7 +320,7 @@ impl Env for Inputs<'_> {
 #[test]
 fn program_gradients_match_finite_differences() {
     // (expression, domain of x, domain of y); z in [-2, 2], t in [0, 1].
-    let cases: &[(&str, (f64, f64), (f64, f64))] = &[
+    let cases: &[(&str, Domain, Domain)] = &[
         ("v(x) + v(y) - i(vz) * time", (-3.0, 3.0), (-3.0, 3.0)),
         ("v(x) * v(y) / (1 + time)", (-3.0, 3.0), (-3.0, 3.0)),
         ("v(x) / v(y)", (-3.0, 3.0), (0.5, 3.0)),

@@ -367,7 +367,7 @@ impl Expr {
                 let c = c.subst_inner(f, d);
                 match c {
                     Expr::Number(x) if x != 0.0 => a.subst_inner(f, d),
-                    Expr::Number(x) if x == 0.0 => b.subst_inner(f, d),
+                    Expr::Number(_) => b.subst_inner(f, d),
                     _ => Expr::Ternary(
                         Box::new(c),
                         Box::new(a.subst_inner(f, d)),
@@ -381,11 +381,11 @@ impl Expr {
                 if let Some(b) = b.filter(|b| !b.is_tolerance()) {
                     let (lo, hi) = b.arity();
                     if args.len() >= lo && args.len() <= hi {
-                        if b == Builtin::If {
-                            if let Expr::Number(c) = args[0] {
-                                let pick = if c != 0.0 { 1 } else { 2 };
-                                return args[pick].clone();
-                            }
+                        if b == Builtin::If
+                            && let Expr::Number(c) = args[0]
+                        {
+                            let pick = if c != 0.0 { 1 } else { 2 };
+                            return args[pick].clone();
                         }
                         let vals: Option<Vec<f64>> = args
                             .iter()
@@ -448,10 +448,10 @@ impl Expr {
         let mut out = Vec::new();
         let mut seen = HashSet::new();
         self.visit(&mut |e| {
-            if let Expr::Ident(n) = e {
-                if seen.insert(n.clone()) {
-                    out.push(n.clone());
-                }
+            if let Expr::Ident(n) = e
+                && seen.insert(n.clone())
+            {
+                out.push(n.clone());
             }
         });
         out
@@ -462,10 +462,10 @@ impl Expr {
         let mut out = Vec::new();
         let mut seen = HashSet::new();
         self.visit(&mut |e| {
-            if let Expr::Call(n, _) = e {
-                if seen.insert(n.clone()) {
-                    out.push(n.clone());
-                }
+            if let Expr::Call(n, _) = e
+                && seen.insert(n.clone())
+            {
+                out.push(n.clone());
             }
         });
         out

@@ -267,14 +267,11 @@ impl Parser<'_> {
             return self.unary();
         }
         let (mut lhs, mut h) = self.binary(level + 1)?;
-        loop {
-            let Some(op) = LEVELS[level]
-                .iter()
-                .find(|(s, _)| self.is_op(s))
-                .map(|(_, op)| *op)
-            else {
-                break;
-            };
+        while let Some(op) = LEVELS[level]
+            .iter()
+            .find(|(s, _)| self.is_op(s))
+            .map(|(_, op)| *op)
+        {
             self.bump()?;
             let (rhs, hr) = self.binary(level + 1)?;
             let hn = 1 + h.max(hr);

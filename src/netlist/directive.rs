@@ -223,7 +223,7 @@ pub(crate) fn node_values(st: &Stmt) -> R<Vec<(String, Expr)>> {
         i += 6;
     }
     if items.is_empty() {
-        return Err(st.err_end(format!("{shape}")));
+        return Err(st.err_end(shape.to_string()));
     }
     Ok(items)
 }

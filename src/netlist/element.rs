@@ -361,7 +361,7 @@ fn waveform(st: &Stmt, t: &Token, word: &str, args: Vec<Expr>) -> R<TransientSou
             TransientSource::Exp(args)
         }
         _ => {
-            if n < 2 || n % 2 != 0 {
+            if n < 2 || !n.is_multiple_of(2) {
                 return Err(st.err_tok(t, format!("PWL needs time/value pairs, got {n} value(s)")));
             }
             let mut it = args.into_iter();
@@ -714,10 +714,11 @@ fn instance(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
     }
     let subckt = st.node(Some(sub), "subcircuit name")?;
     let mut rest = &toks[cut..];
-    if let Some(t) = rest.first() {
-        if t.kind == Kind::Word && st.lower(t) == "params:" {
-            rest = &rest[1..];
-        }
+    if let Some(t) = rest.first()
+        && t.kind == Kind::Word
+        && st.lower(t) == "params:"
+    {
+        rest = &rest[1..];
     }
     let params = st
         .kv_single(rest)?

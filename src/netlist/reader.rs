@@ -382,22 +382,21 @@ impl<'o> Reader<'o> {
         };
         let canonical = std::fs::canonicalize(&path).ok();
         let display = path.display().to_string();
-        if let Some(c) = &canonical {
-            if self
+        if let Some(c) = &canonical
+            && self
                 .chain
                 .iter()
                 .any(|f| f.canonical.as_ref() == Some(c) && f.section == section)
-            {
-                let mut names: Vec<&str> = self.chain.iter().map(|f| f.display.as_str()).collect();
-                names.push(&display);
-                return Err(st
-                    .err_at(
-                        off,
-                        len,
-                        format!("recursive {what}: {}", names.join(" -> ")),
-                    )
-                    .with_hint("a file may not include itself, directly or indirectly"));
-            }
+        {
+            let mut names: Vec<&str> = self.chain.iter().map(|f| f.display.as_str()).collect();
+            names.push(&display);
+            return Err(st
+                .err_at(
+                    off,
+                    len,
+                    format!("recursive {what}: {}", names.join(" -> ")),
+                )
+                .with_hint("a file may not include itself, directly or indirectly"));
         }
         let bytes = std::fs::read(&path).map_err(|e| {
             st.err_at(
@@ -461,10 +460,10 @@ fn path_arg(st: &Stmt, from: usize) -> (String, usize, usize) {
     let lead = rest.len() - rest.trim_start().len();
     let start = from + lead;
     let r = &text[start..];
-    if let Some(q) = r.chars().next().filter(|c| *c == '"' || *c == '\'') {
-        if let Some(end) = r[1..].find(q) {
-            return (r[1..1 + end].to_string(), start + 1, end);
-        }
+    if let Some(q) = r.chars().next().filter(|c| *c == '"' || *c == '\'')
+        && let Some(end) = r[1..].find(q)
+    {
+        return (r[1..1 + end].to_string(), start + 1, end);
     }
     let end = r.find(|c: char| c.is_whitespace()).unwrap_or(r.len());
     (r[..end].to_string(), start, end)
