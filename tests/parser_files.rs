@@ -206,3 +206,31 @@ fn include_depth_bounded() {
     assert!(e.message.contains("nested more than 64 levels"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An include inside a `.subckt` body adds to that subcircuit; `.end` in an included file
+/// ends only that file.
+#[test]
+fn include_inside_subckt_and_end_in_include() {
+    let o = ParseOptions {
+        include_dirs: vec![data("")],
+    };
+    let deck = parse_str(
+        "t\n.subckt s a b\nR1 a b 1k\n.include inner.inc\n.ends\nR9 x 0 1\n",
+        "top.cir",
+        &o,
+    )
+    .unwrap();
+    let s = deck.body.subckt("s").unwrap();
+    assert_eq!(
+        s.body
+            .elements
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect::<Vec<_>>(),
+        ["r1", "r2"]
+    );
+    assert_eq!(s.body.models[0].name, "dinner");
+    assert!(s.body.elements[1].loc.file.ends_with("inner.inc"));
+    assert_eq!(s.body.elements[1].loc.line, 2);
+    assert_eq!(deck.body.elements[0].name, "r9");
+}

@@ -742,3 +742,45 @@ fn title_forms() {
     assert_eq!(d.body.elements.len(), 0);
     assert_eq!(parse("").title, "");
 }
+
+/// `.func` bodies inline into expressions (`expand_funcs`), nested calls included, so the
+/// result evaluates without the function table; wrong arity and recursion are errors.
+#[test]
+fn func_expansion() {
+    use resona::expr::{EmptyEnv, EvalError};
+    let d = parse(
+        "t\n.func sq(x) {x*x}\n.func hyp(x, y) = sqrt(sq(x) + sq(y))\nB1 o 0 V={hyp(v(a), 4) + sq(2)}\n",
+    );
+    let ElementKind::Behavioral { expr, .. } = &d.body.elements[0].kind else {
+        panic!()
+    };
+    let flat = expand_funcs(expr, &d.body.funcs).unwrap();
+    assert_eq!(
+        flat.to_string(),
+        "(sqrt(((v(a) * v(a)) + (4.0 * 4.0))) + (2.0 * 2.0))"
+    );
+    let prog =
+        resona::expr::Program::compile(&flat, &|e| matches!(e, Expr::Voltage(..)).then_some(0))
+            .unwrap();
+    let mut g = [0.0];
+    let v = prog.eval(&[3.0], &mut g, &mut resona::expr::Scratch::new());
+    assert_eq!(v, 9.0);
+    assert!((g[0] - 0.6).abs() < 1e-15);
+    let hyp = Expr::Call("hyp".into(), vec![Expr::Number(3.0)]);
+    assert!(matches!(
+        expand_funcs(&hyp, &d.body.funcs),
+        Err(EvalError::Arity { .. })
+    ));
+    // A function calling itself through another one is caught.
+    let d = parse("t\n.func f(x) {x}\n.func g(x) {f(x)}\n");
+    let mut funcs = d.body.funcs.clone();
+    funcs[0].body = Expr::Call("g".into(), vec![Expr::Ident("x".into())]);
+    let call = Expr::Call("g".into(), vec![Expr::Number(1.0)]);
+    assert_eq!(expand_funcs(&call, &funcs), Err(EvalError::TooDeep));
+    assert_eq!(
+        expand_funcs(&Expr::Number(1.0), &[])
+            .unwrap()
+            .eval(&EmptyEnv),
+        Ok(1.0)
+    );
+}

@@ -51,7 +51,7 @@ pub enum Builtin {
     Max,
     /// `pow(x, y)`, same as `x ^ y` and `x ** y`.
     Pow,
-    /// `pwr(x, y)` = sgn(x)·|x|^y.
+    /// `pwr(x, y)` (also `pwrs`) = sgn(x)·|x|^y.
     Pwr,
     /// `floor(x)`
     Floor,
@@ -109,7 +109,7 @@ impl Builtin {
             "min" => Min,
             "max" => Max,
             "pow" => Pow,
-            "pwr" => Pwr,
+            "pwr" | "pwrs" => Pwr,
             "floor" => Floor,
             "ceil" => Ceil,
             "int" => Int,

@@ -190,7 +190,7 @@ pub enum EvalError {
     /// The result is not a number (for example `0/0`, `sqrt(-1)`).
     #[error("expression '{0}' evaluates to NaN")]
     NotANumber(String),
-    /// The expression is nested too deeply to evaluate.
+    /// The expression is nested too deeply to evaluate (or to inline its functions).
     #[error("expression nested too deeply")]
     TooDeep,
 }
@@ -281,10 +281,8 @@ impl Expr {
             Expr::Call(name, args) => {
                 let builtin = Builtin::from_name(name);
                 if builtin == Some(Builtin::If) && args.len() == 3 {
+                    // Lazy: only the chosen branch is evaluated.
                     let c = args[0].eval_inner(env, d)?;
-                    if let Some(v) = env.call(name, &[c]) {
-                        return Ok(v);
-                    }
                     return if c != 0.0 {
                         args[1].eval_inner(env, d)
                     } else {
@@ -506,6 +504,115 @@ impl Expr {
             Expr::Call(_, args) => args.iter().for_each(|a| a.visit_inner(f, depth + 1)),
             _ => {}
         }
+    }
+
+    /// Replaces every identifier for which `f` returns an expression by that expression
+    /// (used to inline function bodies).
+    pub fn replace_idents(&self, f: &dyn Fn(&str) -> Option<Expr>) -> Expr {
+        self.replace_inner(f, 0)
+    }
+
+    fn replace_inner(&self, f: &dyn Fn(&str) -> Option<Expr>, depth: usize) -> Expr {
+        if depth > MAX_DEPTH {
+            return self.clone();
+        }
+        let d = depth + 1;
+        let m = |e: &Expr| Box::new(e.replace_inner(f, d));
+        match self {
+            Expr::Ident(n) => f(n).unwrap_or_else(|| self.clone()),
+            Expr::Number(_) | Expr::Voltage(..) | Expr::Current(_) => self.clone(),
+            Expr::Unary(op, a) => Expr::Unary(*op, m(a)),
+            Expr::Binary(op, a, b) => Expr::Binary(*op, m(a), m(b)),
+            Expr::Ternary(c, a, b) => Expr::Ternary(m(c), m(a), m(b)),
+            Expr::Call(n, args) => Expr::Call(
+                n.clone(),
+                args.iter().map(|a| a.replace_inner(f, d)).collect(),
+            ),
+        }
+    }
+
+    /// Inlines calls of user functions: `lookup(name)` gives a function's argument names and
+    /// body (`.func`). Built-in names are never looked up. Bodies may call other user
+    /// functions; nesting deeper than 64 calls (for example through recursion) or more
+    /// than 10 000 inlined calls in all is an error, as is a call with the wrong number of
+    /// arguments.
+    pub fn inline_calls(
+        &self,
+        lookup: &dyn Fn(&str) -> Option<(Vec<String>, Expr)>,
+    ) -> Result<Expr, EvalError> {
+        self.inline_inner(lookup, 0, 0, &std::cell::Cell::new(0))
+    }
+
+    fn inline_inner(
+        &self,
+        lookup: &dyn Fn(&str) -> Option<(Vec<String>, Expr)>,
+        depth: usize,
+        calls: usize,
+        budget: &std::cell::Cell<usize>,
+    ) -> Result<Expr, EvalError> {
+        if depth > MAX_DEPTH || calls > 64 || budget.get() > 10_000 {
+            return Err(EvalError::TooDeep);
+        }
+        let d = depth + 1;
+        let m = |e: &Expr| e.inline_inner(lookup, d, calls, budget).map(Box::new);
+        Ok(match self {
+            Expr::Number(_) | Expr::Ident(_) | Expr::Voltage(..) | Expr::Current(_) => self.clone(),
+            Expr::Unary(op, a) => Expr::Unary(*op, m(a)?),
+            Expr::Binary(op, a, b) => Expr::Binary(*op, m(a)?, m(b)?),
+            Expr::Ternary(c, a, b) => Expr::Ternary(m(c)?, m(a)?, m(b)?),
+            Expr::Call(name, args) => {
+                let args = args
+                    .iter()
+                    .map(|a| a.inline_inner(lookup, d, calls, budget))
+                    .collect::<Result<Vec<_>, _>>()?;
+                if Builtin::from_name(name).is_some() {
+                    return Ok(Expr::Call(name.clone(), args));
+                }
+                let Some((params, body)) = lookup(name) else {
+                    return Ok(Expr::Call(name.clone(), args));
+                };
+                if params.len() != args.len() {
+                    return Err(EvalError::Arity {
+                        name: name.clone(),
+                        expected: params.len().to_string(),
+                        got: args.len(),
+                    });
+                }
+                budget.set(budget.get() + 1);
+                let body = body.inline_inner(lookup, d, calls + 1, budget)?;
+                let out = body.replace_idents(&|n| {
+                    params.iter().position(|p| p == n).map(|i| args[i].clone())
+                });
+                if out.height() > MAX_DEPTH {
+                    return Err(EvalError::TooDeep);
+                }
+                out
+            }
+        })
+    }
+
+    /// Height of the tree (a leaf has height 1); computed without recursion.
+    pub fn height(&self) -> usize {
+        let mut max = 0;
+        let mut stack = vec![(self, 1usize)];
+        while let Some((e, h)) = stack.pop() {
+            max = max.max(h);
+            match e {
+                Expr::Unary(_, a) => stack.push((a, h + 1)),
+                Expr::Binary(_, a, b) => {
+                    stack.push((a, h + 1));
+                    stack.push((b, h + 1));
+                }
+                Expr::Ternary(c, a, b) => {
+                    stack.push((c, h + 1));
+                    stack.push((a, h + 1));
+                    stack.push((b, h + 1));
+                }
+                Expr::Call(_, args) => stack.extend(args.iter().map(|a| (a, h + 1))),
+                _ => {}
+            }
+        }
+        max
     }
 
     /// The number as a constant, if the expression is a literal (possibly negated).

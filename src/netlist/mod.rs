@@ -74,3 +74,19 @@ pub fn parse_bytes(
     let file = source::build(Arc::from(file_name), bytes, true);
     reader::Reader::new(opts).read_top(&file, Path::new(""), None)
 }
+
+/// Inlines calls of the `.func` functions in `funcs` (the last definition of a name wins),
+/// so that the expression can be evaluated or compiled without them. Errors: wrong argument
+/// counts, and nesting deeper than 64 calls.
+pub fn expand_funcs(
+    expr: &crate::expr::Expr,
+    funcs: &[FuncDef],
+) -> Result<crate::expr::Expr, crate::expr::EvalError> {
+    expr.inline_calls(&|name| {
+        funcs
+            .iter()
+            .rev()
+            .find(|f| f.name == name)
+            .map(|f| (f.args.clone(), f.body.clone()))
+    })
+}
