@@ -218,6 +218,9 @@ pub trait Env {
     }
 }
 
+/// Finds a user function by name: its argument names and body (see [`Expr::inline_calls`]).
+pub type FuncLookup<'a> = dyn Fn(&str) -> Option<(Vec<String>, Expr)> + 'a;
+
 /// An [`Env`] with no parameters at all.
 pub struct EmptyEnv;
 
@@ -536,16 +539,13 @@ impl Expr {
     /// functions; nesting deeper than 64 calls (for example through recursion) or more
     /// than 10 000 inlined calls in all is an error, as is a call with the wrong number of
     /// arguments.
-    pub fn inline_calls(
-        &self,
-        lookup: &dyn Fn(&str) -> Option<(Vec<String>, Expr)>,
-    ) -> Result<Expr, EvalError> {
+    pub fn inline_calls(&self, lookup: &FuncLookup) -> Result<Expr, EvalError> {
         self.inline_inner(lookup, 0, 0, &std::cell::Cell::new(0))
     }
 
     fn inline_inner(
         &self,
-        lookup: &dyn Fn(&str) -> Option<(Vec<String>, Expr)>,
+        lookup: &FuncLookup<'_>,
         depth: usize,
         calls: usize,
         budget: &std::cell::Cell<usize>,
