@@ -261,6 +261,11 @@ fn controlled_voltage_sources() {
     };
     assert_eq!(control, ["11", "12"]);
     assert_eq!(n(&gain), 282.8e-6);
+    let VoltageControl::Linear { control, gain } = vctl("E2 6 0 (In, Ref) 1e6") else {
+        panic!()
+    };
+    assert_eq!(control, ["in", "ref"]);
+    assert_eq!(n(&gain), 1e6);
     let poly = |l: &str| match vctl(l) {
         VoltageControl::Poly { control, coeffs } => (control, nums(&coeffs)),
         k => panic!("{k:?}"),

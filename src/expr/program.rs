@@ -158,7 +158,7 @@ impl Program {
         Ok(())
     }
 
-    /// Evaluates the program at `inputs`, writes ∂value/∂inputs[k] into `grad[k]` for
+    /// Evaluates the program at `inputs`, writes ∂value/∂`inputs[k]` into `grad[k]` for
     /// k < [`n_inputs`](Self::n_inputs) and returns the value. Non-differentiable points
     /// use SPICE's subgradients (see [`Builtin`]); comparisons have derivative 0.
     ///

@@ -502,6 +502,17 @@ fn voltage_control(st: &Stmt, toks: &[Token], letter: char) -> R<VoltageControl>
             format!("{} sources are not supported", w.to_uppercase()),
         ));
     }
+    // `(nc+, nc-) gain` (PSpice) is accepted like `nc+ nc- gain`.
+    let unwrapped: Vec<Token> = match toks {
+        [o, a, c, b, cl, g]
+            if o.kind == Kind::LParen && c.kind == Kind::Comma && cl.kind == Kind::RParen =>
+        {
+            vec![*a, *b, *g]
+        }
+        [o, a, b, cl, g] if o.kind == Kind::LParen && cl.kind == Kind::RParen => vec![*a, *b, *g],
+        _ => toks.to_vec(),
+    };
+    let toks = &unwrapped[..];
     match toks {
         [a, b, g] if is_word(toks, 0) && is_word(toks, 1) => Ok(VoltageControl::Linear {
             control: [st.lower(a), st.lower(b)],
