@@ -273,13 +273,23 @@ fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
                 }
                 i += 1;
                 let (args, next) = if toks.get(i).is_some_and(|x| x.kind == Kind::LParen) {
-                    let close = matching_paren(toks, i).ok_or_else(|| {
-                        st.err_tok(
-                            &toks[i],
-                            format!("missing ')' after {}(", word.to_uppercase()),
-                        )
-                    })?;
-                    (st.flat_values(&toks[i + 1..close])?, close + 1)
+                    // One parenthesised list; PWL may also be written `(t1,v1) (t2,v2) ...`.
+                    let mut vals = Vec::new();
+                    let mut j = i;
+                    while toks.get(j).is_some_and(|x| x.kind == Kind::LParen) {
+                        let close = matching_paren(toks, j).ok_or_else(|| {
+                            st.err_tok(
+                                &toks[j],
+                                format!("missing ')' after {}(", word.to_uppercase()),
+                            )
+                        })?;
+                        vals.extend(st.flat_values(&toks[j + 1..close])?);
+                        j = close + 1;
+                        if word != "pwl" {
+                            break;
+                        }
+                    }
+                    (vals, j)
                 } else {
                     let mut j = i;
                     let mut vals = Vec::new();
@@ -351,7 +361,7 @@ fn waveform(st: &Stmt, t: &Token, word: &str, args: Vec<Expr>) -> R<TransientSou
             TransientSource::Exp(args)
         }
         _ => {
-            if n < 2 || n % 2 != 0 {
+            if n < 2 || !n.is_multiple_of(2) {
                 return Err(st.err_tok(t, format!("PWL needs time/value pairs, got {n} value(s)")));
             }
             let mut it = args.into_iter();
@@ -492,6 +502,17 @@ fn voltage_control(st: &Stmt, toks: &[Token], letter: char) -> R<VoltageControl>
             format!("{} sources are not supported", w.to_uppercase()),
         ));
     }
+    // `(nc+, nc-) gain` (PSpice) is accepted like `nc+ nc- gain`.
+    let unwrapped: Vec<Token> = match toks {
+        [o, a, c, b, cl, g]
+            if o.kind == Kind::LParen && c.kind == Kind::Comma && cl.kind == Kind::RParen =>
+        {
+            vec![*a, *b, *g]
+        }
+        [o, a, b, cl, g] if o.kind == Kind::LParen && cl.kind == Kind::RParen => vec![*a, *b, *g],
+        _ => toks.to_vec(),
+    };
+    let toks = &unwrapped[..];
     match toks {
         [a, b, g] if is_word(toks, 0) && is_word(toks, 1) => Ok(VoltageControl::Linear {
             control: [st.lower(a), st.lower(b)],
@@ -704,10 +725,11 @@ fn instance(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
     }
     let subckt = st.node(Some(sub), "subcircuit name")?;
     let mut rest = &toks[cut..];
-    if let Some(t) = rest.first() {
-        if t.kind == Kind::Word && st.lower(t) == "params:" {
-            rest = &rest[1..];
-        }
+    if let Some(t) = rest.first()
+        && t.kind == Kind::Word
+        && st.lower(t) == "params:"
+    {
+        rest = &rest[1..];
     }
     let params = st
         .kv_single(rest)?
