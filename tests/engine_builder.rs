@@ -65,7 +65,7 @@ fn rlc_ringing() {
         };
         let mut sys = System::new(b.finish(), opts).unwrap();
         let alpha = r / (2.0 * l);
-        let w0 = 1.0 / (l * c as f64).sqrt();
+        let w0 = 1.0 / (l * c).sqrt();
         let wd = (w0 * w0 - alpha * alpha).sqrt();
         let mut worst: f64 = 0.0;
         let mut tr = TransientOptions::new(1e-6, 1e-3);
