@@ -1,3 +1,4 @@
 //! Resona: a SPICE-compatible circuit simulator.
 
 pub mod diag;
+pub mod fourier;
