@@ -15,6 +15,7 @@ pub mod diag;
 pub mod elaborate;
 pub mod error;
 pub mod expr;
+pub mod fourier;
 pub mod load;
 pub mod mna;
 pub mod netlist;
