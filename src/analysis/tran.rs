@@ -121,9 +121,26 @@ pub fn transient(
 
     // Initial point.
     let (op, x0) = if opts.uic {
+        // Start from the .ic node voltages; a grounded capacitor's IC= also
+        // sets its node when no .ic names it, so the t = 0 point is consistent.
         let mut x = vec![0.0; n + 1];
+        let mut set = vec![false; n + 1];
         for &(i, v) in &opts.ic {
             x[i] = v;
+            set[i] = true;
+        }
+        for d in sys.circuit().devices() {
+            match d.initial_voltage() {
+                Some((a, 0, v)) if a != 0 && !set[a] => {
+                    x[a] = v;
+                    set[a] = true;
+                }
+                Some((0, b, v)) if b != 0 && !set[b] => {
+                    x[b] = -v;
+                    set[b] = true;
+                }
+                _ => {}
+            }
         }
         sys.set_initial_state(&x);
         (None, x)

@@ -60,6 +60,9 @@ impl Device for Capacitor {
         state[self.state] = self.capacitance * v;
         state[self.state + 1] = 0.0;
     }
+    fn initial_voltage(&self) -> Option<(usize, usize, f64)> {
+        self.ic.map(|v| (self.a, self.b, v))
+    }
     fn edges(&self, out: &mut Vec<Edge>) {
         out.push(Edge {
             a: self.a,

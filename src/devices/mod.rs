@@ -225,6 +225,11 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     /// Sets the initial state for a transient that skips the operating point
     /// (UIC): charges from `IC=` values or from the node voltages in `x`.
     fn initial_state(&self, _x: &[f64], _state: &mut [f64]) {}
+    /// An initial voltage v(a) − v(b) the device imposes when the operating
+    /// point is skipped (a capacitor's `IC=`), as (a, b, volts).
+    fn initial_voltage(&self) -> Option<(usize, usize, f64)> {
+        None
+    }
     /// The device's connections, for structural checks.
     fn edges(&self, _out: &mut Vec<Edge>) {}
     /// Branch-current unknowns the device owns (for `I(name)` outputs).
