@@ -175,6 +175,16 @@ impl System {
         b[0].copy_from_slice(&a[1]);
     }
 
+    /// The device state vector implied by the solution `x` (charges from node
+    /// voltages, derivatives zero), ignoring `IC=` values.
+    pub fn state_from(&self, x: &[f64]) -> Vec<f64> {
+        let mut st = vec![0.0; self.states[1].len()];
+        for d in self.circuit.devices() {
+            d.state_from(x, &mut st);
+        }
+        st
+    }
+
     /// Collects every device's breakpoints in (t_from, t_to].
     pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
         for d in self.circuit.devices() {

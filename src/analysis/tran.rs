@@ -75,12 +75,37 @@ fn lte_factor(method: Method, order: usize) -> f64 {
     }
 }
 
+/// Where a transient starts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TransientStart {
+    /// From the DC operating point, or from initial conditions with UIC.
+    Default,
+    /// From a given device state (charges and their derivatives, as the
+    /// system's state vector) with `x` as the first guess of the solution.
+    State {
+        /// Guess of the solution at t = 0 (length n + 1).
+        x: Vec<f64>,
+        /// The device state vector at t = 0.
+        state: Vec<f64>,
+    },
+}
+
 /// Runs a transient analysis, calling `sink(t, x)` at t = 0 (if TSTART = 0)
 /// and at every accepted time point with t ≥ TSTART. If the run fails, every
 /// point already passed to `sink` stays valid.
 pub fn transient(
     sys: &mut System,
     opts: &TransientOptions,
+    sink: &mut TransientSink,
+) -> Result<TransientResult, SimError> {
+    transient_from(sys, opts, &TransientStart::Default, sink)
+}
+
+/// [`transient`] from a chosen start.
+pub fn transient_from(
+    sys: &mut System,
+    opts: &TransientOptions,
+    start: &TransientStart,
     sink: &mut TransientSink,
 ) -> Result<TransientResult, SimError> {
     if !(opts.tstop > 0.0 && opts.tstop.is_finite()) {
@@ -120,7 +145,16 @@ pub fn transient(
     }
 
     // Initial point.
-    let (op, x0) = if opts.uic {
+    let (op, x0) = if let TransientStart::State { x, state } = start {
+        if x.len() != n + 1 || state.len() != sys.accepted_state().len() {
+            return Err(SimError::Analysis(
+                "transient start state has the wrong size".into(),
+            ));
+        }
+        sys.accepted_state_mut().copy_from_slice(state);
+        sys.duplicate_accepted_state();
+        (None, x.clone())
+    } else if opts.uic {
         // Start from the .ic node voltages; a grounded capacitor's IC= also
         // sets its node when no .ic names it, so the t = 0 point is consistent.
         let mut x = vec![0.0; n + 1];

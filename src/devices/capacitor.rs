@@ -60,6 +60,10 @@ impl Device for Capacitor {
         state[self.state] = self.capacitance * v;
         state[self.state + 1] = 0.0;
     }
+    fn state_from(&self, x: &[f64], state: &mut [f64]) {
+        state[self.state] = self.capacitance * (x[self.a] - x[self.b]);
+        state[self.state + 1] = 0.0;
+    }
     fn initial_voltage(&self) -> Option<(usize, usize, f64)> {
         self.ic.map(|v| (self.a, self.b, v))
     }

@@ -76,6 +76,10 @@ impl Device for Inductor {
         state[self.state] = self.inductance * i;
         state[self.state + 1] = 0.0;
     }
+    fn state_from(&self, x: &[f64], state: &mut [f64]) {
+        state[self.state] = self.inductance * x[self.branch];
+        state[self.state + 1] = 0.0;
+    }
     fn edges(&self, out: &mut Vec<Edge>) {
         out.push(Edge {
             a: self.a,

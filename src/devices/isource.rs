@@ -46,6 +46,16 @@ impl Device for CurrentSource {
         };
         out.current(self.p, self.n, v * ctx.source_factor);
     }
+    fn set_frequency(&mut self, hz: f64) -> Result<(), String> {
+        if self.waveform.as_mut().is_some_and(|w| w.set_frequency(hz)) {
+            Ok(())
+        } else {
+            Err(format!("'{}' has no SIN waveform", self.name))
+        }
+    }
+    fn frequency(&self) -> Option<f64> {
+        self.waveform.as_ref().and_then(Waveform::frequency)
+    }
     fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
         if let Some(w) = &self.waveform {
             w.breakpoints(t_from, t_to, out);

@@ -170,6 +170,8 @@ impl<'a> Binder<'a> {
         }
     }
     /// Allocates `n` consecutive state slots and returns the first index.
+    /// States come in pairs (a charge-like quantity, then its time
+    /// derivative) as [`LoadContext::integrate`] writes them, so `n` is even.
     pub fn states(&mut self, n: usize) -> usize {
         let s = self.states;
         self.states += n;
@@ -230,10 +232,28 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     fn initial_voltage(&self) -> Option<(usize, usize, f64)> {
         None
     }
+    /// Sets the device's state from the node voltages in `x` alone, ignoring
+    /// `IC=` values (used by periodic steady-state analysis). Defaults to
+    /// [`Device::initial_state`].
+    fn state_from(&self, x: &[f64], state: &mut [f64]) {
+        self.initial_state(x, state);
+    }
     /// The device's connections, for structural checks.
     fn edges(&self, _out: &mut Vec<Edge>) {}
     /// Branch-current unknowns the device owns (for `I(name)` outputs).
     fn branch(&self) -> Option<usize> {
+        None
+    }
+    /// Sets the frequency (Hz) of a sinusoidal independent source; an error
+    /// for any other device.
+    fn set_frequency(&mut self, _hz: f64) -> Result<(), String> {
+        Err(format!(
+            "'{}' is not a sinusoidal (SIN) source",
+            self.name()
+        ))
+    }
+    /// The frequency (Hz) of a sinusoidal independent source.
+    fn frequency(&self) -> Option<f64> {
         None
     }
     /// Scales the device's principal value (resistance, capacitance, gain…),

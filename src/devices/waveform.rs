@@ -144,6 +144,24 @@ impl Waveform {
         }
     }
 
+    /// The frequency of a SIN waveform, Hz.
+    pub fn frequency(&self) -> Option<f64> {
+        match self {
+            Waveform::Sin { freq, .. } => Some(*freq),
+            _ => None,
+        }
+    }
+    /// Sets the frequency of a SIN waveform (Hz); false for other waveforms.
+    pub fn set_frequency(&mut self, hz: f64) -> bool {
+        match self {
+            Waveform::Sin { freq, .. } => {
+                *freq = hz;
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Appends the waveform's corners in (t_from, t_to] to `out`.
     pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
         let mut push = |t: f64| {
