@@ -16,6 +16,7 @@ pub mod elaborate;
 pub mod error;
 pub mod expr;
 pub mod fourier;
+pub mod fresp;
 pub mod load;
 pub mod mna;
 pub mod netlist;

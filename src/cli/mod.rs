@@ -1,6 +1,7 @@
 //! Subcommands of the `resona` binary; each lives in its own file.
 
-mod run;
+mod fresp;
+pub mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -19,11 +20,18 @@ enum Command {
         after_help = "Examples:\n  resona run netlists/duffing_pair.cir -o pair.csv\n  resona run amp.cir -r amp.raw -I ../models"
     )]
     Run(run::RunArgs),
+    /// Frequency response: periodic steady state at each drive frequency,
+    /// swept up and down (both in parallel) so hysteresis shows.
+    #[command(
+        after_help = "Examples:\n  resona fresp netlists/duffing_pair.cir --source VDRV --omega 500:2800:47 --probe 'v(v1),v(v2)' -o fresp.csv\n  resona fresp amp.cir --source V1 --omega 100:10k:50 --hz --probe 'v(out)' --direction up"
+    )]
+    Fresp(fresp::FrespArgs),
 }
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
         Command::Run(a) => run::run(&a),
+        Command::Fresp(a) => fresp::run(&a),
     }
 }
