@@ -13,12 +13,24 @@ fn fresp_of_rlc_matches_phasor_and_keeps_columns() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("rlc.csv");
     let st = Command::new(env!("CARGO_BIN_EXE_resona"))
-        .args(["fresp", "tests/data/analytic/rlc_driven.cir", "--source", "V1", "--omega", "800:1600:9", "--hz"])
+        .args([
+            "fresp",
+            "tests/data/analytic/rlc_driven.cir",
+            "--source",
+            "V1",
+            "--omega",
+            "800:1600:9",
+            "--hz",
+        ])
         .args(["--probe", "v(c),v(a)", "-o"])
         .arg(&out)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let mut rdr = csv::Reader::from_path(&out).unwrap();
     let h: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(&h[..5], ["sweep", "omega", "freq_hz", "A(v(c))", "A(v(a))"]);
@@ -39,8 +51,11 @@ fn fresp_of_rlc_matches_phasor_and_keeps_columns() {
     for k in 0..9 {
         let up: f64 = rows[k][3].parse().unwrap();
         let down: f64 = rows[17 - k][3].parse().unwrap();
-        assert!((up / down - 1.0).abs() < 1e-7);
+        assert!((up / down - 1.0).abs() < 1e-7, "{up} vs {down}");
     }
-    assert!(!dir.join("rlc.csv.partial").exists(), "journal removed after success");
+    assert!(
+        !dir.join("rlc.csv.partial").exists(),
+        "journal removed after success"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

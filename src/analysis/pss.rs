@@ -6,8 +6,8 @@
 //! solves P(q) = q with the monodromy matrix ∂P/∂q from finite differences;
 //! its eigenvalues are the Floquet multipliers, and the orbit is stable when
 //! they all lie inside the unit circle. When Newton does not converge the
-//! analysis falls back to integrating period after period until
-//! max|P(q) − q| ≤ tol·max|q|; if that fails too the response is flagged as
+//! analysis falls back to integrating period after period until every
+//! charge repeats to within tol of its own oscillation amplitude; if that fails too the response is flagged as
 //! not periodic (quasi-periodic or chaotic), never reported as a periodic
 //! amplitude.
 
@@ -23,7 +23,8 @@ pub struct PssOptions {
     pub period: f64,
     /// Fixed time steps per period (trapezoidal; default 1000).
     pub steps: usize,
-    /// Periodicity tolerance: max|q(T) − q(0)| ≤ tol·max|q| (default 1e-9).
+    /// Periodicity tolerance: |q(T) − q(0)| ≤ tol·(amplitude of q) for every
+    /// charge (default 1e-9).
     pub tol: f64,
     /// Shooting-Newton iteration limit (default 12).
     pub max_newton: usize,
@@ -73,7 +74,7 @@ pub struct PeriodicOrbit {
     pub periods: usize,
     /// "shooting" or "integration".
     pub method: &'static str,
-    /// Final periodicity residual max|q(T) − q(0)| / max|q|.
+    /// Final periodicity residual: max over charges of |q(T) − q(0)| / amplitude.
     pub residual: f64,
 }
 
@@ -173,20 +174,28 @@ fn solve(
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
     let mut periods = 0usize;
+    // Scale of each charge: its oscillation amplitude estimated from the
+    // charge and its derivative at the period's end, √(q² + (q'/ω)²), with a
+    // floor of 1e-9 of the largest one.
+    let w = 2.0 * std::f64::consts::PI / o.period;
+    let amplitude = |s: &[f64], k: usize| s[k].hypot(s[k + 1] / w);
+    let residual = |end: &[f64], start: &[f64]| {
+        let big = charges
+            .iter()
+            .map(|&k| amplitude(end, k))
+            .fold(0.0, f64::max)
+            .max(1e-30);
+        charges
+            .iter()
+            .map(|&k| (end[k] - start[k]).abs() / amplitude(end, k).max(1e-9 * big))
+            .fold(0.0, f64::max)
+    };
     let qmax = |s: &[f64]| {
         charges
             .iter()
             .map(|&k| s[k].abs())
             .fold(0.0, f64::max)
             .max(1e-30)
-    };
-    let residual = |a: &[f64], b: &[f64]| {
-        let scale = qmax(a).max(qmax(b));
-        charges
-            .iter()
-            .map(|&k| (a[k] - b[k]).abs())
-            .fold(0.0, f64::max)
-            / scale
     };
     for k in (1..s0.len()).step_by(2) {
         s0[k] = 0.0;
