@@ -125,6 +125,11 @@ fn one_period(
         }
         Ok(())
     })?;
+    // The t = 0 sample is the start guess, not a solution; on a periodic orbit
+    // the solution at t = 0 is the one at t = T.
+    if let Some(first) = samples.first_mut() {
+        first.copy_from_slice(&res.final_x);
+    }
     Ok(PeriodResult {
         x_end: res.final_x,
         state_end: sys.accepted_state().to_vec(),
@@ -262,7 +267,7 @@ fn solve(
                     phi.complex_eigenvalues().iter().copied().collect();
                 let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
                 return Ok(PeriodicOrbit {
-                    x0,
+                    x0: base.x_end.clone(),
                     state0: s0,
                     times: base.times,
                     samples: base.samples,
@@ -295,7 +300,7 @@ fn solve(
             let floquet: Vec<Complex<f64>> = phi.complex_eigenvalues().iter().copied().collect();
             let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
             return Ok(PeriodicOrbit {
-                x0,
+                x0: base.x_end.clone(),
                 state0: s0,
                 times: base.times,
                 samples: base.samples,
@@ -326,7 +331,7 @@ fn solve(
     }
     let periodic = res <= o.tol;
     Ok(PeriodicOrbit {
-        x0,
+        x0: last.x_end.clone(),
         state0: s0,
         times: last.times,
         samples: last.samples,
