@@ -168,3 +168,16 @@ fn integrators_are_second_order() {
         assert!((slope - 2.0).abs() < 0.15, "{method:?}: slope {slope}");
     }
 }
+
+/// `.ic` without UIC holds the node during the operating point (SPICE
+/// semantics), then releases it: v = 0.5 + 1.5·exp(−t/τ), τ = 0.5 ms, to 1e-4 V.
+#[test]
+fn initial_condition_held_during_operating_point() {
+    let s = run(load("ic_hold.cir"), "out", |_, _| {});
+    assert!((s[0].1 - 2.0).abs() < 1e-6, "t = 0: {}", s[0].1);
+    let worst = s
+        .iter()
+        .map(|&(t, v)| (v - (0.5 + 1.5 * (-t / 5e-4).exp())).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4, "worst {worst:e}");
+}

@@ -10,6 +10,9 @@ use crate::mna::{
     LinearSolver, MatrixPattern, PatternBuilder, SolverError, SparseLuSolver, Stamp, UnknownKind,
 };
 
+/// Conductance (S) that holds a `.ic` node during the operating point.
+const FORCE_CONDUCTANCE: f64 = 1e10;
+
 /// The parameters of one Newton–Raphson solve.
 #[derive(Clone, Copy, Debug)]
 pub struct NewtonParams {
@@ -71,6 +74,9 @@ pub struct System {
     states: [Vec<f64>; 3],
     kinds: Vec<UnknownKind>,
     nonlinear: bool,
+    /// Node voltages held during DC solutions (`.ic` without UIC), as
+    /// (unknown, volts).
+    forced: Vec<(usize, f64)>,
     /// Options in force.
     pub options: SimOptions,
     /// Work counters.
@@ -104,9 +110,16 @@ impl System {
             circuit,
             kinds,
             nonlinear,
+            forced: Vec::new(),
             options,
             stats: Stats::default(),
         })
+    }
+
+    /// Holds node voltages during DC solutions (`.ic` without UIC); an empty
+    /// list releases them.
+    pub fn set_forced_voltages(&mut self, forced: Vec<(usize, f64)>) {
+        self.forced = forced;
     }
 
     /// The bound circuit.
@@ -218,6 +231,15 @@ impl System {
             d.load(&ctx, &mut stamp);
         }
         let limited = stamp.limited;
+        if p.mode == AnalysisMode::Dc {
+            // .ic without UIC: a 1e10 S conductance to the requested voltage,
+            // as SPICE holds initial conditions during the operating point.
+            for &(i, v) in &self.forced {
+                let k = self.pattern.diagonal_index(i);
+                self.values[k] += FORCE_CONDUCTANCE;
+                self.rhs[i] += FORCE_CONDUCTANCE * v;
+            }
+        }
         if p.gshunt > 0.0 {
             for i in 1..self.kinds.len() {
                 if self.kinds[i] == UnknownKind::Voltage {

@@ -179,7 +179,12 @@ pub fn transient_from(
         sys.set_initial_state(&x);
         (None, x)
     } else {
-        let op = operating_point(sys, None)?;
+        // .ic without UIC holds the named nodes during the operating point;
+        // the transient then starts from that solution.
+        sys.set_forced_voltages(opts.ic.clone());
+        let op = operating_point(sys, None);
+        sys.set_forced_voltages(Vec::new());
+        let op = op?;
         let x = op.x.clone();
         (Some(op), x)
     };
