@@ -17,6 +17,7 @@ pub mod error;
 pub mod expr;
 pub mod fourier;
 pub mod fresp;
+pub mod generate;
 pub mod load;
 pub mod mna;
 pub mod netlist;

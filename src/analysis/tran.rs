@@ -2,12 +2,13 @@
 //! controlled by the local truncation error, breakpoints at source corners,
 //! step rejection, TMAX and UIC.
 //!
-//! The truncation error of every unknown is estimated from the divided
-//! difference of order p + 1 over the new point and the p + 1 accepted points
-//! before it (p = order of the step): LTE ≈ C·h^(p+1)·x^(p+1), with C = 1/2
-//! for backward Euler, 1/12 for trapezoidal and 2/9 for Gear-2. A step is
-//! accepted when LTE ≤ trtol·(reltol·|x| + abstol) for every unknown (vntol for
-//! voltages); the next step is chosen from the same estimate.
+//! The truncation error of every node voltage and inductor current is
+//! estimated from the divided difference of order p + 1 over the new point and
+//! the p + 1 accepted points before it (p = order of the step): LTE ≈
+//! C·h^(p+1)·x^(p+1), with C = 1/2 for backward Euler, 1/12 for trapezoidal
+//! and 2/9 for Gear-2. A step is accepted when LTE ≤ trtol·(reltol·|x| + tol)
+//! for each of them (tol = vntol for voltages, abstol for currents); the next
+//! step is chosen from the same estimate.
 
 use super::{Method, OperatingPoint};
 use super::{NewtonParams, System, operating_point};
@@ -205,6 +206,29 @@ pub fn transient_from(
         })
         .collect();
 
+    // Truncation error is controlled on node voltages and inductor currents
+    // (the circuit's states and what they drive); branch currents of sources
+    // are algebraic and would only hold the step down through their absolute
+    // tolerance.
+    let mut lte_mask: Vec<bool> = (0..=n)
+        .map(|i| i > 0 && sys.kind(i) == UnknownKind::Voltage)
+        .collect();
+    {
+        let mut edges = Vec::new();
+        for d in sys.circuit().devices() {
+            edges.clear();
+            d.edges(&mut edges);
+            if edges
+                .iter()
+                .any(|e| e.kind == crate::devices::EdgeKind::Inductive)
+            {
+                if let Some(k) = d.branch() {
+                    lte_mask[k] = true;
+                }
+            }
+        }
+    }
+
     // Breakpoints: source corners and TSTOP.
     let mut bps = Vec::new();
     sys.breakpoints(0.0, opts.tstop, &mut bps);
@@ -309,6 +333,9 @@ pub fn transient_from(
             let factor = lte_factor(method, p) * h.powi(p as i32 + 1);
             let mut worst = f64::INFINITY;
             for i in 1..=n {
+                if !lte_mask[i] {
+                    continue;
+                }
                 dd[0] = x[i];
                 for k in 1..npts {
                     dd[k] = hist_x[k - 1][i];

@@ -1,6 +1,7 @@
 //! Subcommands of the `resona` binary; each lives in its own file.
 
 mod fresp;
+mod generate;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,9 @@ enum Command {
         after_help = "Examples:\n  resona fresp netlists/duffing_pair.cir --source VDRV --omega 500:2800:47 --probe 'v(v1),v(v2)' -o fresp.csv\n  resona fresp amp.cir --source V1 --omega 100:10k:50 --hz --probe 'v(out)' --direction up"
     )]
     Fresp(fresp::FrespArgs),
+    /// Generate netlists (the chain of n coupled Duffing cells).
+    #[command(subcommand)]
+    Gen(generate::GenWhat),
 }
 
 /// Runs the chosen subcommand.
@@ -33,5 +37,6 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
         Command::Run(a) => run::run(&a),
         Command::Fresp(a) => fresp::run(&a),
+        Command::Gen(w) => generate::run(&w),
     }
 }

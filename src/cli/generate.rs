@@ -1,0 +1,86 @@
+//! `resona gen`: netlist generators.
+
+use resona::generate::{ChainModel, ChainSpec, chain_netlist};
+use std::path::PathBuf;
+
+/// What to generate.
+#[derive(clap::Subcommand, Debug)]
+pub enum GenWhat {
+    /// The chain of n coupled Duffing cells, only cell 1 driven.
+    #[command(after_help = "Example:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir")]
+    Chain(ChainArgs),
+}
+
+/// Op-amp/multiplier models of a generated chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// Ideal op-amps (VCVS) and behavioural multipliers.
+    Ideal,
+}
+
+/// Arguments of `resona gen chain`.
+#[derive(clap::Args, Debug)]
+pub struct ChainArgs {
+    /// Number of cells.
+    #[arg(long)]
+    pub n: usize,
+    /// Damping d (R1 = R/d).
+    #[arg(long, default_value_t = 0.1)]
+    pub d: f64,
+    /// ω0² (restoring resistor R/(ω0² + δ) at the ends, R/(ω0² + 2δ) inside).
+    #[arg(long, default_value_t = 1.0)]
+    pub w0sq: f64,
+    /// Cubic stiffness β (R3 = R/β).
+    #[arg(long, default_value_t = 1.0)]
+    pub beta: f64,
+    /// Coupling δ (RC = R/δ).
+    #[arg(long, default_value_t = 1.0)]
+    pub delta: f64,
+    /// Drive amplitude f, volts peak.
+    #[arg(long, default_value_t = 0.1)]
+    pub f: f64,
+    /// Drive frequency ω·RC (dimensionless).
+    #[arg(long, default_value_t = 1.08)]
+    pub omega: f64,
+    /// Transient length in drive periods (0: no .tran line).
+    #[arg(long, default_value_t = 200)]
+    pub periods: usize,
+    /// TMAX = T/steps.
+    #[arg(long, default_value_t = 100)]
+    pub steps: usize,
+    /// Op-amp and multiplier models.
+    #[arg(long, value_enum, default_value = "ideal")]
+    pub model: ModelArg,
+    /// Output netlist (default: standard output).
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+}
+
+pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
+    match w {
+        GenWhat::Chain(a) => {
+            let spec = ChainSpec {
+                n: a.n,
+                d: a.d,
+                w0sq: a.w0sq,
+                beta: a.beta,
+                delta: a.delta,
+                f: a.f,
+                omega: a.omega,
+                periods: a.periods,
+                steps: a.steps,
+                model: match a.model {
+                    ModelArg::Ideal => ChainModel::Ideal,
+                },
+                ..ChainSpec::default()
+            };
+            let text = chain_netlist(&spec)?;
+            match &a.output {
+                Some(p) => std::fs::write(p, text)
+                    .map_err(|e| format!("cannot write {}: {e}", p.display()))?,
+                None => print!("{text}"),
+            }
+            Ok(())
+        }
+    }
+}
