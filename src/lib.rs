@@ -19,3 +19,5 @@ pub mod load;
 pub mod mna;
 pub mod netlist;
 pub mod output;
+pub mod plot;
+pub mod progress;

@@ -22,6 +22,9 @@ pub struct RunArgs {
     /// Directories searched for .include/.lib files (after the netlist's own).
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// After the transient, plot the saved vectors against time (.png or .svg).
+    #[arg(long = "plot", value_name = "FILE")]
+    pub plot: Option<PathBuf>,
     /// Print nothing but errors on standard error.
     #[arg(short, long)]
     pub quiet: bool,
@@ -38,6 +41,9 @@ pub fn include_dirs(given: &[PathBuf]) -> Vec<PathBuf> {
 
 pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
+    if let Some(p) = &a.plot {
+        resona::plot::Format::from_path(p)?;
+    }
     let el = load_netlist(&a.netlist, &include_dirs(&a.include))?;
     if !a.quiet {
         for w in &el.warnings {
@@ -69,7 +75,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
             }
             AnalysisRequest::Tran(t) => {
                 let mut raw_rows: Vec<(f64, Vec<f64>)> = Vec::new();
-                let want_raw = a.raw.is_some();
+                let want_raw = a.raw.is_some() || a.plot.is_some();
                 let writer: Box<dyn Write> = match &a.output {
                     Some(p) => Box::new(std::io::BufWriter::new(
                         std::fs::File::create(p)
@@ -88,6 +94,16 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 sink.flush()?;
                 if let Some(p) = &a.raw {
                     write_raw_file(p, &title, &vectors, &raw_rows)?;
+                }
+                if let Some(p) = &a.plot
+                    && !raw_rows.is_empty()
+                {
+                    match plot_rows(p, &title, &vectors, &raw_rows) {
+                        Ok(()) if !a.quiet => eprintln!("plot: wrote {}", p.display()),
+                        Ok(()) => {}
+                        Err(e) if result.is_ok() => return Err(e),
+                        Err(e) => eprintln!("{e}"),
+                    }
                 }
                 let stats = sys.stats;
                 if !a.quiet {
@@ -113,6 +129,35 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    Ok(())
+}
+
+/// Plots the transient `rows` (time, values) of `vectors` to `p`.
+fn plot_rows(
+    p: &std::path::Path,
+    title: &str,
+    vectors: &[OutputVector],
+    rows: &[(f64, Vec<f64>)],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let columns: Vec<Vec<f64>> = (0..vectors.len())
+        .map(|k| rows.iter().map(|r| r.1[k]).collect())
+        .collect();
+    let names: Vec<&str> = vectors.iter().map(|v| v.name.as_str()).collect();
+    let series: Vec<(&str, &[f64])> = names
+        .iter()
+        .zip(&columns)
+        .map(|(n, c)| (*n, c.as_slice()))
+        .collect();
+    resona::plot::waveforms(
+        p,
+        title,
+        &times,
+        &series,
+        None,
+        Some(resona::plot::table::vector_label(&names)),
+        &resona::plot::PlotOptions::default(),
+    )?;
     Ok(())
 }
 

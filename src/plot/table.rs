@@ -1,0 +1,472 @@
+//! Plots from the CSV files that `resona` writes.
+//!
+//! Column names are the contract:
+//! - frequency responses: `sweep,omega,freq_hz,A(<probe>)…,stable` (circuit)
+//!   or `sweep,omega,Q1…Qn,stable` (ODE), `sweep` being `up` or `down`;
+//! - transients: `time,v(…),…`.
+
+use super::{
+    AMPLITUDE_LABEL, CurveStyle, Direction, FreqAxis, OverlayCurve, PlotError, PlotOptions,
+    Q_LABEL, ResponseCurve, TIME_LABEL, VOLTAGE_LABEL,
+};
+use std::path::{Path, PathBuf};
+
+/// A CSV file read whole: header and text cells, column by column.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// Where it was read from (for messages).
+    pub path: PathBuf,
+    /// Column names, as in the header (trimmed).
+    pub headers: Vec<String>,
+    columns: Vec<Vec<String>>,
+}
+
+/// What a table holds, from its column names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableKind {
+    /// `sweep` and `omega` columns: a frequency response.
+    FrequencyResponse,
+    /// A `time` column: transient waveforms.
+    Transient,
+    /// Anything else.
+    Other,
+}
+
+impl Table {
+    /// Reads a CSV file with a header row; `#` lines are comments.
+    pub fn read(path: &Path) -> Result<Table, PlotError> {
+        let err = |msg: String| PlotError::Read {
+            path: path.to_path_buf(),
+            msg,
+        };
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .from_path(path)
+            .map_err(|e| err(format!("cannot read: {e}")))?;
+        let headers: Vec<String> = rdr
+            .headers()
+            .map_err(|e| err(e.to_string()))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        if headers.is_empty() || headers.iter().all(String::is_empty) {
+            return Err(err("no header row".to_string()));
+        }
+        let mut columns = vec![Vec::new(); headers.len()];
+        for rec in rdr.records() {
+            let rec = rec.map_err(|e| err(e.to_string()))?;
+            for (col, cell) in columns.iter_mut().zip(rec.iter()) {
+                col.push(cell.to_string());
+            }
+        }
+        Ok(Table {
+            path: path.to_path_buf(),
+            headers,
+            columns,
+        })
+    }
+
+    /// Number of data rows.
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// The index of column `name` (exact match, else case-insensitive).
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.headers.iter().position(|h| h == name).or_else(|| {
+            self.headers
+                .iter()
+                .position(|h| h.eq_ignore_ascii_case(name))
+        })
+    }
+
+    fn index(&self, name: &str) -> Result<usize, PlotError> {
+        self.find(name).ok_or_else(|| PlotError::Read {
+            path: self.path.clone(),
+            msg: format!(
+                "no column '{name}' (the columns are: {})",
+                self.headers.join(", ")
+            ),
+        })
+    }
+
+    /// The text cells of column `name`.
+    pub fn text(&self, name: &str) -> Result<&[String], PlotError> {
+        Ok(&self.columns[self.index(name)?])
+    }
+
+    /// Column `name` as numbers; empty cells are NaN.
+    pub fn numbers(&self, name: &str) -> Result<Vec<f64>, PlotError> {
+        let k = self.index(name)?;
+        self.columns[k]
+            .iter()
+            .enumerate()
+            .map(|(row, cell)| {
+                if cell.is_empty() {
+                    return Ok(f64::NAN);
+                }
+                cell.parse::<f64>().map_err(|_| PlotError::Read {
+                    path: self.path.clone(),
+                    msg: format!(
+                        "data row {}: column '{}': '{cell}' is not a number",
+                        row + 1,
+                        self.headers[k]
+                    ),
+                })
+            })
+            .collect()
+    }
+
+    /// Column `name` as stability flags (`1`/`0`, `true`/`false`, `yes`/`no`,
+    /// `stable`/`unstable`; empty cells count as stable).
+    pub fn flags(&self, name: &str) -> Result<Vec<bool>, PlotError> {
+        let k = self.index(name)?;
+        self.columns[k]
+            .iter()
+            .enumerate()
+            .map(|(row, cell)| match cell.to_ascii_lowercase().as_str() {
+                "" | "1" | "true" | "t" | "yes" | "y" | "stable" => Ok(true),
+                "0" | "false" | "f" | "no" | "n" | "unstable" => Ok(false),
+                _ => Err(PlotError::Read {
+                    path: self.path.clone(),
+                    msg: format!(
+                        "data row {}: column '{}': '{cell}' is not a stability flag",
+                        row + 1,
+                        self.headers[k]
+                    ),
+                }),
+            })
+            .collect()
+    }
+
+    /// The kind of plot this table asks for.
+    pub fn kind(&self) -> TableKind {
+        if self.find("sweep").is_some() && self.find("omega").is_some() {
+            TableKind::FrequencyResponse
+        } else if self.find("time").is_some() {
+            TableKind::Transient
+        } else {
+            TableKind::Other
+        }
+    }
+
+    /// The default amplitude columns of a frequency response: every `A(…)`
+    /// or `Q…` column.
+    pub fn response_columns(&self) -> Vec<String> {
+        self.headers
+            .iter()
+            .filter(|h| {
+                let l = h.to_ascii_lowercase();
+                l.starts_with("a(") || l.starts_with('q')
+            })
+            .cloned()
+            .collect()
+    }
+
+    /// The frequency-response curves of columns `ys` against `x`: one per
+    /// column and sweep, in row order within each sweep.
+    pub fn response_curves(&self, x: &str, ys: &[String]) -> Result<Vec<ResponseCurve>, PlotError> {
+        let omega = self.numbers(x)?;
+        let sweep = self.text("sweep")?;
+        let stable = match self.find("stable") {
+            Some(_) => Some(self.flags("stable")?),
+            None => None,
+        };
+        // Sweep names in order of first appearance.
+        let mut names: Vec<&str> = Vec::new();
+        for s in sweep {
+            if !names.iter().any(|n| n.eq_ignore_ascii_case(s)) {
+                names.push(s);
+            }
+        }
+        let mut curves = Vec::new();
+        for y in ys {
+            let amp = self.numbers(y)?;
+            let col = &self.headers[self.index(y)?];
+            for name in &names {
+                let rows: Vec<usize> = (0..self.rows())
+                    .filter(|&r| sweep[r].eq_ignore_ascii_case(name))
+                    .collect();
+                let direction = match name.to_ascii_lowercase().as_str() {
+                    "up" => Direction::Up,
+                    "down" => Direction::Down,
+                    _ => Direction::None,
+                };
+                let label = match direction {
+                    Direction::Up => format!("{col}, up sweep"),
+                    Direction::Down => format!("{col}, down sweep"),
+                    Direction::None if name.is_empty() => col.clone(),
+                    Direction::None => format!("{col}, {name}"),
+                };
+                curves.push(ResponseCurve {
+                    label,
+                    direction,
+                    omega: rows.iter().map(|&r| omega[r]).collect(),
+                    amplitude: rows.iter().map(|&r| amp[r]).collect(),
+                    stable: stable
+                        .as_ref()
+                        .map(|s| rows.iter().map(|&r| s[r]).collect()),
+                });
+            }
+        }
+        Ok(curves)
+    }
+
+    /// The frequency axis that column `x` holds: `freq_hz` is in Hz; `omega`
+    /// is ω·RC in ODE tables (`Q…` columns, no `freq_hz`), else rad/s.
+    pub fn freq_axis(&self, x: &str) -> FreqAxis {
+        let l = x.to_ascii_lowercase();
+        if l == "freq_hz" || l.ends_with("hz") || l == "f" {
+            FreqAxis::Hz
+        } else if self.find("freq_hz").is_none()
+            && self
+                .headers
+                .iter()
+                .any(|h| h.to_ascii_lowercase().starts_with('q'))
+        {
+            FreqAxis::OmegaRc
+        } else {
+            FreqAxis::Omega
+        }
+    }
+}
+
+/// The y label for a set of frequency-response columns: [`Q_LABEL`] for
+/// `Q…` columns, [`AMPLITUDE_LABEL`] for `A(…)` columns.
+pub fn response_label(columns: &[String]) -> &'static str {
+    let lower: Vec<String> = columns.iter().map(|c| c.to_ascii_lowercase()).collect();
+    if !lower.is_empty() && lower.iter().all(|c| c.starts_with('q')) {
+        Q_LABEL
+    } else if !lower.is_empty() && lower.iter().all(|c| c.starts_with("a(")) {
+        AMPLITUDE_LABEL
+    } else {
+        "amplitude"
+    }
+}
+
+/// The y label for SPICE vectors: [`VOLTAGE_LABEL`] for `v(…)`, "current
+/// (A)" for `i(…)`, "value" for a mixture.
+pub fn vector_label<S: AsRef<str>>(names: &[S]) -> &'static str {
+    let all = |p: &str| {
+        !names.is_empty()
+            && names
+                .iter()
+                .all(|n| n.as_ref().to_ascii_lowercase().starts_with(p))
+    };
+    if all("v(") {
+        VOLTAGE_LABEL
+    } else if all("i(") {
+        "current (A)"
+    } else {
+        "value"
+    }
+}
+
+/// What to plot from CSV files (the options of `resona plot`).
+#[derive(Debug, Clone, Default)]
+pub struct CsvPlot {
+    /// The x column (default `omega` for frequency responses, `time` for
+    /// transients).
+    pub x: Option<String>,
+    /// The y columns (default: every `A(…)`/`Q…` column of a frequency
+    /// response, every other column of a transient).
+    pub y: Vec<String>,
+    /// The title (default: the file names).
+    pub title: Option<String>,
+    /// Size and axis options.
+    pub opts: PlotOptions,
+}
+
+/// The default plot file for a CSV: the same path ending in `.png`.
+pub fn default_output(csv: &Path) -> PathBuf {
+    csv.with_extension("png")
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
+}
+
+/// The x column and y columns of `t` under `req`.
+fn columns(t: &Table, req: &CsvPlot) -> Result<(String, Vec<String>), PlotError> {
+    let kind = t.kind();
+    let x = match (&req.x, kind) {
+        (Some(x), _) => x.clone(),
+        (None, TableKind::FrequencyResponse) => "omega".to_string(),
+        (None, TableKind::Transient) => "time".to_string(),
+        (None, TableKind::Other) => {
+            return Err(PlotError::Read {
+                path: t.path.clone(),
+                msg: format!(
+                    "cannot tell what to plot: no 'time' column, nor 'sweep' and 'omega' columns \
+                     (the columns are: {}; choose the x column with --x)",
+                    t.headers.join(", ")
+                ),
+            });
+        }
+    };
+    let xi = t.index(&x)?;
+    let ys = if !req.y.is_empty() {
+        for y in &req.y {
+            t.index(y)?;
+        }
+        req.y.clone()
+    } else if kind == TableKind::FrequencyResponse {
+        let ys = t.response_columns();
+        if ys.is_empty() {
+            return Err(PlotError::Read {
+                path: t.path.clone(),
+                msg: format!(
+                    "no A(...) or Q... columns to plot (the columns are: {}; choose them with --y)",
+                    t.headers.join(", ")
+                ),
+            });
+        }
+        ys
+    } else {
+        let skip = ["sweep", "stable"];
+        let ys: Vec<String> = t
+            .headers
+            .iter()
+            .enumerate()
+            .filter(|(k, h)| *k != xi && !skip.iter().any(|s| h.eq_ignore_ascii_case(s)))
+            .map(|(_, h)| h.clone())
+            .collect();
+        if ys.is_empty() {
+            return Err(PlotError::Read {
+                path: t.path.clone(),
+                msg: format!("no column to plot against '{x}'"),
+            });
+        }
+        ys
+    };
+    Ok((t.headers[xi].clone(), ys))
+}
+
+/// Plots CSV files to `out` (`.png` or `.svg`): one file gives a frequency
+/// response (with `sweep` and `omega` columns) or waveforms (with `time`);
+/// two or more give an overlay, the first file as lines and the others as
+/// markers.
+pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), PlotError> {
+    super::Format::from_path(out)?;
+    let tables = files
+        .iter()
+        .map(|f| Table::read(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let Some(first) = tables.first() else {
+        return Err(PlotError::Data("no CSV file to plot".to_string()));
+    };
+    let title = req.title.clone().unwrap_or_else(|| {
+        files
+            .iter()
+            .map(|f| stem(f))
+            .collect::<Vec<_>>()
+            .join(" vs ")
+    });
+    if tables.len() == 1 {
+        let (x, ys) = columns(first, req)?;
+        return match first.kind() {
+            TableKind::FrequencyResponse if first.find("sweep").is_some() => {
+                let curves = first.response_curves(&x, &ys)?;
+                super::frequency_response(
+                    out,
+                    &title,
+                    &curves,
+                    first.freq_axis(&x),
+                    Some(response_label(&ys)),
+                    &req.opts,
+                )
+            }
+            kind => {
+                let xs = first.numbers(&x)?;
+                let data = ys
+                    .iter()
+                    .map(|y| first.numbers(y))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let series: Vec<(&str, &[f64])> = ys
+                    .iter()
+                    .zip(&data)
+                    .map(|(n, d)| (n.as_str(), d.as_slice()))
+                    .collect();
+                let x_label = if kind == TableKind::Transient && x.eq_ignore_ascii_case("time") {
+                    TIME_LABEL
+                } else {
+                    x.as_str()
+                };
+                super::waveforms(
+                    out,
+                    &title,
+                    &xs,
+                    &series,
+                    Some(x_label),
+                    Some(vector_label(&ys)),
+                    &req.opts,
+                )
+            }
+        };
+    }
+    // Overlay: every file's curves on one pair of axes.
+    let kind = first.kind();
+    let mut curves = Vec::new();
+    let mut all_ys = Vec::new();
+    let mut x_label = String::new();
+    for (k, t) in tables.iter().enumerate() {
+        if (t.kind() == TableKind::FrequencyResponse) != (kind == TableKind::FrequencyResponse) {
+            return Err(PlotError::Data(format!(
+                "cannot overlay {} on {}: one is a frequency response and the other is not",
+                t.path.display(),
+                first.path.display()
+            )));
+        }
+        let (x, ys) = columns(t, req)?;
+        let style = if k == 0 {
+            CurveStyle::Line
+        } else {
+            CurveStyle::Markers
+        };
+        let name = stem(&t.path);
+        if k == 0 {
+            x_label = match kind {
+                TableKind::FrequencyResponse => t.freq_axis(&x).label().to_string(),
+                TableKind::Transient if x.eq_ignore_ascii_case("time") => TIME_LABEL.to_string(),
+                _ => x.clone(),
+            };
+        }
+        if kind == TableKind::FrequencyResponse {
+            for c in t.response_curves(&x, &ys)? {
+                curves.push(OverlayCurve {
+                    label: format!("{name}: {}", c.label),
+                    x: c.omega,
+                    y: c.amplitude,
+                    style,
+                });
+            }
+        } else {
+            let xs = t.numbers(&x)?;
+            for y in &ys {
+                curves.push(OverlayCurve {
+                    label: format!("{name}: {y}"),
+                    x: xs.clone(),
+                    y: t.numbers(y)?,
+                    style,
+                });
+            }
+        }
+        all_ys.extend(ys);
+    }
+    let y_label = if kind == TableKind::FrequencyResponse {
+        response_label(&all_ys)
+    } else {
+        vector_label(&all_ys)
+    };
+    super::overlay(
+        out,
+        &title,
+        &curves,
+        Some(&x_label),
+        Some(y_label),
+        &req.opts,
+    )
+}
