@@ -238,7 +238,7 @@ fn histogram_marks_mean_and_sigma() {
         "resonance frequency",
         &values,
         30,
-        "ω₀ (rad/s)",
+        "ω0 (rad/s)",
         &PlotOptions::default(),
     )
     .unwrap();

@@ -132,6 +132,47 @@ pub(crate) struct Chart<'a> {
     pub opts: &'a PlotOptions,
     /// Leave a margin at the ends of the x axis (not for time axes).
     pub x_margin: bool,
+    /// The data points (or a sample), to keep the legend off them.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The corner of the plot (x over `x`, y over `y`) with the fewest of
+/// `points` under a legend-sized box; upper right on ties.
+fn legend_corner(
+    points: &[(f64, f64)],
+    x: (f64, f64),
+    y: (f64, f64),
+    log_y: bool,
+) -> SeriesLabelPosition {
+    let ty = |v: f64| {
+        if log_y {
+            v.max(f64::MIN_POSITIVE).log10()
+        } else {
+            v
+        }
+    };
+    let (y0, y1) = (ty(y.0), ty(y.1));
+    let (wx, wy) = (
+        (x.1 - x.0).max(f64::MIN_POSITIVE),
+        (y1 - y0).max(f64::MIN_POSITIVE),
+    );
+    let mut counts = [0usize; 4];
+    for &(px, py) in points {
+        let u = (px - x.0) / wx;
+        let v = (ty(py) - y0) / wy;
+        let (left, right, top, bottom) = (u < 0.45, u > 0.55, v > 0.62, v < 0.38);
+        counts[0] += usize::from(right && top);
+        counts[1] += usize::from(left && top);
+        counts[2] += usize::from(right && bottom);
+        counts[3] += usize::from(left && bottom);
+    }
+    let best = (0..4).min_by_key(|&k| (counts[k], k)).unwrap_or(0);
+    match best {
+        1 => SeriesLabelPosition::UpperLeft,
+        2 => SeriesLabelPosition::LowerRight,
+        3 => SeriesLabelPosition::LowerLeft,
+        _ => SeriesLabelPosition::UpperRight,
+    }
 }
 
 impl Chart<'_> {
@@ -193,13 +234,15 @@ impl Chart<'_> {
             let mut chart = builder
                 .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
                 .map_err(|e| e.to_string())?;
-            self.frame_and_body(&mut chart, body, &layout, (x0, x1), None)?;
+            let corner = legend_corner(&self.points, (x0, x1), (y0, y1), true);
+            self.frame_and_body(&mut chart, body, &layout, (x0, x1), None, corner)?;
         } else {
             let (y0, y1) = self.y_range.padded(0.05);
             let mut chart = builder
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| e.to_string())?;
-            self.frame_and_body(&mut chart, body, &layout, (x0, x1), Some((y0, y1)))?;
+            let corner = legend_corner(&self.points, (x0, x1), (y0, y1), false);
+            self.frame_and_body(&mut chart, body, &layout, (x0, x1), Some((y0, y1)), corner)?;
         }
         root.present().map_err(|e| e.to_string())
     }
@@ -211,6 +254,7 @@ impl Chart<'_> {
         layout: &Layout,
         x: (f64, f64),
         y_linear: Option<(f64, f64)>,
+        corner: SeriesLabelPosition,
     ) -> Result<(), String> {
         let x_fmt = tick_formatter(x.0, x.1);
         let y_fmt: Box<dyn Fn(&f64) -> String> = match y_linear {
@@ -220,6 +264,8 @@ impl Chart<'_> {
         let tick_font = (FONT, layout.font(20.0)).into_font().color(&BLACK);
         chart
             .configure_mesh()
+            // Light lines between log-axis ticks crowd into bands.
+            .y_max_light_lines(if y_linear.is_some() { 5 } else { 1 })
             .x_desc(self.x_label)
             .y_desc(self.y_label)
             .x_labels(10)
@@ -236,7 +282,7 @@ impl Chart<'_> {
         body.draw(chart, layout, self.opts.log_y)?;
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(120, 120, 120))
             .label_font((FONT, layout.font(20.0)))

@@ -77,6 +77,24 @@ pub fn histogram(
         yr.add(0.0);
     }
     yr.add(top * 1.1);
+    // Points over the bars, for placing the legend.
+    let points = counts
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c > 0)
+        .flat_map(|(k, &c)| {
+            let c = c as f64;
+            let (a, b) = (edges[k], edges[k + 1]);
+            [
+                (a, c),
+                (b, c),
+                (a, c / 2.0),
+                (b, c / 2.0),
+                (a, 0.0),
+                (b, 0.0),
+            ]
+        })
+        .collect();
     Chart {
         path,
         title,
@@ -86,6 +104,7 @@ pub fn histogram(
         y_range: yr,
         opts,
         x_margin: true,
+        points,
     }
     .render(&HistBody {
         edges,

@@ -199,11 +199,13 @@ pub fn overlay(
     }
     let mut xr = Range1::default();
     let mut yr = Range1::default();
+    let mut points = Vec::new();
     for c in curves {
         for (&x, &y) in c.x.iter().zip(&c.y) {
             if x.is_finite() && y.is_finite() && (!opts.log_y || y > 0.0) {
                 xr.add(x);
                 yr.add(y);
+                points.push((x, y));
             }
         }
     }
@@ -216,6 +218,7 @@ pub fn overlay(
         y_range: yr,
         opts,
         x_margin: false,
+        points,
     };
     chart.render(&OverlayBody { curves })
 }

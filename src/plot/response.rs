@@ -124,6 +124,7 @@ pub fn frequency_response(
     }
     let mut xr = Range1::default();
     let mut yr = Range1::default();
+    let mut points = Vec::new();
     for c in curves {
         if c.omega.len() != c.amplitude.len() {
             return Err(PlotError::Data(format!(
@@ -147,6 +148,7 @@ pub fn frequency_response(
             if x.is_finite() && y.is_finite() && (!opts.log_y || y > 0.0) {
                 xr.add(x);
                 yr.add(y);
+                points.push((x, y));
             }
         }
     }
@@ -159,6 +161,7 @@ pub fn frequency_response(
         y_range: yr,
         opts,
         x_margin: true,
+        points,
     }
     .render(&ResponseBody { curves })
 }
