@@ -2,6 +2,7 @@
 
 mod fresp;
 mod generate;
+mod plot;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,11 @@ enum Command {
     /// Generate netlists (the chain of n coupled Duffing cells).
     #[command(subcommand)]
     Gen(generate::GenWhat),
+    /// Plot CSV results (frequency responses, waveforms, overlays) as PNG or SVG.
+    #[command(
+        after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot circuit.csv ode.csv -o overlay.png"
+    )]
+    Plot(plot::PlotArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -38,5 +44,6 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Run(a) => run::run(&a),
         Command::Fresp(a) => fresp::run(&a),
         Command::Gen(w) => generate::run(&w),
+        Command::Plot(a) => plot::run(&a),
     }
 }
