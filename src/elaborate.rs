@@ -9,7 +9,7 @@ use crate::analysis::{Method, SimOptions, TransientOptions};
 use crate::circuit::{Circuit, CircuitBuilder, closest_name, is_ground};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device, Edge, EdgeKind,
-    Inductor, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
+    Inductor, PolyKind, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
 };
 use crate::diag::Loc;
 use crate::expr::{Env, Expr, Program};
@@ -18,6 +18,9 @@ use crate::netlist::{
     OptionValue, SourceSpec, Subckt, TransientSource, VoltageControl, Warning,
 };
 use std::collections::{HashMap, HashSet};
+
+mod devices;
+use devices::{poly_current, poly_voltage, semiconductor, table};
 
 /// Deepest subcircuit nesting accepted (deeper means runaway recursion).
 pub const MAX_DEPTH: usize = 64;
@@ -127,7 +130,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         None => (0.0, 0.0),
     };
     for fe in &flat {
-        let dev = build_device(fe, &mut b, &options, tstep_default, tstop_default)?;
+        let dev = build_device(fe, &mut b, &options, tstep_default, tstop_default, &mut warnings)?;
         b.add_boxed(dev);
     }
     let circuit = b.finish();
@@ -604,6 +607,7 @@ fn build_device(
     options: &SimOptions,
     tstep: f64,
     tstop: f64,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Box<dyn Device>, NetlistError> {
     let name = fe.name.clone();
     let n0 = fe.node(b, 0);
@@ -662,7 +666,10 @@ fn build_device(
                     Box::new(Vcvs::new(name, n0, n1, cp, cn, k, fe.eval(gain)?))
                 }
                 VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, e)?,
-                other => return Err(unsupported_control(fe, other)),
+                VoltageControl::Poly { coeffs, .. } => poly_voltage(fe, b, n0, n1, PolyKind::Voltage { branch: k }, coeffs)?,
+                VoltageControl::Table { input, points } => {
+                    table(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, input, points)?
+                }
             }
         }
         ElementKind::Vccs { control, .. } => match control {
@@ -671,16 +678,15 @@ fn build_device(
                 Box::new(Vccs::new(name, n0, n1, cp, cn, fe.eval(gain)?))
             }
             VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Current, e)?,
-            other => return Err(unsupported_control(fe, other)),
+            VoltageControl::Poly { coeffs, .. } => poly_voltage(fe, b, n0, n1, PolyKind::Current, coeffs)?,
+            VoltageControl::Table { input, points } => table(fe, b, n0, n1, BehavioralKind::Current, input, points)?,
         },
         ElementKind::Cccs { control, .. } => match control {
             CurrentControl::Linear { source, gain } => {
                 let kc = fe.branch_of(b, source)?;
                 Box::new(Cccs::new(name, n0, n1, kc, fe.eval(gain)?))
             }
-            CurrentControl::Poly { .. } => {
-                return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
-            }
+            CurrentControl::Poly { sources, coeffs } => poly_current(fe, b, n0, n1, PolyKind::Current, sources, coeffs)?,
         },
         ElementKind::Ccvs { control, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
@@ -689,8 +695,8 @@ fn build_device(
                     let kc = fe.branch_of(b, source)?;
                     Box::new(Ccvs::new(name, n0, n1, kc, k, fe.eval(gain)?))
                 }
-                CurrentControl::Poly { .. } => {
-                    return Err(fe.err(format!("POLY current-controlled sources are not supported yet ('{name}')")));
+                CurrentControl::Poly { sources, coeffs } => {
+                    poly_current(fe, b, n0, n1, PolyKind::Voltage { branch: k }, sources, coeffs)?
                 }
             }
         }
@@ -704,19 +710,10 @@ fn build_device(
             behavioral(fe, b, n0, n1, kind, expr)?
         }
         ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
-            return Err(fe.err(format!("semiconductor device '{name}' is not supported yet")));
+            semiconductor(fe, b, options, warnings)?
         }
         ElementKind::Instance { .. } => unreachable!("instances are flattened"),
     })
-}
-
-fn unsupported_control(fe: &FlatElement, c: &VoltageControl) -> NetlistError {
-    let what = match c {
-        VoltageControl::Poly { .. } => "POLY",
-        VoltageControl::Table { .. } => "TABLE",
-        _ => "this",
-    };
-    fe.err(format!("{what} controlled sources are not supported yet ('{}')", fe.name))
 }
 
 /// Builds a behavioural source: parameters substituted, node and source names
@@ -729,6 +726,17 @@ fn behavioral(
     kind: BehavioralKind,
     expr: &Expr,
 ) -> Result<Box<dyn Device>, NetlistError> {
+    Ok(Box::new(behavioral_source(fe, b, p, n, kind, expr)?))
+}
+
+fn behavioral_source(
+    fe: &FlatElement,
+    b: &CircuitBuilder,
+    p: usize,
+    n: usize,
+    kind: BehavioralKind,
+    expr: &Expr,
+) -> Result<Behavioral, NetlistError> {
     let scope = &fe.scope;
     let substituted = expr.substitute(&|name| match name {
         "time" | "temp" => None,
@@ -780,7 +788,7 @@ fn behavioral(
     }
     let program = Program::compile(&mapped, &|leaf| keys.iter().position(|k| k == leaf))
         .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))?;
-    Ok(Box::new(Behavioral::new(fe.name.clone(), p, n, kind, program, inputs)))
+    Ok(Behavioral::new(fe.name.clone(), p, n, kind, program, inputs))
 }
 
 fn describe_leaf(_e: &Expr, a: &str) -> String {

@@ -50,6 +50,25 @@ pub struct Behavioral {
     scratch: Scratch,
     values: Vec<f64>,
     grad: Vec<f64>,
+    /// PSpice `TABLE`: the expression's value is mapped through these
+    /// (x, y) points, piecewise linearly, clamped at the ends.
+    table: Option<Vec<(f64, f64)>>,
+}
+
+/// Piecewise-linear interpolation through `pts` (x increasing), clamped at
+/// the ends: (value, slope).
+pub fn table_lookup(pts: &[(f64, f64)], x: f64) -> (f64, f64) {
+    let (first, last) = (pts[0], pts[pts.len() - 1]);
+    if x <= first.0 {
+        return (first.1, 0.0);
+    }
+    if x >= last.0 {
+        return (last.1, 0.0);
+    }
+    let k = pts.partition_point(|p| p.0 <= x).clamp(1, pts.len() - 1);
+    let ((x0, y0), (x1, y1)) = (pts[k - 1], pts[k]);
+    let slope = (y1 - y0) / (x1 - x0);
+    (y0 + slope * (x - x0), slope)
 }
 
 impl Behavioral {
@@ -76,7 +95,15 @@ impl Behavioral {
             scratch: Scratch::new(),
             values: vec![0.0; m],
             grad: vec![0.0; m],
+            table: None,
         }
+    }
+
+    /// Maps the expression's value through a PSpice `TABLE` of (x, y)
+    /// points with increasing x (at least one).
+    pub fn with_table(mut self, points: Vec<(f64, f64)>) -> Self {
+        self.table = Some(points);
+        self
     }
 }
 
@@ -116,7 +143,12 @@ impl Device for Behavioral {
                 BehavioralInput::Temperature => ctx.temp,
             };
         }
-        let f = self.program.eval(&self.values, &mut self.grad, &mut self.scratch);
+        let mut f = self.program.eval(&self.values, &mut self.grad, &mut self.scratch);
+        if let Some(t) = &self.table {
+            let (y, slope) = table_lookup(t, f);
+            f = y;
+            self.grad.iter_mut().for_each(|g| *g *= slope);
+        }
         // Linearisation: f(d) ≈ f0 + Σ g_k (d_k − d_k0); constant part f0 − Σ g_k d_k0.
         let mut constant = f;
         for (k, inp) in self.inputs.iter().enumerate() {

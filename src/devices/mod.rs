@@ -4,23 +4,32 @@
 //! linear solver.
 
 mod behavioral;
+mod bjt;
 mod capacitor;
 mod cccs;
 mod ccvs;
+mod diode;
 mod inductor;
 mod isource;
+mod jfet;
+mod poly;
 mod resistor;
+pub mod semiconductor;
 mod vccs;
 mod vcvs;
 mod vsource;
 pub mod waveform;
 
-pub use behavioral::{Behavioral, BehavioralInput, BehavioralKind};
+pub use behavioral::{Behavioral, BehavioralInput, BehavioralKind, table_lookup};
+pub use bjt::{Bjt, BjtEval, BjtModel, IGNORED_BJT_PARAMS};
 pub use capacitor::Capacitor;
 pub use cccs::Cccs;
 pub use ccvs::Ccvs;
+pub use diode::{Diode, DiodeEval, DiodeModel};
 pub use inductor::Inductor;
 pub use isource::CurrentSource;
+pub use jfet::{Jfet, JfetModel};
+pub use poly::{PolyControl, PolyKind, PolySource, spice2_terms};
 pub use resistor::Resistor;
 pub use vccs::Vccs;
 pub use vcvs::Vcvs;

@@ -1,0 +1,427 @@
+//! Bipolar transistor, NPN and PNP: the Gummel–Poon model as SPICE3/ngspice
+//! evaluate it (level 1). Transport current with Early effect and high-level
+//! injection, B–E and B–C leakage, gmin across both junctions (in the base
+//! current, where ngspice puts it), RB/RC/RE on internal nodes, depletion
+//! charges (FC linearised) and diffusion charges TF·I/qb and TR·I.
+
+use super::semiconductor::{
+    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, stamp_vccs, thermal_voltage,
+    vcrit,
+};
+use super::{Binder, Device, Edge, EdgeKind, LoadContext};
+use crate::mna::{ConductanceSlots, Slot, Stamp};
+
+/// Gummel–Poon parameters Resona accepts but does not model.
+pub const IGNORED_BJT_PARAMS: &[&str] = &[
+    "irb", "rbm", "xtf", "vtf", "itf", "ptf", "xcjc", "cjs", "ccs", "vjs", "ps", "mjs", "ms", "kf", "af", "iss", "ns",
+    "nk", "quasimod", "rco", "vo", "gamma", "qco",
+];
+
+/// `.model NAME NPN|PNP (...)` parameters (ngspice names and defaults).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BjtModel {
+    /// +1 for NPN, −1 for PNP.
+    pub polarity: f64,
+    /// Transport saturation current IS, A (1e-16).
+    pub is: f64,
+    /// Ideal forward beta BF (100).
+    pub bf: f64,
+    /// Ideal reverse beta BR (1).
+    pub br: f64,
+    /// Forward emission coefficient NF (1).
+    pub nf: f64,
+    /// Reverse emission coefficient NR (1).
+    pub nr: f64,
+    /// Forward Early voltage VAF, V (∞; 0 = ∞).
+    pub vaf: f64,
+    /// Reverse Early voltage VAR, V (∞).
+    pub var: f64,
+    /// Forward knee current IKF, A (∞).
+    pub ikf: f64,
+    /// Reverse knee current IKR, A (∞).
+    pub ikr: f64,
+    /// B–E leakage saturation current ISE, A (0).
+    pub ise: f64,
+    /// B–E leakage emission coefficient NE (1.5).
+    pub ne: f64,
+    /// B–C leakage saturation current ISC, A (0).
+    pub isc: f64,
+    /// B–C leakage emission coefficient NC (2).
+    pub nc: f64,
+    /// Base resistance RB, Ω (0).
+    pub rb: f64,
+    /// Emitter resistance RE, Ω (0).
+    pub re: f64,
+    /// Collector resistance RC, Ω (0).
+    pub rc: f64,
+    /// B–E zero-bias depletion capacitance CJE, F (0).
+    pub cje: f64,
+    /// B–E built-in potential VJE, V (0.75).
+    pub vje: f64,
+    /// B–E grading MJE (0.33).
+    pub mje: f64,
+    /// B–C zero-bias depletion capacitance CJC, F (0).
+    pub cjc: f64,
+    /// B–C built-in potential VJC, V (0.75).
+    pub vjc: f64,
+    /// B–C grading MJC (0.33).
+    pub mjc: f64,
+    /// Ideal forward transit time TF, s (0).
+    pub tf: f64,
+    /// Ideal reverse transit time TR, s (0).
+    pub tr: f64,
+    /// Forward-bias depletion coefficient FC (0.5).
+    pub fc: f64,
+    /// Energy gap EG, eV (1.11).
+    pub eg: f64,
+    /// IS temperature exponent XTI (3).
+    pub xti: f64,
+    /// Beta temperature exponent XTB (0).
+    pub xtb: f64,
+    /// Nominal temperature TNOM, °C.
+    pub tnom: f64,
+}
+
+fn inv(x: f64) -> f64 {
+    if x == 0.0 || x.is_infinite() { 0.0 } else { 1.0 / x }
+}
+
+impl BjtModel {
+    /// Reads the parameters; the names of parameters accepted but not
+    /// modelled are returned alongside.
+    pub fn from_params(p: &mut ModelParams, polarity: f64, tnom: f64) -> Result<(Self, Vec<String>), String> {
+        let m = BjtModel {
+            polarity,
+            is: p.or(&["is"], 1e-16),
+            bf: p.or(&["bf"], 100.0),
+            br: p.or(&["br"], 1.0),
+            nf: p.or(&["nf"], 1.0),
+            nr: p.or(&["nr"], 1.0),
+            vaf: p.or(&["vaf", "va"], 0.0),
+            var: p.or(&["var", "vb"], 0.0),
+            ikf: p.or(&["ikf", "ik"], 0.0),
+            ikr: p.or(&["ikr"], 0.0),
+            ise: p.or(&["ise"], 0.0),
+            ne: p.or(&["ne"], 1.5),
+            isc: p.or(&["isc"], 0.0),
+            nc: p.or(&["nc"], 2.0),
+            rb: p.or(&["rb"], 0.0),
+            re: p.or(&["re"], 0.0),
+            rc: p.or(&["rc"], 0.0),
+            cje: p.or(&["cje"], 0.0),
+            vje: p.or(&["vje", "pe"], 0.75),
+            mje: p.or(&["mje", "me"], 0.33),
+            cjc: p.or(&["cjc"], 0.0),
+            vjc: p.or(&["vjc", "pc"], 0.75),
+            mjc: p.or(&["mjc", "mc"], 0.33),
+            tf: p.or(&["tf"], 0.0),
+            tr: p.or(&["tr"], 0.0),
+            fc: p.or(&["fc"], 0.5),
+            eg: p.or(&["eg"], 1.11),
+            xti: p.or(&["xti"], 3.0),
+            xtb: p.or(&["xtb"], 0.0),
+            tnom: p.or(&["tnom"], tnom),
+        };
+        let ignored = p.ignore(IGNORED_BJT_PARAMS);
+        if !(m.is > 0.0) || !(m.bf > 0.0) || !(m.br > 0.0) || !(m.nf > 0.0) || !(m.nr > 0.0) {
+            return Err("BJT model needs IS, BF, BR, NF, NR > 0".into());
+        }
+        if m.rb < 0.0 || m.re < 0.0 || m.rc < 0.0 || !(m.vje > 0.0) || !(m.vjc > 0.0) || !(0.0..1.0).contains(&m.fc) {
+            return Err("BJT model needs RB, RE, RC ≥ 0, VJE, VJC > 0 and 0 ≤ FC < 1".into());
+        }
+        Ok((m, ignored))
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Scaled {
+    temp: f64,
+    vt: f64,
+    csat: f64,
+    bf: f64,
+    br: f64,
+    c2: f64,
+    c4: f64,
+    vcrit: f64,
+    be: Depletion,
+    bc: Depletion,
+}
+
+/// One evaluation of the transistor at polarity-normalised vbe, vbc (V).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BjtEval {
+    /// Transport current c'→e', A.
+    pub it: f64,
+    /// ∂it/∂vbe, ∂it/∂vbc, S.
+    pub dit: [f64; 2],
+    /// B–E base current b'→e' (with gmin), A, and its conductance, S.
+    pub ibe: f64,
+    /// ∂ibe/∂vbe, S.
+    pub gpi: f64,
+    /// B–C base current b'→c' (with gmin), A.
+    pub ibc: f64,
+    /// ∂ibc/∂vbc, S.
+    pub gmu: f64,
+    /// B–E charge, C, and ∂/∂vbe, ∂/∂vbc (F).
+    pub qbe: f64,
+    /// ∂qbe/∂vbe, ∂qbe/∂vbc, F.
+    pub cbe: [f64; 2],
+    /// B–C charge, C.
+    pub qbc: f64,
+    /// ∂qbc/∂vbc, F.
+    pub cbc: f64,
+}
+
+/// A bipolar transistor: collector, base, emitter and their internal nodes.
+#[derive(Debug, Clone)]
+pub struct Bjt {
+    name: String,
+    c: usize,
+    b: usize,
+    e: usize,
+    cp: usize,
+    bp: usize,
+    ep: usize,
+    model: BjtModel,
+    area: f64,
+    off: bool,
+    temp: Option<f64>,
+    scaled: Scaled,
+    r_slots: [ConductanceSlots; 3],
+    /// it by (b',e'), it by (b',c'), ibe by (b',e'), ibe by (b',c'), ibc by (b',c').
+    slots: [[Slot; 4]; 5],
+    state: usize,
+    vbe_old: f64,
+    vbc_old: f64,
+}
+
+impl Bjt {
+    /// A BJT with external nodes `[c, b, e]` and internal `[c', b', e']`
+    /// (equal to the external ones where RC/RB/RE are zero).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: impl Into<String>,
+        [c, b, e]: [usize; 3],
+        [cp, bp, ep]: [usize; 3],
+        model: BjtModel,
+        area: f64,
+        off: bool,
+        temp: Option<f64>,
+        circuit_temp: f64,
+    ) -> Self {
+        let mut q = Bjt {
+            name: name.into(),
+            c,
+            b,
+            e,
+            cp,
+            bp,
+            ep,
+            model,
+            area,
+            off,
+            temp,
+            scaled: Scaled {
+                temp: f64::NAN,
+                ..Default::default()
+            },
+            r_slots: [ConductanceSlots::default(); 3],
+            slots: [[Slot::default(); 4]; 5],
+            state: 0,
+            vbe_old: 0.0,
+            vbc_old: 0.0,
+        };
+        q.scale(circuit_temp);
+        q
+    }
+
+    fn scale(&mut self, circuit_temp: f64) {
+        let tc = self.temp.unwrap_or(circuit_temp);
+        if self.scaled.temp == tc {
+            return;
+        }
+        let md = &self.model;
+        let (t, tnom) = (tc + CTOK, md.tnom + CTOK);
+        let vt = thermal_voltage(t);
+        let ratlog = (t / tnom).ln();
+        let factlog = (t / tnom - 1.0) * md.eg / vt + md.xti * ratlog;
+        let bfactor = (ratlog * md.xtb).exp();
+        let (pe, fe) = junction_temp(md.vje, md.mje, tnom, t);
+        let (pc, fcc) = junction_temp(md.vjc, md.mjc, tnom, t);
+        let csat = md.is * factlog.exp() * self.area;
+        self.scaled = Scaled {
+            temp: tc,
+            vt,
+            csat,
+            bf: md.bf * bfactor,
+            br: md.br * bfactor,
+            c2: md.ise * (factlog / md.ne).exp() / bfactor * self.area,
+            c4: md.isc * (factlog / md.nc).exp() / bfactor * self.area,
+            vcrit: vcrit(vt, csat),
+            be: Depletion::new(md.cje * fe * self.area, pe, md.mje, md.fc),
+            bc: Depletion::new(md.cjc * fcc * self.area, pc, md.mjc, md.fc),
+        };
+    }
+
+    /// Evaluates the transistor at polarity-normalised `vbe`, `vbc` (V), at
+    /// temperature `temp` (°C), with `gmin` (S) across each junction.
+    pub fn evaluate(&mut self, vbe: f64, vbc: f64, temp: f64, gmin: f64) -> BjtEval {
+        self.scale(temp);
+        let s = self.scaled;
+        let md = &self.model;
+        let vt = s.vt;
+        let (cbe, gbe) = junction_current(vbe, s.csat, md.nf * vt);
+        let (mut cben, mut gben) = if s.c2 == 0.0 { (0.0, 0.0) } else { junction_current(vbe, s.c2, md.ne * vt) };
+        cben += gmin * vbe;
+        gben += gmin;
+        let (cbc, gbc) = junction_current(vbc, s.csat, md.nr * vt);
+        let (mut cbcn, mut gbcn) = if s.c4 == 0.0 { (0.0, 0.0) } else { junction_current(vbc, s.c4, md.nc * vt) };
+        cbcn += gmin * vbc;
+        gbcn += gmin;
+        // Base charge qb (Early effect and high injection).
+        let (ivaf, ivar) = (inv(md.vaf), inv(md.var));
+        let (oik, oikr) = (inv(md.ikf * self.area), inv(md.ikr * self.area));
+        let q1 = 1.0 / (1.0 - ivaf * vbc - ivar * vbe);
+        let (qb, dqbdve, dqbdvc) = if oik == 0.0 && oikr == 0.0 {
+            (q1, q1 * q1 * ivar, q1 * q1 * ivaf)
+        } else {
+            let q2 = oik * cbe + oikr * cbc;
+            let arg = (1.0 + 4.0 * q2).max(0.0);
+            let sq = if arg != 0.0 { arg.sqrt() } else { 1.0 };
+            let qb = q1 * (1.0 + sq) / 2.0;
+            (qb, q1 * (qb * ivar + oik * gbe / sq), q1 * (qb * ivaf + oikr * gbc / sq))
+        };
+        let it = (cbe - cbc) / qb;
+        let go = (gbc + (cbe - cbc) * dqbdvc / qb) / qb;
+        let gm = (gbe - (cbe - cbc) * dqbdve / qb) / qb - go;
+        // Charges.
+        let (mut qf, mut cf, mut cf_bc) = (md.tf * cbe, md.tf * gbe, 0.0);
+        if md.tf != 0.0 && vbe > 0.0 {
+            let c = cbe / qb;
+            qf = md.tf * c;
+            cf = md.tf * (gbe - c * dqbdve) / qb;
+            cf_bc = -md.tf * c * dqbdvc / qb;
+        }
+        let (qje, cje) = s.be.eval(vbe);
+        let (qjc, cjc) = s.bc.eval(vbc);
+        BjtEval {
+            it,
+            dit: [gm + go, -go],
+            ibe: cbe / s.bf + cben,
+            gpi: gbe / s.bf + gben,
+            ibc: cbc / s.br + cbcn,
+            gmu: gbc / s.br + gbcn,
+            qbe: qf + qje,
+            cbe: [cf + cje, cf_bc],
+            qbc: md.tr * cbc + qjc,
+            cbc: md.tr * gbc + cjc,
+        }
+    }
+
+    fn has_charge(&self) -> bool {
+        let m = &self.model;
+        m.cje != 0.0 || m.cjc != 0.0 || m.tf != 0.0 || m.tr != 0.0
+    }
+}
+
+impl Device for Bjt {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn bind(&mut self, b: &mut Binder) {
+        let pairs = [(self.c, self.cp), (self.b, self.bp), (self.e, self.ep)];
+        for (k, (x, xp)) in pairs.into_iter().enumerate() {
+            if x != xp {
+                self.r_slots[k] = b.conductance(x, xp);
+            }
+        }
+        let (cp, bp, ep) = (self.cp, self.bp, self.ep);
+        self.slots = [
+            bind_vccs(b, cp, ep, bp, ep),
+            bind_vccs(b, cp, ep, bp, cp),
+            bind_vccs(b, bp, ep, bp, ep),
+            bind_vccs(b, bp, ep, bp, cp),
+            bind_vccs(b, bp, cp, bp, cp),
+        ];
+        self.state = b.states(4);
+    }
+    fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
+        self.scale(ctx.temp);
+        let s = self.scaled;
+        let pol = self.model.polarity;
+        let (vbe, vbc) = if ctx.init_junctions {
+            if self.off { (0.0, 0.0) } else { (s.vcrit, 0.0) }
+        } else {
+            let vbe = pol * ctx.vd(self.bp, self.ep);
+            let vbc = pol * ctx.vd(self.bp, self.cp);
+            let (vbe, l1) = pnjlim(vbe, self.vbe_old, s.vt, s.vcrit);
+            let (vbc, l2) = pnjlim(vbc, self.vbc_old, s.vt, s.vcrit);
+            out.limited |= l1 || l2;
+            (vbe, vbc)
+        };
+        self.vbe_old = vbe;
+        self.vbc_old = vbc;
+        let ev = self.evaluate(vbe, vbc, ctx.temp, ctx.gmin);
+        let (mut ibe, mut gpi, mut gbe_c) = (ev.ibe, ev.gpi, 0.0);
+        let (mut ibc, mut gmu) = (ev.ibc, ev.gmu);
+        if self.has_charge() {
+            let (c0, i) = ctx.integrate(out.state, self.state, ev.qbe);
+            ibe += i;
+            gpi += c0 * ev.cbe[0];
+            gbe_c = c0 * ev.cbe[1];
+            let (c0, i) = ctx.integrate(out.state, self.state + 2, ev.qbc);
+            ibc += i;
+            gmu += c0 * ev.cbc;
+        }
+        let md = &self.model;
+        let rs = [md.rc, md.rb, md.re];
+        let pairs = [(self.c, self.cp), (self.b, self.bp), (self.e, self.ep)];
+        for k in 0..3 {
+            if pairs[k].0 != pairs[k].1 {
+                out.conductance(&self.r_slots[k], self.area / rs[k]);
+            }
+        }
+        let [s_it_be, s_it_bc, s_be, s_be_bc, s_bc] = &self.slots;
+        stamp_vccs(out, s_it_be, ev.dit[0]);
+        stamp_vccs(out, s_it_bc, ev.dit[1]);
+        stamp_vccs(out, s_be, gpi);
+        stamp_vccs(out, s_be_bc, gbe_c);
+        stamp_vccs(out, s_bc, gmu);
+        out.current(self.cp, self.ep, pol * (ev.it - ev.dit[0] * vbe - ev.dit[1] * vbc));
+        out.current(self.bp, self.ep, pol * (ibe - gpi * vbe - gbe_c * vbc));
+        out.current(self.bp, self.cp, pol * (ibc - gmu * vbc));
+    }
+    fn is_nonlinear(&self) -> bool {
+        true
+    }
+    fn initial_state(&self, x: &[f64], state: &mut [f64]) {
+        let pol = self.model.polarity;
+        let mut q = self.clone();
+        let ev = q.evaluate(
+            pol * (x[self.bp] - x[self.ep]),
+            pol * (x[self.bp] - x[self.cp]),
+            self.scaled.temp,
+            0.0,
+        );
+        state[self.state] = ev.qbe;
+        state[self.state + 1] = 0.0;
+        state[self.state + 2] = ev.qbc;
+        state[self.state + 3] = 0.0;
+    }
+    fn edges(&self, out: &mut Vec<Edge>) {
+        let c = EdgeKind::Conductive;
+        let list = [
+            (self.c, self.cp),
+            (self.b, self.bp),
+            (self.e, self.ep),
+            (self.bp, self.ep),
+            (self.bp, self.cp),
+            (self.cp, self.ep),
+        ];
+        for (a, b) in list {
+            if a != b {
+                out.push(Edge { a, b, kind: c });
+            }
+        }
+    }
+}

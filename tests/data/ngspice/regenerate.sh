@@ -1,0 +1,45 @@
+#!/bin/sh
+# Regenerates the ngspice golden data in this folder. Needs ngspice 39
+# (Debian: apt-get install ngspice) and the vendor models (TL082.mod,
+# AD633.sub) in $RESONA_VENDOR_MODELS (default ../../../../shared/vendor-models).
+#
+# Each case runs as   ngspice -b CASE.cir   in a scratch folder holding the
+# netlist and links to the vendor files (they are .included by bare name);
+# the netlist's .control block writes the data files (print all / wrdata,
+# 15 digits).
+#
+# duffing_pair_vendor.cir is netlists/duffing_pair_vendor.cir with a .control
+# block inserted before .end (made here); only its last 10 of 100 drive
+# periods are kept (t >= 90 T), the span the amplitude is measured over.
+set -e
+here=$(cd "$(dirname "$0")" && pwd)
+root=$here/../../..
+vendor=${RESONA_VENDOR_MODELS:-$root/../shared/vendor-models}
+work=$(mktemp -d)
+for f in TL082.mod AD633.sub; do ln -s "$vendor/$f" "$work/$f"; done
+
+sed '/^\.end$/d' "$root/netlists/duffing_pair_vendor.cir" > "$here/duffing_pair_vendor.cir"
+cat >> "$here/duffing_pair_vendor.cir" <<'CTRL'
+.control
+run
+set wr_singlescale
+set wr_vecnames
+option numdgt=15
+wrdata duffing_pair_vendor.full.txt v(v1) v(v2)
+.endc
+.end
+CTRL
+
+for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor; do
+    cp "$here/$case.cir" "$work/"
+    # ngspice -b exits with 1 after a .control run ("no simulations run"); the
+    # data files are checked for below instead.
+    (cd "$work" && ngspice -b "$case.cir" > "$case.log" 2>&1) || true
+done
+cp "$work"/tl082_inverting.op.txt "$work"/tl082_inverting.tran.txt "$here/"
+cp "$work"/ad633_squarer.op.txt "$work"/ad633_squarer.tran.txt "$work"/ad633_dc.txt "$here/"
+# T = 2 pi R C / 1.08 with R = 10k, C = 96.4n
+awk 'NR == 1 || $1 >= 90 * 6.283185307179586 * 9.64e-4 / 1.08 - 1e-9' \
+    "$work/duffing_pair_vendor.full.txt" > "$here/duffing_pair_vendor.tran.txt"
+ngspice -v 2>/dev/null | grep -i "ngspice-" | head -1 > "$here/ngspice-version.txt" || true
+rm -rf "$work"
