@@ -42,6 +42,12 @@ pub struct SparseLuSolver {
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     factored: bool,
+    /// The factored matrix's values, for the residual of iterative refinement.
+    values: Vec<f64>,
+    /// Scratch: the right-hand side, the residual and its row scales.
+    b: Vec<f64>,
+    residual: Vec<f64>,
+    scale: Vec<f64>,
 }
 
 impl SparseLuSolver {
@@ -70,11 +76,40 @@ impl SparseLuSolver {
             factor_mem: MemBuffer::new(factor_req),
             solve_mem: MemBuffer::new(solve_req),
             factored: false,
+            values: Vec::new(),
+            b: vec![0.0; n],
+            residual: vec![0.0; n],
+            scale: vec![0.0; n],
         })
     }
 }
 
 use faer::reborrow::Reborrow;
+
+/// Sets `residual` to r = b − A·x for the CSC matrix (`cp`, `ri`, `values`)
+/// and the solution `x`; returns whether any row's residual exceeds 64 ε of
+/// its scale |b| + |A|·|x| (`scale` is scratch).
+fn refine_residual(
+    (cp, ri, values): (&[usize], &[usize], &[f64]),
+    b: &[f64],
+    x: &[f64],
+    residual: &mut [f64],
+    scale: &mut [f64],
+) -> bool {
+    residual.copy_from_slice(b);
+    for (s, b) in scale.iter_mut().zip(b) {
+        *s = b.abs();
+    }
+    for (c, &xc) in x.iter().enumerate() {
+        for k in cp[c]..cp[c + 1] {
+            let a = values[k] * xc;
+            residual[ri[k]] -= a;
+            scale[ri[k]] += a.abs();
+        }
+    }
+    let tol = 64.0 * f64::EPSILON;
+    residual.iter().zip(scale.iter()).any(|(r, s)| r.abs() > tol * s)
+}
 
 impl LinearSolver for SparseLuSolver {
     fn factor(&mut self, values: &[f64]) -> Result<(), SolverError> {
@@ -93,6 +128,8 @@ impl LinearSolver for SparseLuSolver {
             Default::default(),
         ) {
             Ok(_) => {
+                self.values.clear();
+                self.values.extend_from_slice(&values[..self.nnz]);
                 self.factored = true;
                 Ok(())
             }
@@ -108,9 +145,27 @@ impl LinearSolver for SparseLuSolver {
             return Ok(());
         }
         let lu = faer::sparse::linalg::lu::LuRef::new_unchecked(&self.symbolic_lu, &self.numeric);
+        self.b.copy_from_slice(&rhs[1..=self.n]);
         let b = MatMut::from_column_major_slice_mut(&mut rhs[1..=self.n], self.n, 1);
         let stack = MemStack::new(&mut self.solve_mem);
         lu.solve_in_place_with_conj(Conj::No, b, Par::Seq, stack);
+        // Iterative refinement: MNA matrices of macromodels mix conductances
+        // from 1e-12 to 1e6 S and gains of 1e6, and one LU solve can leave a
+        // residual far above round-off (seen on the AD633 model: 1e-4 of the
+        // output). While the residual r = b − A·x exceeds 64 ε of the row's
+        // scale |b| + |A|·|x|, solve A·d = r and add d (at most twice).
+        for _ in 0..2 {
+            let a = (self.symbolic_matrix.col_ptr(), self.symbolic_matrix.row_idx(), &self.values[..]);
+            if !refine_residual(a, &self.b, &rhs[1..=self.n], &mut self.residual, &mut self.scale) {
+                break;
+            }
+            let d = MatMut::from_column_major_slice_mut(&mut self.residual, self.n, 1);
+            let stack = MemStack::new(&mut self.solve_mem);
+            lu.solve_in_place_with_conj(Conj::No, d, Par::Seq, stack);
+            for (x, d) in rhs[1..=self.n].iter_mut().zip(&self.residual) {
+                *x += d;
+            }
+        }
         if let Some(k) = rhs[1..=self.n].iter().position(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
                 unknown: Some(k + 1),
