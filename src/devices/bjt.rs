@@ -17,6 +17,16 @@ pub const IGNORED_BJT_PARAMS: &[&str] = &[
     "nk", "quasimod", "rco", "vo", "gamma", "qco",
 ];
 
+/// Where the substrate junction sits (ngspice's SUBS): on the collector of a
+/// vertical transistor (NPN default) or the base of a lateral one (PNP default).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Substrate {
+    /// Substrate–collector junction.
+    Vertical,
+    /// Substrate–base junction.
+    Lateral,
+}
+
 /// `.model NAME NPN|PNP (...)` parameters (ngspice names and defaults).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BjtModel {
@@ -80,6 +90,8 @@ pub struct BjtModel {
     pub xtb: f64,
     /// Nominal temperature TNOM, °C.
     pub tnom: f64,
+    /// Substrate junction placement (SUBS = 1 vertical, −1 lateral).
+    pub subs: Substrate,
 }
 
 fn inv(x: f64) -> f64 {
@@ -121,6 +133,12 @@ impl BjtModel {
             xti: p.or(&["xti"], 3.0),
             xtb: p.or(&["xtb"], 0.0),
             tnom: p.or(&["tnom"], tnom),
+            subs: match p.get(&["subs"]) {
+                Some(s) if s < 0.0 => Substrate::Lateral,
+                Some(_) => Substrate::Vertical,
+                None if polarity > 0.0 => Substrate::Vertical,
+                None => Substrate::Lateral,
+            },
         };
         let ignored = p.ignore(IGNORED_BJT_PARAMS);
         if !(m.is > 0.0) || !(m.bf > 0.0) || !(m.br > 0.0) || !(m.nf > 0.0) || !(m.nr > 0.0) {
@@ -182,12 +200,15 @@ pub struct Bjt {
     cp: usize,
     bp: usize,
     ep: usize,
+    /// Substrate node (ground for a three-terminal instance).
+    sub: usize,
     model: BjtModel,
     area: f64,
     off: bool,
     temp: Option<f64>,
     scaled: Scaled,
     r_slots: [ConductanceSlots; 3],
+    sub_slots: ConductanceSlots,
     /// it by (b',e'), it by (b',c'), ibe by (b',e'), ibe by (b',c'), ibc by (b',c').
     slots: [[Slot; 4]; 5],
     state: usize,
@@ -196,12 +217,12 @@ pub struct Bjt {
 }
 
 impl Bjt {
-    /// A BJT with external nodes `[c, b, e]` and internal `[c', b', e']`
-    /// (equal to the external ones where RC/RB/RE are zero).
+    /// A BJT with external nodes `[c, b, e, substrate]` and internal
+    /// `[c', b', e']` (equal to the external ones where RC/RB/RE are zero).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: impl Into<String>,
-        [c, b, e]: [usize; 3],
+        [c, b, e, sub]: [usize; 4],
         [cp, bp, ep]: [usize; 3],
         model: BjtModel,
         area: f64,
@@ -217,6 +238,7 @@ impl Bjt {
             cp,
             bp,
             ep,
+            sub,
             model,
             area,
             off,
@@ -226,6 +248,7 @@ impl Bjt {
                 ..Default::default()
             },
             r_slots: [ConductanceSlots::default(); 3],
+            sub_slots: ConductanceSlots::default(),
             slots: [[Slot::default(); 4]; 5],
             state: 0,
             vbe_old: 0.0,
@@ -318,6 +341,14 @@ impl Bjt {
         }
     }
 
+    /// The internal node the substrate junction connects to.
+    fn sub_node(&self) -> usize {
+        match self.model.subs {
+            Substrate::Vertical => self.cp,
+            Substrate::Lateral => self.bp,
+        }
+    }
+
     fn has_charge(&self) -> bool {
         let m = &self.model;
         m.cje != 0.0 || m.cjc != 0.0 || m.tf != 0.0 || m.tr != 0.0
@@ -343,12 +374,15 @@ impl Device for Bjt {
             bind_vccs(b, bp, ep, bp, cp),
             bind_vccs(b, bp, cp, bp, cp),
         ];
+        self.sub_slots = b.conductance(self.sub, self.sub_node());
         self.state = b.states(4);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
         let s = self.scaled;
         let pol = self.model.polarity;
+        // The substrate junction (no saturation current modelled) is its gmin.
+        out.conductance(&self.sub_slots, ctx.gmin);
         let (vbe, vbc) = if ctx.init_junctions {
             if self.off { (0.0, 0.0) } else { (s.vcrit, 0.0) }
         } else {
@@ -417,6 +451,7 @@ impl Device for Bjt {
             (self.bp, self.ep),
             (self.bp, self.cp),
             (self.cp, self.ep),
+            (self.sub, self.sub_node()),
         ];
         for (a, b) in list {
             if a != b {

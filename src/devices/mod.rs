@@ -21,7 +21,7 @@ mod vsource;
 pub mod waveform;
 
 pub use behavioral::{Behavioral, BehavioralInput, BehavioralKind, table_lookup};
-pub use bjt::{Bjt, BjtEval, BjtModel, IGNORED_BJT_PARAMS};
+pub use bjt::{Bjt, BjtEval, BjtModel, IGNORED_BJT_PARAMS, Substrate};
 pub use capacitor::Capacitor;
 pub use cccs::Cccs;
 pub use ccvs::Ccvs;

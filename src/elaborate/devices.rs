@@ -257,10 +257,11 @@ pub(super) fn semiconductor(
             ic_warning(warnings, !ic.is_empty());
             let (a, temp) = instance(fe, area, params, options)?;
             let (c, bn, e) = (fe.node(b, 0), fe.node(b, 1), fe.node(b, 2));
+            let sub = if fe.nodes.len() > 3 { fe.node(b, 3) } else { 0 };
             let cp = internal(b, &name, "collector", c, md.rc > 0.0);
             let bp = internal(b, &name, "base", bn, md.rb > 0.0);
             let ep = internal(b, &name, "emitter", e, md.re > 0.0);
-            Ok(Box::new(Bjt::new(name, [c, bn, e], [cp, bp, ep], md, a, *off, temp, options.temp)))
+            Ok(Box::new(Bjt::new(name, [c, bn, e, sub], [cp, bp, ep], md, a, *off, temp, options.temp)))
         }
         _ => unreachable!("only semiconductor elements are built here"),
     }
