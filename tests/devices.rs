@@ -21,7 +21,8 @@ fn vt27() -> f64 {
 }
 
 fn load(text: &str) -> Elaborated {
-    let deck = parse_str(text, "test.cir", &ParseOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let deck =
+        parse_str(text, "test.cir", &ParseOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     elaborate(&deck).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -76,7 +77,11 @@ fn diode_with_series_resistance_matches_implicit_equation() {
             let vd = v - i * r;
             area * is * ((vd / (n * vt)).exp() - 1.0) + GMIN * vd - i
         };
-        let want = if v > 0.0 { bisect(f, 0.0, v / r) } else { bisect(f, -1e-9, 0.0) };
+        let want = if v > 0.0 {
+            bisect(f, 0.0, v / r)
+        } else {
+            bisect(f, -1e-9, 0.0)
+        };
         close(i_src, want, 1e-8, &format!("diode current at {v} V"));
         // The internal node exists and sits one RS drop below the anode
         // (checked in forward bias, where the drop is well above round-off).
@@ -178,7 +183,14 @@ fn jfet_linear_and_saturation_regions() {
     let (vto, beta, lambda, is) = (-2.0, 1.3e-3, 0.02, 1e-14);
     let vt = vt27();
     for (kind, pol) in [("njf", 1.0), ("pjf", -1.0)] {
-        for (vgs, vds) in [(-0.5, 0.5), (-1.0, 0.3), (-0.5, 5.0), (0.0, 3.0), (-1.5, 10.0), (-2.5, 5.0)] {
+        for (vgs, vds) in [
+            (-0.5, 0.5),
+            (-1.0, 0.3),
+            (-0.5, 5.0),
+            (0.0, 3.0),
+            (-1.5, 10.0),
+            (-2.5, 5.0),
+        ] {
             let (g, d) = (pol * vgs, pol * vds);
             let text = format!(
                 "jfet\nVD d 0 {d}\nVG g 0 {g}\nJ1 d g 0 jm\n.model jm {kind}(VTO={vto} BETA={beta} LAMBDA={lambda} IS={is})\n.options reltol=1e-10 vntol=1e-14 abstol=1e-18\n.end\n"
@@ -208,13 +220,20 @@ fn jfet_linear_and_saturation_regions() {
 
 /// Gummel–Poon reduces to Ebers–Moll without VAF/IKF/ISE: collector and base
 /// currents in forward-active, saturation and reverse-active operation
-/// (NPN and PNP), gmin in the base current across each junction.
+/// (NPN and PNP), gmin in the base current across each junction and across
+/// the substrate junction, as ngspice 39 places them.
 #[test]
 fn bjt_ebers_moll_limits() {
     let (is, bf, br) = (2e-16, 150.0, 3.0);
     let vt = vt27();
     for (kind, pol) in [("npn", 1.0), ("pnp", -1.0)] {
-        for (vbe, vce) in [(0.65, 5.0), (0.7, 0.1), (0.7, 0.4), (-0.2, -3.0), (0.5, -0.3)] {
+        for (vbe, vce) in [
+            (0.65, 5.0),
+            (0.7, 0.1),
+            (0.7, 0.4),
+            (-0.2, -3.0),
+            (0.5, -0.3),
+        ] {
             let text = format!(
                 "bjt\nVC c 0 {}\nVB b 0 {}\nQ1 c b 0 qm\n.model qm {kind}(IS={is} BF={bf} BR={br})\n.options reltol=1e-10 vntol=1e-14 abstol=1e-20\n.end\n",
                 pol * vce,
@@ -225,8 +244,11 @@ fn bjt_ebers_moll_limits() {
             let ib = -pol * x[c.branch("vb").unwrap()];
             let vbc = vbe - vce;
             let (ef, er) = ((vbe / vt).exp() - 1.0, (vbc / vt).exp() - 1.0);
-            let ic_want = is * (ef - er) - is / br * er - GMIN * vbc;
-            let ib_want = is / bf * ef + is / br * er + GMIN * (vbe + vbc);
+            // ngspice's substrate junction (no ISS): gmin from the collector
+            // (vertical NPN) or the base (lateral PNP) to the substrate, here ground.
+            let (sub_c, sub_b) = if pol > 0.0 { (GMIN * vce, 0.0) } else { (0.0, GMIN * vbe) };
+            let ic_want = is * (ef - er) - is / br * er - GMIN * vbc + sub_c;
+            let ib_want = is / bf * ef + is / br * er + GMIN * (vbe + vbc) + sub_b;
             let what = format!("{kind} at vbe = {vbe}, vce = {vce}");
             close(ic, ic_want, 1e-8, &format!("IC {what}"));
             close(ib, ib_want, 1e-8, &format!("IB {what}"));
@@ -243,7 +265,11 @@ fn bjt_forward_active_early_and_high_injection() {
     let vt = vt27();
     for with_ikf in [false, true] {
         for (vbe, vce) in [(0.6, 2.0), (0.7, 5.0), (0.75, 10.0)] {
-            let knee = if with_ikf { format!(" IKF={ikf}") } else { String::new() };
+            let knee = if with_ikf {
+                format!(" IKF={ikf}")
+            } else {
+                String::new()
+            };
             let text = format!(
                 "bjt\nVC c 0 {vce}\nVB b 0 {vbe}\nQ1 c b 0 qm\n.model qm NPN(IS={is} BF={bf} VAF={vaf}{knee})\n.options reltol=1e-10 vntol=1e-14 abstol=1e-20\n.end\n"
             );
@@ -252,9 +278,18 @@ fn bjt_forward_active_early_and_high_injection() {
             let vbc = vbe - vce;
             let (cbe, cbc) = (is * ((vbe / vt).exp() - 1.0), is * ((vbc / vt).exp() - 1.0));
             let q1 = 1.0 / (1.0 - vbc / vaf);
-            let qb = if with_ikf { q1 * (1.0 + (1.0 + 4.0 * cbe / ikf).sqrt()) / 2.0 } else { q1 };
-            let want = (cbe - cbc) / qb - cbc / 1.0 - GMIN * vbc;
-            close(ic, want, 1e-8, &format!("IC at vbe = {vbe}, vce = {vce}, ikf: {with_ikf}"));
+            let qb = if with_ikf {
+                q1 * (1.0 + (1.0 + 4.0 * cbe / ikf).sqrt()) / 2.0
+            } else {
+                q1
+            };
+            let want = (cbe - cbc) / qb - cbc / 1.0 - GMIN * vbc + GMIN * vce;
+            close(
+                ic,
+                want,
+                1e-8,
+                &format!("IC at vbe = {vbe}, vce = {vce}, ikf: {with_ikf}"),
+            );
         }
     }
 }
@@ -270,7 +305,12 @@ fn unsupported_levels_and_missing_models_are_errors() {
     .unwrap();
     let e = elaborate(&deck).unwrap_err().to_string();
     assert!(e.contains("LEVEL=3") && e.contains("dm"), "{e}");
-    let deck = parse_str("m\nV1 a 0 1\nQ1 a a 0 qx\n.end\n", "t.cir", &ParseOptions::default()).unwrap();
+    let deck = parse_str(
+        "m\nV1 a 0 1\nQ1 a a 0 qx\n.end\n",
+        "t.cir",
+        &ParseOptions::default(),
+    )
+    .unwrap();
     let e = elaborate(&deck).unwrap_err().to_string();
     assert!(e.contains("model 'qx'") && e.contains("q1"), "{e}");
     let deck = parse_str(
@@ -288,10 +328,15 @@ fn unsupported_levels_and_missing_models_are_errors() {
 /// node and the diode, after Newton, gmin stepping and source stepping.
 #[test]
 fn non_converging_circuit_reports_the_device() {
-    let el = load("no solution\nI1 a 0 1\nD1 a 0 dm\n.model dm D(IS=1e-14)\n.options gmin=0\n.end\n");
+    let el =
+        load("no solution\nI1 a 0 1\nD1 a 0 dm\n.model dm D(IS=1e-14)\n.options gmin=0\n.end\n");
     let mut sys = System::new(el.circuit, el.options).unwrap();
     let started = std::time::Instant::now();
     let e = operating_point(&mut sys, None).unwrap_err().to_string();
-    assert!(started.elapsed().as_secs() < 10, "took {:?}", started.elapsed());
+    assert!(
+        started.elapsed().as_secs() < 10,
+        "took {:?}",
+        started.elapsed()
+    );
     assert!(e.contains("d1") && e.contains("node a"), "{e}");
 }

@@ -5,16 +5,16 @@
 //! charges (FC linearised) and diffusion charges TF·I/qb and TR·I.
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, stamp_vccs, thermal_voltage,
-    vcrit,
+    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, positive,
+    stamp_vccs, thermal_voltage, vcrit,
 };
-use super::{Binder, Device, Edge, EdgeKind, LoadContext};
+use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
 
 /// Gummel–Poon parameters Resona accepts but does not model.
 pub const IGNORED_BJT_PARAMS: &[&str] = &[
-    "irb", "rbm", "xtf", "vtf", "itf", "ptf", "xcjc", "cjs", "ccs", "vjs", "ps", "mjs", "ms", "kf", "af", "iss", "ns",
-    "nk", "quasimod", "rco", "vo", "gamma", "qco",
+    "irb", "rbm", "xtf", "vtf", "itf", "ptf", "xcjc", "cjs", "ccs", "vjs", "ps", "mjs", "ms", "kf",
+    "af", "iss", "ns", "nk", "quasimod", "rco", "vo", "gamma", "qco",
 ];
 
 /// Where the substrate junction sits (ngspice's SUBS): on the collector of a
@@ -95,13 +95,21 @@ pub struct BjtModel {
 }
 
 fn inv(x: f64) -> f64 {
-    if x == 0.0 || x.is_infinite() { 0.0 } else { 1.0 / x }
+    if x == 0.0 || x.is_infinite() {
+        0.0
+    } else {
+        1.0 / x
+    }
 }
 
 impl BjtModel {
     /// Reads the parameters; the names of parameters accepted but not
     /// modelled are returned alongside.
-    pub fn from_params(p: &mut ModelParams, polarity: f64, tnom: f64) -> Result<(Self, Vec<String>), String> {
+    pub fn from_params(
+        p: &mut ModelParams,
+        polarity: f64,
+        tnom: f64,
+    ) -> Result<(Self, Vec<String>), String> {
         let m = BjtModel {
             polarity,
             is: p.or(&["is"], 1e-16),
@@ -141,10 +149,21 @@ impl BjtModel {
             },
         };
         let ignored = p.ignore(IGNORED_BJT_PARAMS);
-        if !(m.is > 0.0) || !(m.bf > 0.0) || !(m.br > 0.0) || !(m.nf > 0.0) || !(m.nr > 0.0) {
+        if !positive(m.is)
+            || !positive(m.bf)
+            || !positive(m.br)
+            || !positive(m.nf)
+            || !positive(m.nr)
+        {
             return Err("BJT model needs IS, BF, BR, NF, NR > 0".into());
         }
-        if m.rb < 0.0 || m.re < 0.0 || m.rc < 0.0 || !(m.vje > 0.0) || !(m.vjc > 0.0) || !(0.0..1.0).contains(&m.fc) {
+        if m.rb < 0.0
+            || m.re < 0.0
+            || m.rc < 0.0
+            || !positive(m.vje)
+            || !positive(m.vjc)
+            || !(0.0..1.0).contains(&m.fc)
+        {
             return Err("BJT model needs RB, RE, RC ≥ 0, VJE, VJC > 0 and 0 ≤ FC < 1".into());
         }
         Ok((m, ignored))
@@ -214,6 +233,7 @@ pub struct Bjt {
     state: usize,
     vbe_old: f64,
     vbc_old: f64,
+    last_time: f64,
 }
 
 impl Bjt {
@@ -253,6 +273,7 @@ impl Bjt {
             state: 0,
             vbe_old: 0.0,
             vbc_old: 0.0,
+            last_time: f64::NAN,
         };
         q.scale(circuit_temp);
         q
@@ -294,11 +315,19 @@ impl Bjt {
         let md = &self.model;
         let vt = s.vt;
         let (cbe, gbe) = junction_current(vbe, s.csat, md.nf * vt);
-        let (mut cben, mut gben) = if s.c2 == 0.0 { (0.0, 0.0) } else { junction_current(vbe, s.c2, md.ne * vt) };
+        let (mut cben, mut gben) = if s.c2 == 0.0 {
+            (0.0, 0.0)
+        } else {
+            junction_current(vbe, s.c2, md.ne * vt)
+        };
         cben += gmin * vbe;
         gben += gmin;
         let (cbc, gbc) = junction_current(vbc, s.csat, md.nr * vt);
-        let (mut cbcn, mut gbcn) = if s.c4 == 0.0 { (0.0, 0.0) } else { junction_current(vbc, s.c4, md.nc * vt) };
+        let (mut cbcn, mut gbcn) = if s.c4 == 0.0 {
+            (0.0, 0.0)
+        } else {
+            junction_current(vbc, s.c4, md.nc * vt)
+        };
         cbcn += gmin * vbc;
         gbcn += gmin;
         // Base charge qb (Early effect and high injection).
@@ -312,7 +341,11 @@ impl Bjt {
             let arg = (1.0 + 4.0 * q2).max(0.0);
             let sq = if arg != 0.0 { arg.sqrt() } else { 1.0 };
             let qb = q1 * (1.0 + sq) / 2.0;
-            (qb, q1 * (qb * ivar + oik * gbe / sq), q1 * (qb * ivaf + oikr * gbc / sq))
+            (
+                qb,
+                q1 * (qb * ivar + oik * gbe / sq),
+                q1 * (qb * ivaf + oikr * gbc / sq),
+            )
         };
         let it = (cbe - cbc) / qb;
         let go = (gbc + (cbe - cbc) * dqbdvc / qb) / qb;
@@ -375,12 +408,19 @@ impl Device for Bjt {
             bind_vccs(b, bp, cp, bp, cp),
         ];
         self.sub_slots = b.conductance(self.sub, self.sub_node());
-        self.state = b.states(4);
+        // qbe, its current, qbc, its current, then vbe and vbc as used (the
+        // limiting references at the next time point).
+        self.state = b.states(6);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
         let s = self.scaled;
         let pol = self.model.polarity;
+        if ctx.mode == AnalysisMode::Transient && ctx.time != self.last_time {
+            self.last_time = ctx.time;
+            self.vbe_old = ctx.history[0][self.state + 4];
+            self.vbc_old = ctx.history[0][self.state + 5];
+        }
         // The substrate junction (no saturation current modelled) is its gmin.
         out.conductance(&self.sub_slots, ctx.gmin);
         let (vbe, vbc) = if ctx.init_junctions {
@@ -395,6 +435,8 @@ impl Device for Bjt {
         };
         self.vbe_old = vbe;
         self.vbc_old = vbc;
+        out.state[self.state + 4] = vbe;
+        out.state[self.state + 5] = vbc;
         let ev = self.evaluate(vbe, vbc, ctx.temp, ctx.gmin);
         let (mut ibe, mut gpi, mut gbe_c) = (ev.ibe, ev.gpi, 0.0);
         let (mut ibc, mut gmu) = (ev.ibc, ev.gmu);
@@ -421,7 +463,11 @@ impl Device for Bjt {
         stamp_vccs(out, s_be, gpi);
         stamp_vccs(out, s_be_bc, gbe_c);
         stamp_vccs(out, s_bc, gmu);
-        out.current(self.cp, self.ep, pol * (ev.it - ev.dit[0] * vbe - ev.dit[1] * vbc));
+        out.current(
+            self.cp,
+            self.ep,
+            pol * (ev.it - ev.dit[0] * vbe - ev.dit[1] * vbc),
+        );
         out.current(self.bp, self.ep, pol * (ibe - gpi * vbe - gbe_c * vbc));
         out.current(self.bp, self.cp, pol * (ibc - gmu * vbc));
     }
@@ -441,6 +487,8 @@ impl Device for Bjt {
         state[self.state + 1] = 0.0;
         state[self.state + 2] = ev.qbc;
         state[self.state + 3] = 0.0;
+        state[self.state + 4] = pol * (x[self.bp] - x[self.ep]);
+        state[self.state + 5] = pol * (x[self.bp] - x[self.cp]);
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         let c = EdgeKind::Conductive;

@@ -4,10 +4,10 @@
 //! linearised) and diffusion charge TT·I.
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, stamp_vccs, thermal_voltage,
-    vcrit,
+    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, positive,
+    stamp_vccs, thermal_voltage, vcrit,
 };
-use super::{Binder, Device, Edge, EdgeKind, LoadContext};
+use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
 
 /// `.model NAME D (...)` parameters (ngspice names and defaults).
@@ -59,8 +59,16 @@ impl DiodeModel {
             xti: p.or(&["xti"], 3.0),
             tnom: p.or(&["tnom"], tnom),
         };
-        if !(m.is > 0.0) || !(m.n > 0.0) || m.rs < 0.0 || !(m.vj > 0.0) || m.m >= 1.0 || !(0.0..1.0).contains(&m.fc) {
-            return Err("diode model needs IS > 0, N > 0, RS ≥ 0, VJ > 0, M < 1 and 0 ≤ FC < 1".into());
+        if !positive(m.is)
+            || !positive(m.n)
+            || m.rs < 0.0
+            || !positive(m.vj)
+            || m.m >= 1.0
+            || !(0.0..1.0).contains(&m.fc)
+        {
+            return Err(
+                "diode model needs IS > 0, N > 0, RS ≥ 0, VJ > 0, M < 1 and 0 ≤ FC < 1".into(),
+            );
         }
         Ok(m)
     }
@@ -107,6 +115,7 @@ pub struct Diode {
     j_slots: [Slot; 4],
     state: usize,
     vd_old: f64,
+    last_time: f64,
 }
 
 impl Diode {
@@ -143,6 +152,7 @@ impl Diode {
             j_slots: [Slot::default(); 4],
             state: 0,
             vd_old: 0.0,
+            last_time: f64::NAN,
         };
         d.scale(circuit_temp);
         d
@@ -222,11 +232,18 @@ impl Device for Diode {
             self.rs_slots = b.conductance(self.a, self.ap);
         }
         self.j_slots = bind_vccs(b, self.ap, self.k, self.ap, self.k);
-        self.state = b.states(2);
+        // Charge, its current, and the junction voltage used (the limiting
+        // reference at the next time point, as SPICE keeps it in its state).
+        self.state = b.states(3);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
         let s = self.scaled;
+        if ctx.mode == AnalysisMode::Transient && ctx.time != self.last_time {
+            // A new time point (or a retry): limit from the last accepted point.
+            self.last_time = ctx.time;
+            self.vd_old = ctx.history[0][self.state + 2];
+        }
         let vd = if ctx.init_junctions {
             if self.off { 0.0 } else { s.vcrit }
         } else {
@@ -242,6 +259,7 @@ impl Device for Diode {
             v
         };
         self.vd_old = vd;
+        out.state[self.state + 2] = vd;
         let e = self.evaluate(vd, ctx.temp, ctx.gmin);
         let (mut i, mut g) = (e.id, e.gd);
         if self.has_charge() {
@@ -263,6 +281,7 @@ impl Device for Diode {
         let e = d.evaluate(x[self.ap] - x[self.k], self.scaled.temp, 0.0);
         state[self.state] = e.q;
         state[self.state + 1] = 0.0;
+        state[self.state + 2] = x[self.ap] - x[self.k];
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         if self.ap != self.a {

@@ -4,10 +4,10 @@
 //! FC linearisation (grading 0.5).
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, fetlim, junction_current, junction_temp, pnjlim, stamp_vccs,
-    thermal_voltage, vcrit,
+    CTOK, Depletion, ModelParams, bind_vccs, fetlim, junction_current, junction_temp, pnjlim,
+    positive, stamp_vccs, thermal_voltage, vcrit,
 };
-use super::{Binder, Device, Edge, EdgeKind, LoadContext};
+use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
 
 /// `.model NAME NJF|PJF (...)` parameters (ngspice names and defaults).
@@ -62,7 +62,13 @@ impl JfetModel {
             b: p.or(&["b"], 1.0),
             tnom: p.or(&["tnom"], tnom),
         };
-        if !(m.is > 0.0) || !(m.n > 0.0) || m.rd < 0.0 || m.rs < 0.0 || !(m.pb > 0.0) || !(0.0..1.0).contains(&m.fc) {
+        if !positive(m.is)
+            || !positive(m.n)
+            || m.rd < 0.0
+            || m.rs < 0.0
+            || !positive(m.pb)
+            || !(0.0..1.0).contains(&m.fc)
+        {
             return Err("JFET model needs IS > 0, N > 0, RD, RS ≥ 0, PB > 0 and 0 ≤ FC < 1".into());
         }
         Ok(m)
@@ -146,6 +152,7 @@ pub struct Jfet {
     state: usize,
     vgs_old: f64,
     vgd_old: f64,
+    last_time: f64,
 }
 
 impl Jfet {
@@ -182,6 +189,7 @@ impl Jfet {
             state: 0,
             vgs_old: 0.0,
             vgd_old: 0.0,
+            last_time: f64::NAN,
         };
         j.scale(circuit_temp);
         j
@@ -219,7 +227,10 @@ impl Jfet {
         let (igs, _) = junction_current(vgs, s.csat, nvt);
         let (igd, _) = junction_current(vgs - vds, s.csat, nvt);
         let (id, _, _) = self.model.drain_current(s.beta, vgs, vds);
-        (id - igd - gmin * (vgs - vds), igs + igd + gmin * (2.0 * vgs - vds))
+        (
+            id - igd - gmin * (vgs - vds),
+            igs + igd + gmin * (2.0 * vgs - vds),
+        )
     }
 }
 
@@ -241,11 +252,18 @@ impl Device for Jfet {
             bind_vccs(b, dp, sp, g, sp),
             bind_vccs(b, dp, sp, dp, sp),
         ];
-        self.state = b.states(4);
+        // qgs, its current, qgd, its current, then vgs and vgd as used (the
+        // limiting references at the next time point).
+        self.state = b.states(6);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
         let s = self.scaled;
+        if ctx.mode == AnalysisMode::Transient && ctx.time != self.last_time {
+            self.last_time = ctx.time;
+            self.vgs_old = ctx.history[0][self.state + 4];
+            self.vgd_old = ctx.history[0][self.state + 5];
+        }
         let md = &self.model;
         let pol = md.polarity;
         let (vgs, vgd) = if ctx.init_junctions {
@@ -256,10 +274,15 @@ impl Device for Jfet {
             let (vgs, l1) = pnjlim(vgs, self.vgs_old, s.vt, s.vcrit);
             let (vgd, l2) = pnjlim(vgd, self.vgd_old, s.vt, s.vcrit);
             out.limited |= l1 || l2;
-            (fetlim(vgs, self.vgs_old, md.vto), fetlim(vgd, self.vgd_old, md.vto))
+            (
+                fetlim(vgs, self.vgs_old, md.vto),
+                fetlim(vgd, self.vgd_old, md.vto),
+            )
         };
         self.vgs_old = vgs;
         self.vgd_old = vgd;
+        out.state[self.state + 4] = vgs;
+        out.state[self.state + 5] = vgd;
         let vds = vgs - vgd;
         let nvt = md.n * s.vt;
         let (cgs, ggs) = junction_current(vgs, s.csat, nvt);
@@ -305,10 +328,18 @@ impl Device for Jfet {
         state[self.state + 1] = 0.0;
         state[self.state + 2] = self.scaled.gd.eval(vgd).0;
         state[self.state + 3] = 0.0;
+        state[self.state + 4] = vgs;
+        state[self.state + 5] = vgd;
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         let c = EdgeKind::Conductive;
-        for (a, b) in [(self.d, self.dp), (self.s, self.sp), (self.g, self.sp), (self.g, self.dp), (self.dp, self.sp)] {
+        for (a, b) in [
+            (self.d, self.dp),
+            (self.s, self.sp),
+            (self.g, self.sp),
+            (self.g, self.dp),
+            (self.dp, self.sp),
+        ] {
             if a != b {
                 out.push(Edge { a, b, kind: c });
             }

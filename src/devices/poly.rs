@@ -63,9 +63,7 @@ pub fn spice2_terms(n: usize, count: usize) -> Vec<Vec<usize>> {
             }
             idx[k - 1] += 1;
             let v = idx[k - 1];
-            for j in k..degree {
-                idx[j] = v;
-            }
+            idx[k..degree].fill(v);
         }
         degree += 1;
     }
@@ -85,7 +83,11 @@ impl PolySource {
         controls: Vec<PolyControl>,
         coeffs: Vec<f64>,
     ) -> Self {
-        let coeffs = if controls.len() == 1 && coeffs.len() == 1 { vec![0.0, coeffs[0]] } else { coeffs };
+        let coeffs = if controls.len() == 1 && coeffs.len() == 1 {
+            vec![0.0, coeffs[0]]
+        } else {
+            coeffs
+        };
         let terms = spice2_terms(controls.len(), coeffs.len());
         let m = controls.len();
         PolySource {
@@ -115,7 +117,12 @@ impl PolySource {
             f += c * prod;
             // d/dx_i of the product: for each position, the product of the others.
             for (pos, &i) in t.iter().enumerate() {
-                let others: f64 = t.iter().enumerate().filter(|(q, _)| *q != pos).map(|(_, &j)| x[j]).product();
+                let others: f64 = t
+                    .iter()
+                    .enumerate()
+                    .filter(|(q, _)| *q != pos)
+                    .map(|(_, &j)| x[j])
+                    .product();
                 grad[i] += c * others;
             }
         }
@@ -182,7 +189,10 @@ impl Device for PolySource {
         self.grad = grad;
     }
     fn is_nonlinear(&self) -> bool {
-        self.terms.iter().zip(&self.coeffs).any(|(t, c)| t.len() > 1 && *c != 0.0)
+        self.terms
+            .iter()
+            .zip(&self.coeffs)
+            .any(|(t, c)| t.len() > 1 && *c != 0.0)
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         out.push(Edge {
@@ -223,17 +233,36 @@ mod tests {
         ];
         assert_eq!(t, want);
         let t3 = spice2_terms(3, 10);
-        assert_eq!(t3[4..10], [vec![0, 0], vec![0, 1], vec![0, 2], vec![1, 1], vec![1, 2], vec![2, 2]]);
+        assert_eq!(
+            t3[4..10],
+            [
+                vec![0, 0],
+                vec![0, 1],
+                vec![0, 2],
+                vec![1, 1],
+                vec![1, 2],
+                vec![2, 2]
+            ]
+        );
     }
 
     #[test]
     fn value_and_exact_gradient() {
         // 1 + 2a + 3b + 4a² + 5ab + 6b²
-        let p = PolySource::new("e", 1, 0, PolyKind::Current, vec![(1, 0), (2, 0)], vec![1., 2., 3., 4., 5., 6.]);
+        let p = PolySource::new(
+            "e",
+            1,
+            0,
+            PolyKind::Current,
+            vec![(1, 0), (2, 0)],
+            vec![1., 2., 3., 4., 5., 6.],
+        );
         let (a, b) = (0.3, -1.7);
         let mut g = [0.0; 2];
         let f = p.eval(&[a, b], &mut g);
-        assert!((f - (1.0 + 2.0 * a + 3.0 * b + 4.0 * a * a + 5.0 * a * b + 6.0 * b * b)).abs() < 1e-12);
+        assert!(
+            (f - (1.0 + 2.0 * a + 3.0 * b + 4.0 * a * a + 5.0 * a * b + 6.0 * b * b)).abs() < 1e-12
+        );
         assert!((g[0] - (2.0 + 8.0 * a + 5.0 * b)).abs() < 1e-12);
         assert!((g[1] - (3.0 + 5.0 * a + 12.0 * b)).abs() < 1e-12);
         // POLY(1) with one coefficient is a gain.

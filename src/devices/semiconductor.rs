@@ -14,6 +14,12 @@ pub const CTOK: f64 = 273.15;
 /// SPICE's reference temperature for band-gap and potential scaling, K (27 °C).
 pub const REFTEMP: f64 = 300.15;
 
+/// Whether `x` is a positive number (false for NaN).
+#[inline]
+pub fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// Thermal voltage kT/q at `t_kelvin`, V.
 #[inline]
 pub fn thermal_voltage(t_kelvin: f64) -> f64 {
@@ -45,8 +51,16 @@ pub fn pnjlim(vnew: f64, vold: f64, vt: f64, vcrit: f64) -> (f64, bool) {
         };
         (v, true)
     } else if vnew < 0.0 {
-        let floor = if vold > 0.0 { -vold - 1.0 } else { 2.0 * vold - 1.0 };
-        if vnew < floor { (floor, true) } else { (vnew, false) }
+        let floor = if vold > 0.0 {
+            -vold - 1.0
+        } else {
+            2.0 * vold - 1.0
+        };
+        if vnew < floor {
+            (floor, true)
+        } else {
+            (vnew, false)
+        }
     } else {
         (vnew, false)
     }
@@ -163,7 +177,9 @@ impl Depletion {
             (pb * cj0 * (1.0 - arg * sarg) / (1.0 - m), cj0 * sarg)
         } else {
             let c = cj0 / self.f2;
-            let q = cj0 * self.f1 + c * (self.f3 * (v - self.fcpb) + m / (2.0 * pb) * (v * v - self.fcpb * self.fcpb));
+            let q = cj0 * self.f1
+                + c * (self.f3 * (v - self.fcpb)
+                    + m / (2.0 * pb) * (v * v - self.fcpb * self.fcpb));
             (q, c * (self.f3 + m * v / pb))
         }
     }
@@ -183,7 +199,8 @@ pub fn junction_temp(pb: f64, m: f64, tnom: f64, t: f64) -> (f64, f64) {
     let gmaold = (pb - pbo) / pbo;
     let pb_t = (t / REFTEMP) * pbo + pbfact(t);
     let gmanew = (pb_t - pbo) / pbo;
-    let cfac = (1.0 + m * (4e-4 * (t - REFTEMP) - gmanew)) / (1.0 + m * (4e-4 * (tnom - REFTEMP) - gmaold));
+    let cfac = (1.0 + m * (4e-4 * (t - REFTEMP) - gmanew))
+        / (1.0 + m * (4e-4 * (tnom - REFTEMP) - gmaold));
     (pb_t, cfac)
 }
 
@@ -253,7 +270,13 @@ pub fn stamp_vccs(out: &mut crate::mna::Stamp, s: &[crate::mna::Slot; 4], g: f64
 
 /// Requests the four slots [`stamp_vccs`] uses.
 #[inline]
-pub fn bind_vccs(b: &mut super::Binder, a: usize, bn: usize, p: usize, n: usize) -> [crate::mna::Slot; 4] {
+pub fn bind_vccs(
+    b: &mut super::Binder,
+    a: usize,
+    bn: usize,
+    p: usize,
+    n: usize,
+) -> [crate::mna::Slot; 4] {
     [b.entry(a, p), b.entry(a, n), b.entry(bn, p), b.entry(bn, n)]
 }
 

@@ -4,9 +4,10 @@
 use super::{FlatElement, behavioral_source, param};
 use crate::analysis::SimOptions;
 use crate::circuit::{CircuitBuilder, closest_name};
-use crate::devices::semiconductor::ModelParams;
+use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
-    BehavioralKind, Bjt, BjtModel, Device, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolyKind, PolySource,
+    BehavioralKind, Bjt, BjtModel, Device, Diode, DiodeModel, Jfet, JfetModel, PolyControl,
+    PolyKind, PolySource,
 };
 use crate::expr::Expr;
 use crate::netlist::{ElementKind, ModelDef, NetlistError, Warning};
@@ -23,8 +24,18 @@ pub(super) fn poly_voltage(
     let controls: Vec<PolyControl> = (0..fe.control_nodes.len() / 2)
         .map(|k| (fe.control_node(b, 2 * k), fe.control_node(b, 2 * k + 1)))
         .collect();
-    let c = coeffs.iter().map(|e| fe.eval(e)).collect::<Result<Vec<_>, _>>()?;
-    Ok(Box::new(PolySource::new(fe.name.clone(), p, n, kind, controls, c)))
+    let c = coeffs
+        .iter()
+        .map(|e| fe.eval(e))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Box::new(PolySource::new(
+        fe.name.clone(),
+        p,
+        n,
+        kind,
+        controls,
+        c,
+    )))
 }
 
 /// `F`/`H` `POLY(n)`: the controls are the branch currents of the named sources.
@@ -41,8 +52,18 @@ pub(super) fn poly_current(
         .iter()
         .map(|s| Ok((fe.branch_of(b, s)?, 0)))
         .collect::<Result<Vec<PolyControl>, NetlistError>>()?;
-    let c = coeffs.iter().map(|e| fe.eval(e)).collect::<Result<Vec<_>, _>>()?;
-    Ok(Box::new(PolySource::new(fe.name.clone(), p, n, kind, controls, c)))
+    let c = coeffs
+        .iter()
+        .map(|e| fe.eval(e))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Box::new(PolySource::new(
+        fe.name.clone(),
+        p,
+        n,
+        kind,
+        controls,
+        c,
+    )))
 }
 
 /// PSpice `TABLE {expr} = (x1,y1) …`: the expression compiled as a
@@ -59,25 +80,36 @@ pub(super) fn table(
     let mut pts = Vec::with_capacity(points.len());
     for (x, y) in points {
         let (x, y) = (fe.eval(x)?, fe.eval(y)?);
-        if let Some(&(xp, _)) = pts.last() {
-            if x < xp {
-                return Err(fe.err(format!("TABLE of '{}': x values must not decrease ({x} after {xp})", fe.name)));
-            }
+        if let Some(&(xp, _)) = pts.last()
+            && x < xp
+        {
+            return Err(fe.err(format!(
+                "TABLE of '{}': x values must not decrease ({x} after {xp})",
+                fe.name
+            )));
         }
         pts.push((x, y));
     }
-    Ok(Box::new(behavioral_source(fe, b, p, n, kind, input)?.with_table(pts)))
+    Ok(Box::new(
+        behavioral_source(fe, b, p, n, kind, input)?.with_table(pts),
+    ))
 }
 
 /// The `.model` named `name` visible from `fe` (innermost scope first),
 /// which must be of one of `kinds`.
-fn model_card<'a>(fe: &FlatElement<'a>, name: &str, kinds: &[&str]) -> Result<&'a ModelDef, NetlistError> {
+fn model_card<'a>(
+    fe: &FlatElement<'a>,
+    name: &str,
+    kinds: &[&str],
+) -> Result<&'a ModelDef, NetlistError> {
     let Some(m) = fe.models.iter().find(|m| m.name == name) else {
         let e = fe.err(format!("model '{name}' of '{}' is not defined", fe.name));
-        return Err(match closest_name(name, fe.models.iter().map(|m| m.name.as_str())) {
-            Some(s) => e.with_hint(format!("did you mean '{s}'?")),
-            None => e.with_hint("define it with .model or .include the file that does"),
-        });
+        return Err(
+            match closest_name(name, fe.models.iter().map(|m| m.name.as_str())) {
+                Some(s) => e.with_hint(format!("did you mean '{s}'?")),
+                None => e.with_hint("define it with .model or .include the file that does"),
+            },
+        );
     };
     if !kinds.contains(&m.kind.as_str()) {
         return Err(fe
@@ -100,15 +132,15 @@ fn model_params(fe: &FlatElement, m: &ModelDef, what: &str) -> Result<ModelParam
         .map(|(k, e)| Ok((k.clone(), fe.eval(e)?)))
         .collect::<Result<Vec<_>, NetlistError>>()?;
     let mut p = ModelParams::new(values);
-    if let Some(level) = p.get(&["level"]) {
-        if level != 1.0 {
-            return Err(fe
-                .err(format!(
-                    "model '{}': LEVEL={level} {what} models are not implemented (Resona has level 1 only)",
-                    m.name
-                ))
-                .with_hint(format!("'{}' is defined at {}", m.name, m.loc)));
-        }
+    if let Some(level) = p.get(&["level"])
+        && level != 1.0
+    {
+        return Err(fe
+            .err(format!(
+                "model '{}': LEVEL={level} {what} models are not implemented (Resona has level 1 only)",
+                m.name
+            ))
+            .with_hint(format!("'{}' is defined at {}", m.name, m.loc)));
     }
     Ok(p)
 }
@@ -129,7 +161,11 @@ fn report_unused(warnings: &mut Vec<Warning>, m: &ModelDef, p: &ModelParams, ign
         warn_once(
             warnings,
             &m.loc,
-            format!("model '{}': unknown parameter(s) {} ignored", m.name, unused.join(", ")),
+            format!(
+                "model '{}': unknown parameter(s) {} ignored",
+                m.name,
+                unused.join(", ")
+            ),
         );
     }
     if !ignored.is_empty() {
@@ -161,8 +197,11 @@ fn instance(
         None => 1.0,
     };
     let a = area * mult;
-    if !(a > 0.0) {
-        return Err(fe.err(format!("area factor of '{}' must be positive, got {a}", fe.name)));
+    if !positive(a) {
+        return Err(fe.err(format!(
+            "area factor of '{}' must be positive, got {a}",
+            fe.name
+        )));
     }
     let temp = match (param(params, "temp"), param(params, "dtemp")) {
         (Some(t), _) => Some(fe.eval(t)?),
@@ -178,8 +217,18 @@ fn instance(
 }
 
 /// An internal node `<device>#<what>` when `needed`, else the external node.
-fn internal(b: &mut CircuitBuilder, name: &str, what: &str, external: usize, needed: bool) -> usize {
-    if needed { b.node(&format!("{name}#{what}")) } else { external }
+fn internal(
+    b: &mut CircuitBuilder,
+    name: &str,
+    what: &str,
+    external: usize,
+    needed: bool,
+) -> usize {
+    if needed {
+        b.node(&format!("{name}#{what}"))
+    } else {
+        external
+    }
 }
 
 /// Builds a diode, JFET or BJT.
@@ -196,7 +245,10 @@ pub(super) fn semiconductor(
             warn_once(
                 warnings,
                 fe.loc(),
-                format!("IC= on '{}' is ignored (junction initial conditions are not used)", fe.name),
+                format!(
+                    "IC= on '{}' is ignored (junction initial conditions are not used)",
+                    fe.name
+                ),
             );
         }
     };
@@ -218,7 +270,17 @@ pub(super) fn semiconductor(
             let (a, temp) = instance(fe, area, params, options)?;
             let (an, k) = (fe.node(b, 0), fe.node(b, 1));
             let ap = internal(b, &name, "internal", an, md.rs > 0.0);
-            Ok(Box::new(Diode::new(name, an, k, ap, md, a, *off, temp, options.temp)))
+            Ok(Box::new(Diode::new(
+                name,
+                an,
+                k,
+                ap,
+                md,
+                a,
+                *off,
+                temp,
+                options.temp,
+            )))
         }
         ElementKind::Jfet {
             model,
@@ -239,7 +301,16 @@ pub(super) fn semiconductor(
             let (d, g, s) = (fe.node(b, 0), fe.node(b, 1), fe.node(b, 2));
             let dp = internal(b, &name, "drain", d, md.rd > 0.0);
             let sp = internal(b, &name, "source", s, md.rs > 0.0);
-            Ok(Box::new(Jfet::new(name, [d, g, s], [dp, sp], md, a, *off, temp, options.temp)))
+            Ok(Box::new(Jfet::new(
+                name,
+                [d, g, s],
+                [dp, sp],
+                md,
+                a,
+                *off,
+                temp,
+                options.temp,
+            )))
         }
         ElementKind::Bjt {
             model,
@@ -252,7 +323,8 @@ pub(super) fn semiconductor(
             let card = model_card(fe, model, &["npn", "pnp"])?;
             let mut p = model_params(fe, card, "BJT")?;
             let pol = if card.kind == "npn" { 1.0 } else { -1.0 };
-            let (md, ignored) = BjtModel::from_params(&mut p, pol, options.tnom).map_err(|e| bad(card, e))?;
+            let (md, ignored) =
+                BjtModel::from_params(&mut p, pol, options.tnom).map_err(|e| bad(card, e))?;
             report_unused(warnings, card, &p, &ignored);
             ic_warning(warnings, !ic.is_empty());
             let (a, temp) = instance(fe, area, params, options)?;
@@ -261,7 +333,16 @@ pub(super) fn semiconductor(
             let cp = internal(b, &name, "collector", c, md.rc > 0.0);
             let bp = internal(b, &name, "base", bn, md.rb > 0.0);
             let ep = internal(b, &name, "emitter", e, md.re > 0.0);
-            Ok(Box::new(Bjt::new(name, [c, bn, e, sub], [cp, bp, ep], md, a, *off, temp, options.temp)))
+            Ok(Box::new(Bjt::new(
+                name,
+                [c, bn, e, sub],
+                [cp, bp, ep],
+                md,
+                a,
+                *off,
+                temp,
+                options.temp,
+            )))
         }
         _ => unreachable!("only semiconductor elements are built here"),
     }
