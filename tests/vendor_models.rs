@@ -354,7 +354,7 @@ fn vendor_pair_amplitude_matches_ngspice_and_ideal() {
 
 /// netlists/duffing_pair_tl082.cir (Resona's behavioural TL082-like and
 /// AD633-like models): the amplitude of V1 at ω = 1.08/RC over the last 10
-/// of 100 periods is within 1 % of the ideal circuit's (measured: +0.74 %,
+/// of 100 periods is within 1 % of the ideal circuit's (measured: +0.81 %,
 /// mostly the trapezoidal phase error at TMAX = T/100 on the resonance flank,
 /// plus the finite A0 and GBW).
 #[test]
