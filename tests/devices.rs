@@ -246,7 +246,11 @@ fn bjt_ebers_moll_limits() {
             let (ef, er) = ((vbe / vt).exp() - 1.0, (vbc / vt).exp() - 1.0);
             // ngspice's substrate junction (no ISS): gmin from the collector
             // (vertical NPN) or the base (lateral PNP) to the substrate, here ground.
-            let (sub_c, sub_b) = if pol > 0.0 { (GMIN * vce, 0.0) } else { (0.0, GMIN * vbe) };
+            let (sub_c, sub_b) = if pol > 0.0 {
+                (GMIN * vce, 0.0)
+            } else {
+                (0.0, GMIN * vbe)
+            };
             let ic_want = is * (ef - er) - is / br * er - GMIN * vbc + sub_c;
             let ib_want = is / bf * ef + is / br * er + GMIN * (vbe + vbc) + sub_b;
             let what = format!("{kind} at vbe = {vbe}, vce = {vce}");
