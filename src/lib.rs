@@ -1,4 +1,6 @@
 //! Resona: a SPICE-compatible circuit simulator.
 
 pub mod diag;
+pub mod duffing;
 pub mod fourier;
+pub mod response;

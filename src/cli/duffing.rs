@@ -1,0 +1,271 @@
+//! `resona duffing`: frequency sweep of the ideal coupled-Duffing equations (paper Eq. 1).
+//!
+//! ω is dimensionless (time in units of the oscillator time scale); `Q_i = A_i/f` with `A_i`
+//! the peak amplitude of the drive-frequency harmonic of `x_i` in the periodic steady state.
+
+use crate::duffing::{
+    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint,
+    sweep,
+};
+use crate::response::{ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals};
+use std::io::Write;
+
+/// A linear frequency grid `LO:HI:N` (N points, ends included).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OmegaRange {
+    /// First frequency.
+    pub lo: f64,
+    /// Last frequency.
+    pub hi: f64,
+    /// Number of points.
+    pub n: usize,
+}
+
+impl OmegaRange {
+    /// The grid values.
+    pub fn values(&self) -> Vec<f64> {
+        if self.n == 1 {
+            return vec![self.lo];
+        }
+        (0..self.n)
+            .map(|i| self.lo + (self.hi - self.lo) * i as f64 / (self.n - 1) as f64)
+            .collect()
+    }
+}
+
+/// Parse `LO:HI:N`.
+pub fn parse_range(s: &str) -> Result<OmegaRange, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected LO:HI:N, got '{s}'"));
+    }
+    let lo: f64 = parts[0].trim().parse().map_err(|e| format!("LO: {e}"))?;
+    let hi: f64 = parts[1].trim().parse().map_err(|e| format!("HI: {e}"))?;
+    let n: usize = parts[2].trim().parse().map_err(|e| format!("N: {e}"))?;
+    if !(lo > 0.0 && hi >= lo && n >= 1) || (n > 1 && hi == lo) {
+        return Err(format!("need 0 < LO < HI and N >= 1, got '{s}'"));
+    }
+    Ok(OmegaRange { lo, hi, n })
+}
+
+/// Sweep direction argument.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum DirectionArg {
+    /// Increasing ω, from rest at the lowest ω.
+    Up,
+    /// Decreasing ω, from rest at the highest ω.
+    Down,
+    /// Both, in parallel.
+    Both,
+}
+
+/// Coupling argument.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum CouplingArg {
+    /// δ(x_i − x_{i−1}) + δ(x_i − x_{i+1}) (paper Eq. 1).
+    Position,
+    /// The same on velocities.
+    Velocity,
+    /// δ(x_i − x_{i−1}) only.
+    Unidirectional,
+}
+
+/// Arguments of `resona duffing`.
+#[derive(clap::Args, Debug)]
+pub struct DuffingArgs {
+    /// Number of oscillators.
+    #[arg(long, default_value_t = 2)]
+    pub n: usize,
+    /// Damping d.
+    #[arg(long, default_value_t = 0.1)]
+    pub d: f64,
+    /// ω0² (squared natural frequency).
+    #[arg(long, default_value_t = 1.0)]
+    pub w0sq: f64,
+    /// Cubic stiffness β.
+    #[arg(long, default_value_t = 1.0)]
+    pub beta: f64,
+    /// Coupling strength δ.
+    #[arg(long, default_value_t = 1.0)]
+    pub delta: f64,
+    /// Drive amplitude f (peak).
+    #[arg(long, default_value_t = 0.1)]
+    pub f: f64,
+    /// Frequency grid LO:HI:N (linear, N points, dimensionless ω).
+    #[arg(long, value_parser = parse_range)]
+    pub omega: OmegaRange,
+    /// Sweep direction.
+    #[arg(long, value_enum, default_value = "both")]
+    pub direction: DirectionArg,
+    /// Coupling type.
+    #[arg(long, value_enum, default_value = "position")]
+    pub coupling: CouplingArg,
+    /// Drive every oscillator instead of oscillator 1 only.
+    #[arg(long)]
+    pub all_driven: bool,
+    /// Drive with f sin(ωt) (paper Eq. 12) instead of f cos(ωt); amplitudes are unchanged.
+    #[arg(long)]
+    pub sine: bool,
+    /// Output CSV file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<std::path::PathBuf>,
+}
+
+/// Run the sweep, write the CSV and print the summary on stderr.
+pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
+    if args.n == 0 {
+        return Err("--n must be at least 1".into());
+    }
+    let model = DuffingChain {
+        n: args.n,
+        d: args.d,
+        w0sq: args.w0sq,
+        beta: args.beta,
+        delta: args.delta,
+        f: args.f,
+        coupling: match args.coupling {
+            CouplingArg::Position => Coupling::Position,
+            CouplingArg::Velocity => Coupling::Velocity,
+            CouplingArg::Unidirectional => Coupling::Unidirectional,
+        },
+        all_driven: args.all_driven,
+        drive: if args.sine {
+            DrivePhase::Sin
+        } else {
+            DrivePhase::Cos
+        },
+    };
+    let dir = match args.direction {
+        DirectionArg::Up => SweepDirection::Up,
+        DirectionArg::Down => SweepDirection::Down,
+        DirectionArg::Both => SweepDirection::Both,
+    };
+    let omegas = args.omega.values();
+    let t0 = std::time::Instant::now();
+    let pts = sweep(&model, &omegas, dir);
+    let elapsed = t0.elapsed().as_secs_f64();
+    let out: Box<dyn Write> = match &args.output {
+        Some(p) => Box::new(std::io::BufWriter::new(std::fs::File::create(p)?)),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout())),
+    };
+    write_csv(out, &pts, args.n)?;
+    eprintln!(
+        "duffing: n={} d={} w0sq={} beta={} delta={} f={}: {} points in {:.2} s",
+        args.n,
+        args.d,
+        args.w0sq,
+        args.beta,
+        args.delta,
+        args.f,
+        pts.len(),
+        elapsed
+    );
+    summarize(&model, &pts);
+    Ok(())
+}
+
+/// Write sweep points as CSV: `sweep,omega,Q1,…,Qn,stable,periodic,floquet_max`.
+pub fn write_csv<W: Write>(
+    w: W,
+    pts: &[SweepPoint],
+    n: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut wr = csv::Writer::from_writer(w);
+    let mut header = vec!["sweep".to_string(), "omega".to_string()];
+    header.extend((1..=n).map(|i| format!("Q{i}")));
+    header.extend(["stable", "periodic", "floquet_max"].map(String::from));
+    wr.write_record(&header)?;
+    for p in pts {
+        let mut rec = vec![p.sweep.as_str().to_string(), format!("{}", p.omega)];
+        rec.extend(p.q.iter().map(|q| format!("{q:.10}")));
+        rec.push(p.stable.to_string());
+        rec.push(p.periodic.to_string());
+        rec.push(format!("{:.8}", p.floquet_max));
+        wr.write_record(&rec)?;
+    }
+    wr.flush()?;
+    Ok(())
+}
+
+fn summarize(model: &DuffingChain, pts: &[SweepPoint]) {
+    let n = model.n;
+    let show: Vec<usize> = if n <= 4 { (0..n).collect() } else { vec![0] };
+    let mut curves: Vec<(SweepDirection, Vec<&SweepPoint>)> = Vec::new();
+    for d in [SweepDirection::Up, SweepDirection::Down] {
+        let mut v: Vec<&SweepPoint> = pts.iter().filter(|p| p.sweep == d).collect();
+        v.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+        if v.len() >= 3 {
+            curves.push((d, v));
+        }
+    }
+    for (d, v) in &curves {
+        let w: Vec<f64> = v.iter().map(|p| p.omega).collect();
+        let np = v.iter().filter(|p| !p.periodic).count();
+        let nu = v.iter().filter(|p| p.periodic && !p.stable).count();
+        if np > 0 || nu > 0 {
+            eprintln!(
+                "  {} sweep: {np} non-periodic points, {nu} unstable periodic points",
+                d.as_str()
+            );
+        }
+        for &i in &show {
+            let q: Vec<f64> = v.iter().map(|p| p.q[i]).collect();
+            // Refine by solving at new ω from the nearest grid state when cheap enough.
+            let ex = if n <= 8 {
+                let refine = |om: f64| {
+                    let k = w.partition_point(|&x| x < om).min(w.len() - 1);
+                    let mut sh = Shooter::new(model, ShootingOptions::default());
+                    let o = sh.solve(om, &v[k].state, false);
+                    o.amplitudes[i] / model.f
+                };
+                find_extrema_refined(&w, &q, &refine, 1e-7)
+            } else {
+                find_extrema(&w, &q)
+            };
+            let fmt = |k: ExtremumKind| {
+                ex.iter()
+                    .filter(|e| e.kind == k)
+                    .map(|e| format!("{:.5} (Q={:.5})", e.omega, e.value))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            eprintln!(
+                "  {} sweep Q{}: {} resonances: {}",
+                d.as_str(),
+                i + 1,
+                ex.iter().filter(|e| e.kind == ExtremumKind::Max).count(),
+                fmt(ExtremumKind::Max)
+            );
+            eprintln!(
+                "  {} sweep Q{}: {} anti-resonances: {}",
+                d.as_str(),
+                i + 1,
+                ex.iter().filter(|e| e.kind == ExtremumKind::Min).count(),
+                fmt(ExtremumKind::Min)
+            );
+            for j in find_jumps(&w, &q) {
+                eprintln!(
+                    "  {} sweep Q{}: jump between ω={:.5} (Q={:.5}) and ω={:.5} (Q={:.5})",
+                    d.as_str(),
+                    i + 1,
+                    j.omega_from,
+                    j.from,
+                    j.omega_to,
+                    j.to
+                );
+            }
+        }
+    }
+    if curves.len() == 2 {
+        for &i in &show {
+            let c = |k: usize| -> Vec<(f64, f64)> {
+                curves[k].1.iter().map(|p| (p.omega, p.q[i])).collect()
+            };
+            let iv = hysteresis_intervals(&c(0), &c(1), 1e-3);
+            if !iv.is_empty() {
+                let s: Vec<String> = iv.iter().map(|(a, b)| format!("[{a:.5}, {b:.5}]")).collect();
+                eprintln!("  Q{} hysteresis (up ≠ down by > 0.1%): {}", i + 1, s.join(", "));
+            }
+        }
+    }
+}

@@ -1,0 +1,5 @@
+//! Command-line subcommands.
+
+pub mod duffing;
+pub mod fourier;
+pub mod hb;

@@ -1,0 +1,17 @@
+//! The ideal-equation side: `n` coupled Duffing oscillators (the paper's Eq. 1), an accurate
+//! integrator, periodic steady states by shooting with Floquet stability, frequency sweeps,
+//! and the harmonic-balance theory for `n = 2` (paper Eq. 4–7).
+//!
+//! Everything here is dimensionless (time, ω); amplitudes are peak values of the
+//! drive-frequency harmonic; `Q_i = A_i / f`.
+
+pub mod hb;
+pub mod integrate;
+pub mod model;
+pub mod shooting;
+pub mod sweep;
+
+pub use integrate::{Trajectory, simulate};
+pub use model::{Coupling, DrivePhase, DuffingChain};
+pub use shooting::{PeriodicOrbit, Shooter, ShootingOptions, periodic_orbit};
+pub use sweep::{SweepDirection, SweepPoint, sweep, sweep_with};

@@ -1,0 +1,154 @@
+//! Frequency sweeps with continuation (up, down, or both in parallel).
+//!
+//! Within one direction the frequencies are visited in order and the periodic state found at
+//! one ω is the starting guess at the next, as in a slow physical sweep; this is what makes the
+//! hysteresis of the frequency response appear. The up sweep starts from rest (`z = 0`) at the
+//! lowest ω, the down sweep from rest at the highest ω. When the continued orbit loses
+//! stability (a fold), the chain is integrated forward from the previous state until it settles
+//! on the attractor — the jump.
+
+use super::model::DuffingChain;
+use super::shooting::{Shooter, ShootingOptions};
+
+/// Sweep direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepDirection {
+    /// Increasing ω.
+    Up,
+    /// Decreasing ω.
+    Down,
+    /// Both (computed in parallel).
+    Both,
+}
+
+impl SweepDirection {
+    /// `"up"`, `"down"` or `"both"`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SweepDirection::Up => "up",
+            SweepDirection::Down => "down",
+            SweepDirection::Both => "both",
+        }
+    }
+}
+
+/// One point of a frequency sweep.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    /// Direction of the sweep this point belongs to (`Up` or `Down`).
+    pub sweep: SweepDirection,
+    /// Drive frequency ω (dimensionless).
+    pub omega: f64,
+    /// Response amplitudes `Q_i = A_i / f` (NaN when not periodic).
+    pub q: Vec<f64>,
+    /// Peak amplitudes `A_i` of the drive-frequency harmonic of `x_i` (NaN when not periodic).
+    pub amplitudes: Vec<f64>,
+    /// All Floquet multipliers inside the unit circle.
+    pub stable: bool,
+    /// A period-T response was found.
+    pub periodic: bool,
+    /// Largest Floquet multiplier modulus (NaN if no orbit).
+    pub floquet_max: f64,
+    /// Periodic state at `t = 0 (mod T)` (positions then velocities); for a non-periodic
+    /// point, the last state reached.
+    pub state: Vec<f64>,
+}
+
+/// One direction: `omegas` in the given order, continuation from rest.
+fn run_one(
+    model: &DuffingChain,
+    omegas: &[f64],
+    dir: SweepDirection,
+    opts: &ShootingOptions,
+) -> Vec<SweepPoint> {
+    let mut sh = Shooter::new(model, opts.clone());
+    let mut z = vec![0.0; model.dim()];
+    // Previous periodic point (ω, state) for a secant predictor along the branch.
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    let mut last_w = f64::NAN;
+    let mut out = Vec::with_capacity(omegas.len());
+    for &w in omegas {
+        let guess = match &prev {
+            Some((wp, zp)) if last_w.is_finite() && (last_w - wp) != 0.0 => {
+                let s = (w - last_w) / (last_w - wp);
+                if s.abs() <= 2.0 {
+                    z.iter().zip(zp).map(|(a, b)| a + s * (a - b)).collect()
+                } else {
+                    z.clone()
+                }
+            }
+            _ => z.clone(),
+        };
+        let mut o = sh.solve(w, &guess, true);
+        if !o.periodic || !o.stable {
+            // The predictor may have left the basin of the continued branch: retry from the
+            // previous state itself.
+            let o2 = sh.solve(w, &z, true);
+            if o2.periodic && o2.stable {
+                o = o2;
+            }
+        }
+        // A jump (or failure) breaks the branch: no secant across it.
+        let smooth = o.periodic
+            && o.state
+                .iter()
+                .zip(&guess)
+                .all(|(a, b)| (a - b).abs() <= 0.05 * (1e-3 + a.abs().max(b.abs())) + 1e-3);
+        if o.periodic {
+            prev = if smooth || prev.is_none() {
+                Some((last_w, std::mem::replace(&mut z, o.state.clone())))
+            } else {
+                z = o.state.clone();
+                None
+            };
+            last_w = w;
+        } else {
+            sh.reset_jacobian();
+            prev = None;
+        }
+        let q = o.amplitudes.iter().map(|a| a / model.f).collect();
+        out.push(SweepPoint {
+            sweep: dir,
+            omega: w,
+            q,
+            amplitudes: o.amplitudes,
+            stable: o.stable,
+            periodic: o.periodic,
+            floquet_max: o.floquet_max,
+            state: o.state,
+        });
+    }
+    out
+}
+
+/// Sweep the drive frequency over `omegas` (any order; sorted internally).
+///
+/// Returns the up-sweep points (increasing ω) followed by the down-sweep points (decreasing ω,
+/// the order in which they were computed). With `Both` the two directions run in parallel.
+pub fn sweep(model: &DuffingChain, omegas: &[f64], direction: SweepDirection) -> Vec<SweepPoint> {
+    sweep_with(model, omegas, direction, &ShootingOptions::default())
+}
+
+/// [`sweep`] with explicit solver options.
+pub fn sweep_with(
+    model: &DuffingChain,
+    omegas: &[f64],
+    direction: SweepDirection,
+    opts: &ShootingOptions,
+) -> Vec<SweepPoint> {
+    let mut up: Vec<f64> = omegas.to_vec();
+    up.sort_by(|a, b| a.total_cmp(b));
+    let down: Vec<f64> = up.iter().rev().copied().collect();
+    match direction {
+        SweepDirection::Up => run_one(model, &up, SweepDirection::Up, opts),
+        SweepDirection::Down => run_one(model, &down, SweepDirection::Down, opts),
+        SweepDirection::Both => {
+            let (mut a, b) = rayon::join(
+                || run_one(model, &up, SweepDirection::Up, opts),
+                || run_one(model, &down, SweepDirection::Down, opts),
+            );
+            a.extend(b);
+            a
+        }
+    }
+}
