@@ -214,7 +214,8 @@ fn interp(curve: &[(f64, f64)], x: f64) -> f64 {
 }
 
 /// ω intervals where the up and down sweeps differ by more than `rel_tol` relative to the
-/// larger of the two values. Each curve is a list of `(ω, amp)` in any order; the down curve
+/// larger of the two values, or where only one of them is finite (a NaN marks a point without
+/// periodic response). Each curve is a list of `(ω, amp)` in any order; the down curve
 /// is interpolated linearly onto the up curve's ω. An interval is reported as
 /// `(first differing ω, last differing ω)` of a run of consecutive differing up-sweep points.
 pub fn hysteresis_intervals(
@@ -230,9 +231,12 @@ pub fn hysteresis_intervals(
     let mut run: Option<(f64, f64)> = None;
     for &(w, a) in &u {
         let b = interp(&d, w);
-        let differs = a.is_finite()
-            && b.is_finite()
-            && (a - b).abs() > rel_tol * a.abs().max(b.abs());
+        // A point where only one sweep has a periodic response (NaN in the other) differs too.
+        let differs = match (a.is_finite(), b.is_finite()) {
+            (true, true) => (a - b).abs() > rel_tol * a.abs().max(b.abs()),
+            (true, false) | (false, true) => true,
+            (false, false) => false,
+        };
         match (&mut run, differs) {
             (Some(r), true) => r.1 = w,
             (None, true) => run = Some((w, w)),
