@@ -108,10 +108,14 @@ fn validate(
         )));
     }
     if periods == 0 {
-        return Err(FourierError::InvalidParameter("periods must be >= 1".into()));
+        return Err(FourierError::InvalidParameter(
+            "periods must be >= 1".into(),
+        ));
     }
     if !t_start.is_finite() {
-        return Err(FourierError::InvalidParameter("t_start is not finite".into()));
+        return Err(FourierError::InvalidParameter(
+            "t_start is not finite".into(),
+        ));
     }
     if t.len() < 4 {
         return Err(FourierError::TooFewPoints(t.len()));
@@ -214,8 +218,12 @@ fn spline_pieces(t: &[f64], y: &[f64]) -> Vec<Piece> {
 /// The single cubic through 4 points, as 3 pieces.
 fn single_cubic(t: &[f64], y: &[f64]) -> Vec<Piece> {
     // Newton divided differences about t[0].
-    let d1: Vec<f64> = (0..3).map(|i| (y[i + 1] - y[i]) / (t[i + 1] - t[i])).collect();
-    let d2: Vec<f64> = (0..2).map(|i| (d1[i + 1] - d1[i]) / (t[i + 2] - t[i])).collect();
+    let d1: Vec<f64> = (0..3)
+        .map(|i| (y[i + 1] - y[i]) / (t[i + 1] - t[i]))
+        .collect();
+    let d2: Vec<f64> = (0..2)
+        .map(|i| (d1[i + 1] - d1[i]) / (t[i + 2] - t[i]))
+        .collect();
     let d3 = (d2[1] - d2[0]) / (t[3] - t[0]);
     // p(u) = y0 + d1_0 u + d2_0 u (u - a1) + d3 u (u - a1)(u - a2), u = t - t0
     let (a1, a2) = (t[1] - t[0], t[2] - t[0]);
@@ -283,11 +291,7 @@ fn window_pieces(
     for (j, p) in all.iter().enumerate() {
         // Extend the first/last pieces to cover tiny floating-point overhangs.
         let a = if j == 0 { f64::NEG_INFINITY } else { p.t0 };
-        let b = if j == last {
-            f64::INFINITY
-        } else {
-            p.t0 + p.h
-        };
+        let b = if j == last { f64::INFINITY } else { p.t0 + p.h };
         let s = t_start.max(a);
         let e = t_end.min(b);
         if e > s {

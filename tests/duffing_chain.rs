@@ -35,8 +35,16 @@ fn counts(n: usize) -> (usize, usize) {
         .map(|e| e.omega)
         .collect();
     for j in find_jumps(&w, &q) {
-        let last_max = maxw.iter().copied().filter(|&m| m <= j.omega_from).fold(f64::NAN, f64::max);
-        let last_min = minw.iter().copied().filter(|&m| m <= j.omega_from).fold(f64::NAN, f64::max);
+        let last_max = maxw
+            .iter()
+            .copied()
+            .filter(|&m| m <= j.omega_from)
+            .fold(f64::NAN, f64::max);
+        let last_min = minw
+            .iter()
+            .copied()
+            .filter(|&m| m <= j.omega_from)
+            .fold(f64::NAN, f64::max);
         let peaked = last_max.is_finite() && !(last_min > last_max);
         if j.to < j.from && !peaked {
             maxw.push(j.omega_from);

@@ -17,7 +17,10 @@ fn two_hysteresis_intervals() {
     let omegas: Vec<f64> = (0..=300).map(|k| 1.0 + 1.5 * k as f64 / 300.0).collect();
     let pts = sweep(&model, &omegas, SweepDirection::Both);
     let curve = |d: SweepDirection| -> Vec<(f64, f64)> {
-        pts.iter().filter(|p| p.sweep == d).map(|p| (p.omega, p.q[0])).collect()
+        pts.iter()
+            .filter(|p| p.sweep == d)
+            .map(|p| (p.omega, p.q[0]))
+            .collect()
     };
     let (up, down) = (curve(SweepDirection::Up), curve(SweepDirection::Down));
     // Tolerance 1e-3 relative: both sweeps are converged to ~1e-8, so any larger difference
@@ -38,7 +41,13 @@ fn two_hysteresis_intervals() {
     }
     // HB: three solutions inside both intervals, the middle one unstable; in the first interval
     // exactly one is unstable.
-    let hb = HbParams { d: 0.1, w0sq: 1.0, beta: 20.0, delta: 1.0, f: 0.1 };
+    let hb = HbParams {
+        d: 0.1,
+        w0sq: 1.0,
+        beta: 20.0,
+        delta: 1.0,
+        f: 0.1,
+    };
     for (k, &(a, b)) in iv.iter().enumerate() {
         for j in 1..10 {
             let w = a + (b - a) * j as f64 / 10.0;

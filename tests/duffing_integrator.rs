@@ -17,7 +17,12 @@ fn simulate_tracks_exact_linear_orbit() {
     let at = |t: f64| -> [f64; 4] {
         let e = Complex64::from_polar(1.0, omega * t);
         let iw = Complex64::new(0.0, omega);
-        [(x[0] * e).re, (x[1] * e).re, (iw * x[0] * e).re, (iw * x[1] * e).re]
+        [
+            (x[0] * e).re,
+            (x[1] * e).re,
+            (iw * x[0] * e).re,
+            (iw * x[1] * e).re,
+        ]
     };
     let t_end = 50.0 * 2.0 * PI / omega;
     let tr = simulate(&model, omega, &at(0.0), t_end, 0.05, 1e-10);
@@ -44,16 +49,41 @@ fn shooting_matches_long_integration() {
     assert!(o.periodic && o.stable);
     let period = 2.0 * PI / omega;
     let periods = 320.0;
-    let tr = simulate(&model, omega, &[0.0; 4], periods * period, period / 200.0, 1e-10);
+    let tr = simulate(
+        &model,
+        omega,
+        &[0.0; 4],
+        periods * period,
+        period / 200.0,
+        1e-10,
+    );
     let last = tr.states.last().unwrap();
     let scale = o.state.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     for k in 0..4 {
-        assert!((last[k] - o.state[k]).abs() < 1e-5 * scale, "state {k}: {} vs {}", last[k], o.state[k]);
+        assert!(
+            (last[k] - o.state[k]).abs() < 1e-5 * scale,
+            "state {k}: {} vs {}",
+            last[k],
+            o.state[k]
+        );
     }
     for i in 0..2 {
-        let h = fourier_coefficients(&tr.t, &tr.x(i), omega, (periods - 1.0) * period - 1e-9, 1, 1).unwrap();
+        let h = fourier_coefficients(
+            &tr.t,
+            &tr.x(i),
+            omega,
+            (periods - 1.0) * period - 1e-9,
+            1,
+            1,
+        )
+        .unwrap();
         let rel = (h[1].amplitude - o.amplitudes[i]).abs() / o.amplitudes[i];
-        eprintln!("x{}: long run {} vs shooting {} (rel {rel:e})", i + 1, h[1].amplitude, o.amplitudes[i]);
+        eprintln!(
+            "x{}: long run {} vs shooting {} (rel {rel:e})",
+            i + 1,
+            h[1].amplitude,
+            o.amplitudes[i]
+        );
         assert!(rel < 1e-5);
     }
 }

@@ -24,7 +24,13 @@ fn phasor(omega: f64) -> (Complex64, Complex64) {
 }
 
 fn params() -> HbParams {
-    HbParams { d: D, w0sq: 1.0, beta: 0.0, delta: 1.0, f: F }
+    HbParams {
+        d: D,
+        w0sq: 1.0,
+        beta: 0.0,
+        delta: 1.0,
+        f: F,
+    }
 }
 
 /// Tolerance 1e-6 (relative): the shooting state is converged to 1e-11 and its step is chosen
@@ -39,9 +45,16 @@ fn ode_matches_exact_phasor() {
         let (x1, x2) = phasor(omega);
         for (i, x) in [x1, x2].iter().enumerate() {
             let rel = (o.amplitudes[i] - x.norm()).abs() / x.norm();
-            assert!(rel < 1e-6, "ω={omega} x{}: {} vs {} ({rel:e})", i + 1, o.amplitudes[i], x.norm());
+            assert!(
+                rel < 1e-6,
+                "ω={omega} x{}: {} vs {} ({rel:e})",
+                i + 1,
+                o.amplitudes[i],
+                x.norm()
+            );
             let mut dp = o.phases[i] - x.arg();
-            dp = (dp + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+            dp = (dp + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
             assert!(dp.abs() < 1e-6, "ω={omega} x{} phase error {dp}", i + 1);
         }
         // Floquet multipliers of the damped linear pair all have modulus e^{−dT/2}.

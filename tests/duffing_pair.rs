@@ -27,14 +27,24 @@ fn two_resonances_one_antiresonance() {
             i + 1
         );
         // Harmonic balance: the same extrema of A_i(ω) (single solution at β = 1).
-        let p = HbParams { d: 0.1, w0sq: 1.0, beta: 1.0, delta: 1.0, f: 0.1 };
+        let p = HbParams {
+            d: 0.1,
+            w0sq: 1.0,
+            beta: 1.0,
+            delta: 1.0,
+            f: 0.1,
+        };
         let hb = |om: f64| {
             let s = p.solve(om);
             assert_eq!(s.len(), 1, "β = 1 has a single HB solution at ω = {om}");
             if i == 0 { s[0].a1 / p.f } else { s[0].a2 / p.f }
         };
         for e in &ex {
-            let sign = if e.kind == ExtremumKind::Max { -1.0 } else { 1.0 };
+            let sign = if e.kind == ExtremumKind::Max {
+                -1.0
+            } else {
+                1.0
+            };
             let (wh, vh) = golden_min(&|x| sign * hb(x), e.omega - 0.05, e.omega + 0.05, 1e-9);
             let vh = sign * vh;
             report.push(format!(
@@ -50,7 +60,11 @@ fn two_resonances_one_antiresonance() {
             // ~βA²/(32ω²)... ≲ 1e-2 here) and the resulting frequency shift is second order in
             // it; the observed differences are reported below.
             assert!((e.omega - wh).abs() < 2e-3, "{}", report.last().unwrap());
-            assert!((e.value - vh).abs() < 0.02 * vh, "{}", report.last().unwrap());
+            assert!(
+                (e.value - vh).abs() < 0.02 * vh,
+                "{}",
+                report.last().unwrap()
+            );
         }
     }
     for r in report {

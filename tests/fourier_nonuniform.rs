@@ -22,7 +22,12 @@ impl Lcg {
 }
 
 /// (k, amplitude, phase)
-const TONES: [(usize, f64, f64); 4] = [(1, 1.0, 0.4), (2, 0.25, -1.1), (3, 0.1, 2.5), (5, 0.01, 0.3)];
+const TONES: [(usize, f64, f64); 4] = [
+    (1, 1.0, 0.4),
+    (2, 0.25, -1.1),
+    (3, 0.1, 2.5),
+    (5, 0.01, 0.3),
+];
 const DC: f64 = 0.3;
 
 fn signal(omega: f64, t: f64) -> f64 {
@@ -47,7 +52,13 @@ fn grid(rng: &mut Lcg, t0: f64, t1: f64, period: f64, points_per_period: f64) ->
 fn check(points_per_period: f64, seed: u64, omega: f64, t_start: f64, periods: usize) -> f64 {
     let mut rng = Lcg(seed);
     let period = 2.0 * PI / omega;
-    let t = grid(&mut rng, 0.0, t_start + (periods as f64 + 0.7) * period, period, points_per_period);
+    let t = grid(
+        &mut rng,
+        0.0,
+        t_start + (periods as f64 + 0.7) * period,
+        period,
+        points_per_period,
+    );
     let y: Vec<f64> = t.iter().map(|&ti| signal(omega, ti)).collect();
     let h = fourier_coefficients(&t, &y, omega, t_start, periods, 6).unwrap();
     let mut worst: f64 = 0.0;
@@ -116,7 +127,11 @@ fn spectrum_and_thd() {
     for &(k, a, p) in &TONES {
         let b = s[4 * k];
         assert!((b.omega - k as f64 * omega).abs() < 1e-12);
-        assert!((b.amplitude - a).abs() < 1e-5, "k={k}: {} vs {a}", b.amplitude);
+        assert!(
+            (b.amplitude - a).abs() < 1e-5,
+            "k={k}: {} vs {a}",
+            b.amplitude
+        );
         assert!((b.phase - p).abs() < 1e-3, "k={k}: {} vs {p}", b.phase);
     }
     // Off-harmonic bins are empty.

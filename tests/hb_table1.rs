@@ -16,7 +16,13 @@
 use resona::duffing::hb::HbParams;
 
 fn p20() -> HbParams {
-    HbParams { d: 0.1, w0sq: 1.0, beta: 20.0, delta: 1.0, f: 0.1 }
+    HbParams {
+        d: 0.1,
+        w0sq: 1.0,
+        beta: 20.0,
+        delta: 1.0,
+        f: 0.1,
+    }
 }
 
 /// Paper Table 1: (ω, A1, A2, θ1, θ2, stable).
@@ -50,7 +56,11 @@ fn table1_comparison() {
         let ra1 = (s.a1 - a1) / a1;
         let ra2 = (s.a2 - a2) / a2;
         worst_a = worst_a.max(ra1.abs()).max(ra2.abs());
-        let ev: Vec<String> = s.eigenvalues.iter().map(|e| format!("{:.5}{:+.5}i", e.re, e.im)).collect();
+        let ev: Vec<String> = s
+            .eigenvalues
+            .iter()
+            .map(|e| format!("{:.5}{:+.5}i", e.re, e.im))
+            .collect();
         eprintln!(
             "ω={w:<5} ({} sol.) A1={:.5} ({:+.2}%) A2={:.5} ({:+.2}%) θ1={:.5} [paper {t1}] θ2={:.5} [paper {t2}] stable={} [paper {st}] λ={}",
             sols.len(),
@@ -66,7 +76,11 @@ fn table1_comparison() {
         // Tolerance tied to how far the paper's row is from satisfying its own Eq. 7b
         // (`eq7b_residual`): rows consistent with Eq. 7b to < 6 % match ours to 3 %; the three
         // rows violating it by 15–45 % (ω = 2.0 upper, 2.015, 2.5) only to 20 %.
-        let tol = if eq7b_residual(&p, w, a1, a2) < 0.06 { 0.03 } else { 0.20 };
+        let tol = if eq7b_residual(&p, w, a1, a2) < 0.06 {
+            0.03
+        } else {
+            0.20
+        };
         assert!(ra1.abs() < tol && ra2.abs() < tol, "ω={w}: {ra1} {ra2}");
         // Every reported solution satisfies the slow-flow equilibrium to rounding.
         for x in &sols {
@@ -79,9 +93,19 @@ fn table1_comparison() {
             assert_eq!(s.stable, st, "ω={w} A1={a1}");
         }
     }
-    eprintln!("largest relative amplitude deviation from Table 1: {:.2}%", 100.0 * worst_a);
+    eprintln!(
+        "largest relative amplitude deviation from Table 1: {:.2}%",
+        100.0 * worst_a
+    );
     // Solution counts: one at 1.0, 1.75, 2.5; three at 1.35, 2.0, 2.015.
-    for (w, k) in [(1.0, 1), (1.35, 3), (1.75, 1), (2.0, 3), (2.015, 3), (2.5, 1)] {
+    for (w, k) in [
+        (1.0, 1),
+        (1.35, 3),
+        (1.75, 1),
+        (2.0, 3),
+        (2.015, 3),
+        (2.5, 1),
+    ] {
         assert_eq!(p.solve(w).len(), k, "ω={w}");
     }
 }
@@ -124,7 +148,11 @@ fn jacobian_matches_finite_differences() {
             let (fp, fm) = (flow(xp), flow(xm));
             for r in 0..4 {
                 let fd = (fp[r] - fm[r]) / (2.0 * h);
-                assert!((fd - j[(r, k)]).abs() < 1e-6 * (1.0 + fd.abs()), "J[{r},{k}]: {fd} vs {}", j[(r, k)]);
+                assert!(
+                    (fd - j[(r, k)]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "J[{r},{k}]: {fd} vs {}",
+                    j[(r, k)]
+                );
             }
         }
     }

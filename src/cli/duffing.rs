@@ -4,10 +4,11 @@
 //! the peak amplitude of the drive-frequency harmonic of `x_i` in the periodic steady state.
 
 use crate::duffing::{
-    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint,
-    sweep,
+    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint, sweep,
 };
-use crate::response::{ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals};
+use crate::response::{
+    ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals,
+};
 use std::io::Write;
 
 /// A linear frequency grid `LO:HI:N` (N points, ends included).
@@ -263,8 +264,15 @@ fn summarize(model: &DuffingChain, pts: &[SweepPoint]) {
             };
             let iv = hysteresis_intervals(&c(0), &c(1), 1e-3);
             if !iv.is_empty() {
-                let s: Vec<String> = iv.iter().map(|(a, b)| format!("[{a:.5}, {b:.5}]")).collect();
-                eprintln!("  Q{} hysteresis (up ≠ down by > 0.1%): {}", i + 1, s.join(", "));
+                let s: Vec<String> = iv
+                    .iter()
+                    .map(|(a, b)| format!("[{a:.5}, {b:.5}]"))
+                    .collect();
+                eprintln!(
+                    "  Q{} hysteresis (up ≠ down by > 0.1%): {}",
+                    i + 1,
+                    s.join(", ")
+                );
             }
         }
     }

@@ -113,7 +113,12 @@ impl HbParams {
             dl * cp / w2,
             dl * a2 * sp / w2,
         ];
-        let dr = [-dl * sp / w2, -dl * a1 * cp / w2, -d / 2.0, dl * a1 * cp / w2];
+        let dr = [
+            -dl * sp / w2,
+            -dl * a1 * cp / w2,
+            -d / 2.0,
+            dl * a1 * cp / w2,
+        ];
         let ds = [
             dl * cp / w2,
             -dl * a1 * sp / w2,
@@ -185,14 +190,13 @@ impl HbParams {
                 continue;
             }
             let jac = self.jacobian(omega, a1, th1, a2, th2);
-            let mut eig: [Complex64; 4] =
-                match nalgebra::Schur::try_new(jac, f64::EPSILON, 1000) {
-                    Some(sch) => {
-                        let ev = sch.complex_eigenvalues();
-                        std::array::from_fn(|k| Complex64::new(ev[k].re, ev[k].im))
-                    }
-                    None => [Complex64::new(f64::NAN, f64::NAN); 4],
-                };
+            let mut eig: [Complex64; 4] = match nalgebra::Schur::try_new(jac, f64::EPSILON, 1000) {
+                Some(sch) => {
+                    let ev = sch.complex_eigenvalues();
+                    std::array::from_fn(|k| Complex64::new(ev[k].re, ev[k].im))
+                }
+                None => [Complex64::new(f64::NAN, f64::NAN); 4],
+            };
             eig.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
             let stable = eig.iter().all(|e| e.re < 0.0); // NaN → unstable
             out.push(HbSolution {

@@ -93,8 +93,8 @@ impl Dopri {
         }
         f(t + C[4] * h, tmp, k5);
         for i in 0..m {
-            tmp[i] = y[i]
-                + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+            tmp[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         f(t + h, tmp, k6);
         for i in 0..m {
@@ -108,8 +108,8 @@ impl Dopri {
         let [k1, _, k3, k4, k5, k6, k7] = &self.k;
         let mut s = 0.0;
         for i in 0..self.m {
-            let e = h
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sc = atol + rtol * y[i].abs().max(out[i].abs());
             s += (e / sc) * (e / sc);
         }
@@ -124,8 +124,8 @@ impl Dopri {
             let r2 = out[i] - y[i];
             let r3 = h * k1[i] - r2;
             let r4 = r2 - h * k7[i] - r3;
-            let r5 = h
-                * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            let r5 =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
             res[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
         }
     }

@@ -116,7 +116,9 @@ impl DuffingChain {
         };
         for i in 0..n {
             let xi = x[i];
-            let mut a = -self.d * v[i] - self.w0sq * xi - self.beta * xi * xi * xi
+            let mut a = -self.d * v[i]
+                - self.w0sq * xi
+                - self.beta * xi * xi * xi
                 - self.coupling_term(cp, i);
             if i == 0 || self.all_driven {
                 a += g;
@@ -154,36 +156,36 @@ impl DuffingChain {
         let (px, pv) = phi.split_at(n * cols);
         let (dx, dv) = dphi.split_at_mut(n * cols);
         dx.copy_from_slice(pv);
+        let src = if self.coupling == Coupling::Velocity {
+            pv
+        } else {
+            px
+        };
+        let dl = self.delta;
+        let d = self.d;
+        let uni = self.coupling == Coupling::Unidirectional;
+        let zero = vec![0.0; cols];
         for i in 0..n {
             let k = self.w0sq + 3.0 * self.beta * x[i] * x[i];
             let out = &mut dv[i * cols..(i + 1) * cols];
-            let (xi, vi) = (
-                &px[i * cols..(i + 1) * cols],
-                &pv[i * cols..(i + 1) * cols],
-            );
-            for c in 0..cols {
-                out[c] = -self.d * vi[c] - k * xi[c];
-            }
-            let src = if self.coupling == Coupling::Velocity {
-                pv
-            } else {
-                px
-            };
+            let xi = &px[i * cols..(i + 1) * cols];
+            let vi = &pv[i * cols..(i + 1) * cols];
             let si = &src[i * cols..(i + 1) * cols];
-            let dl = self.delta;
-            let has_left = i > 0;
-            let has_right = i + 1 < n && self.coupling != Coupling::Unidirectional;
-            if has_left {
-                let sl = &src[(i - 1) * cols..i * cols];
-                for c in 0..cols {
-                    out[c] -= dl * (si[c] - sl[c]);
-                }
-            }
-            if has_right {
-                let sr = &src[(i + 1) * cols..(i + 2) * cols];
-                for c in 0..cols {
-                    out[c] -= dl * (si[c] - sr[c]);
-                }
+            // Neighbour rows (a zero row and zero weight where there is no neighbour), so the
+            // inner loop is a single branch-free pass.
+            let (wl, sl) = if i > 0 {
+                (dl, &src[(i - 1) * cols..i * cols])
+            } else {
+                (0.0, &zero[..])
+            };
+            let (wr, sr) = if i + 1 < n && !uni {
+                (dl, &src[(i + 1) * cols..(i + 2) * cols])
+            } else {
+                (0.0, &zero[..])
+            };
+            let wself = wl + wr;
+            for c in 0..cols {
+                out[c] = -d * vi[c] - k * xi[c] - wself * si[c] + wl * sl[c] + wr * sr[c];
             }
         }
     }

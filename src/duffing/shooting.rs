@@ -46,10 +46,10 @@ impl Default for ShootingOptions {
         ShootingOptions {
             newton_tol: 1e-11,
             max_newton: 40,
-            state_tol: 1e-8,
-            var_tol: 1e-5,
+            state_tol: 1e-7,
+            var_tol: 3e-5,
             max_transient_periods: 3000,
-            min_steps: 96,
+            min_steps: 64,
         }
     }
 }
@@ -79,14 +79,10 @@ pub struct PeriodicOrbit {
     pub residual: f64,
 }
 
-/// Floquet multipliers: eigenvalues of the monodromy matrix (Hessenberg QR via faer; falls
-/// back to nalgebra's real Schur form with bounded iterations). If neither converges the
-/// multipliers are NaN, which marks the orbit as not stable.
+/// Floquet multipliers: eigenvalues of the monodromy matrix (real Schur form, bounded number
+/// of QR iterations). If the iteration does not converge the multipliers are NaN, which marks
+/// the orbit as not stable.
 pub fn floquet_multipliers(m: &DMatrix<f64>) -> Vec<Complex64> {
-    let fm = faer::Mat::<f64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
-    if let Ok(ev) = fm.eigenvalues() {
-        return ev.iter().map(|c| Complex64::new(c.re, c.im)).collect();
-    }
     match nalgebra::Schur::try_new(m.clone(), f64::EPSILON, 20 * m.nrows().max(10)) {
         Some(s) => s
             .complex_eigenvalues()
@@ -101,7 +97,11 @@ pub fn floquet_multipliers(m: &DMatrix<f64>) -> Vec<Complex64> {
 fn max_modulus(mu: &[Complex64]) -> f64 {
     mu.iter().fold(0.0, |a: f64, c| {
         let r = c.norm();
-        if r.is_nan() || a.is_nan() { f64::NAN } else { a.max(r) }
+        if r.is_nan() || a.is_nan() {
+            f64::NAN
+        } else {
+            a.max(r)
+        }
     })
 }
 
@@ -116,7 +116,10 @@ pub struct Shooter<'a> {
     pub opts: ShootingOptions,
     h_state: Option<f64>,
     h_var: Option<f64>,
-    jac: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    /// Approximate inverse of `M − I` (from the last monodromy, improved by Broyden updates).
+    jac: Option<DMatrix<f64>>,
+    /// The last monodromy computed and its ω.
+    last_m: Option<(f64, DMatrix<f64>)>,
     rk_state: Dopri,
     rk_var: Dopri,
     calib_omega: f64,
@@ -136,6 +139,7 @@ impl<'a> Shooter<'a> {
             h_state: None,
             h_var: None,
             jac: None,
+            last_m: None,
             rk_state: Dopri::new(m),
             rk_var: Dopri::new(m + m * m),
             calib_omega: f64::NAN,
@@ -151,7 +155,10 @@ impl<'a> Shooter<'a> {
     /// Initial step guess: resolve the fastest linear mode and the drive.
     fn initial_h(&self, omega: f64) -> f64 {
         let md = self.model;
-        let lam = (md.w0sq.abs() + 4.0 * md.delta.abs()).sqrt().max(omega).max(1e-3);
+        let lam = (md.w0sq.abs() + 4.0 * md.delta.abs())
+            .sqrt()
+            .max(omega)
+            .max(1e-3);
         0.1 / lam
     }
 
@@ -253,11 +260,15 @@ impl<'a> Shooter<'a> {
         let mm = self.monodromy(omega, z);
         let m = mm.nrows();
         let a = &mm - DMatrix::<f64>::identity(m, m);
-        self.jac = Some(a.lu());
+        self.jac = a.try_inverse();
+        self.last_m = Some((omega, mm.clone()));
         mm
     }
 
-    /// Damped (chord-)Newton on `P(z) − z`. Returns the converged state or `None`.
+    /// Damped quasi-Newton on `P(z) − z`: the inverse Jacobian `(M − I)⁻¹` from the last
+    /// monodromy, improved by Broyden's ("good") rank-one updates of the inverse after each
+    /// step; a fresh monodromy is computed only when a step fails to reduce the residual
+    /// enough. Returns the converged state or `None`.
     fn newton(&mut self, omega: f64, guess: &[f64], iters: &mut usize) -> Option<(Vec<f64>, f64)> {
         let mut z = guess.to_vec();
         let pz = self.map(omega, &z);
@@ -267,6 +278,7 @@ impl<'a> Shooter<'a> {
             return None;
         }
         let mut fresh = false;
+        let mut slow = 0;
         for _ in 0..self.opts.max_newton {
             let tol = self.opts.newton_tol * inf_norm(&z).max(1e-3);
             if nr <= tol {
@@ -276,20 +288,25 @@ impl<'a> Shooter<'a> {
             if self.jac.is_none() {
                 self.refresh_jac(omega, &z);
                 fresh = true;
+                if self.jac.is_none() {
+                    return None;
+                }
             }
             let mut accepted = None;
             let mut alpha = 1.0;
-            let mut dz = self.jac.as_ref().unwrap().solve(&DVector::from_column_slice(&r));
+            let rv = DVector::from_column_slice(&r);
+            let mut dz = self.jac.as_ref().unwrap() * &rv;
             for _ in 0..12 {
-                let Some(d) = dz.as_ref() else {
-                    break;
-                };
-                let zt: Vec<f64> = z.iter().zip(d.iter()).map(|(a, b)| a - alpha * b).collect();
+                let zt: Vec<f64> = z
+                    .iter()
+                    .zip(dz.iter())
+                    .map(|(a, b)| a - alpha * b)
+                    .collect();
                 let pt = self.map(omega, &zt);
                 let rt: Vec<f64> = pt.iter().zip(&zt).map(|(a, b)| a - b).collect();
                 let nrt = inf_norm(&rt);
-                // A lagged (chord) Jacobian only needs steady progress; a fresh one must give
-                // a real decrease.
+                // An approximate Jacobian only needs steady progress; a fresh one must give a
+                // real decrease (Armijo-like on the max norm).
                 let need = if fresh { 1.0 - 0.25 * alpha } else { 0.9 };
                 if nrt.is_finite() && nrt <= need * nr {
                     accepted = Some((zt, rt, nrt));
@@ -299,21 +316,33 @@ impl<'a> Shooter<'a> {
                     self.refresh_jac(omega, &z);
                     fresh = true;
                     alpha = 1.0;
-                    dz = self.jac.as_ref().unwrap().solve(&DVector::from_column_slice(&r));
+                    dz = self.jac.as_ref()? * &rv;
                 } else {
                     alpha *= 0.5;
                 }
             }
             let (zt, rt, nrt) = accepted?;
+            // Broyden update of the inverse: H += (s − H y) sᵀH / (sᵀ H y).
+            let sv = DVector::from_iterator(z.len(), zt.iter().zip(&z).map(|(a, b)| a - b));
+            let yv = DVector::from_iterator(r.len(), rt.iter().zip(&r).map(|(a, b)| a - b));
+            if let Some(h) = self.jac.as_mut() {
+                let hy = &*h * &yv;
+                let den = sv.dot(&hy);
+                if den.abs() > 1e-300 {
+                    let sth = h.tr_mul(&sv); // Hᵀ s = (sᵀ H)ᵀ
+                    let u = (&sv - &hy) / den;
+                    h.ger(1.0, &u, &sth, 1.0);
+                }
+            }
             let ratio = nrt / nr;
             z = zt;
             r = rt;
             nr = nrt;
             fresh = false;
-            // Chord steps with a lagged monodromy are far cheaper than a new monodromy; refresh
-            // it only when convergence is slow.
-            if ratio > 0.9 {
+            slow = if ratio > 0.5 { slow + 1 } else { 0 };
+            if slow >= 3 {
                 self.jac = None;
+                slow = 0;
             }
         }
         let tol = self.opts.newton_tol * inf_norm(&z).max(1e-3);
@@ -328,12 +357,10 @@ impl<'a> Shooter<'a> {
         let steps = self.steps_for(period, h);
         let p2 = self.map_n(omega, z, 2 * steps, None);
         let e: Vec<f64> = p2.iter().zip(z).map(|(a, b)| a - b).collect();
-        let Some(lu) = self.jac.as_ref() else {
+        let Some(h) = self.jac.as_ref() else {
             return true;
         };
-        let Some(dz) = lu.solve(&DVector::from_column_slice(&e)) else {
-            return true;
-        };
+        let dz = h * DVector::from_column_slice(&e);
         let est = dz.amax() * 32.0 / 31.0;
         let tol = self.opts.state_tol * inf_norm(z).max(1e-6);
         let hn = period / steps as f64;
@@ -358,7 +385,10 @@ impl<'a> Shooter<'a> {
             if !inf_norm(&zn).is_finite() {
                 return None;
             }
-            let diff: f64 = zn.iter().zip(&z).fold(0.0, |a, (p, q)| a.max((p - q).abs()));
+            let diff: f64 = zn
+                .iter()
+                .zip(&z)
+                .fold(0.0, |a, (p, q)| a.max((p - q).abs()));
             z = zn;
             k += 1;
             if diff <= 1e-7 * inf_norm(&z).max(1e-6) || (k % 100 == 0 && diff < 1e-3) {
@@ -378,6 +408,7 @@ impl<'a> Shooter<'a> {
     /// without it, unstable periodic orbits are returned as such (`stable = false`).
     pub fn solve(&mut self, omega: f64, guess: &[f64], follow_attractor: bool) -> PeriodicOrbit {
         let mut iters = 0;
+        self.transport_jacobian(omega, guess);
         let mut found = self.newton(omega, guess, &mut iters);
         if found.is_none() {
             self.jac = None;
@@ -404,7 +435,11 @@ impl<'a> Shooter<'a> {
         let Some((z, res)) = found else {
             return self.not_periodic(omega, guess, iters);
         };
-        let mm = self.refresh_jac(omega, &z);
+        // Monodromy at the converged orbit: Floquet multipliers, and (transported) the
+        // starting Jacobian at the next ω; its inverse is formed only when needed.
+        let mm = self.monodromy(omega, &z);
+        self.jac = None;
+        self.last_m = Some((omega, mm.clone()));
         let multipliers = floquet_multipliers(&mm);
         let floquet_max = max_modulus(&multipliers);
         let stable = floquet_max < 1.0;
@@ -498,6 +533,46 @@ impl<'a> Shooter<'a> {
         (amps, phases)
     }
 
+    /// Carry the last monodromy to a new ω: the period changes by `ΔT`, so
+    /// `M(T + ΔT) ≈ exp(ΔT·J(z)) M(T)` with `J` the chain Jacobian at the orbit's `t = 0` state
+    /// (second-order Taylor series of the exponential, applied with the sparse `J`). This
+    /// removes the dominant change of `M` (the phase advance of the fast modes) so the
+    /// quasi-Newton iteration starts with a good inverse Jacobian.
+    fn transport_jacobian(&mut self, omega: f64, z: &[f64]) {
+        let Some((w_old, m_old)) = self.last_m.as_ref() else {
+            return;
+        };
+        if *w_old == omega {
+            if self.jac.is_none() {
+                let m = m_old.nrows();
+                self.jac = (m_old - DMatrix::<f64>::identity(m, m)).try_inverse();
+            }
+            return;
+        }
+        let dt = 2.0 * PI / omega - 2.0 * PI / w_old;
+        let md = self.model;
+        let m = md.dim();
+        let x = &z[..md.n];
+        let mut j1 = DMatrix::<f64>::zeros(m, m);
+        let mut j2 = DMatrix::<f64>::zeros(m, m);
+        for c in 0..m {
+            md.var_rhs(
+                x,
+                m_old.column(c).as_slice(),
+                j1.column_mut(c).as_mut_slice(),
+            );
+        }
+        for c in 0..m {
+            md.var_rhs(x, j1.column(c).as_slice(), j2.column_mut(c).as_mut_slice());
+        }
+        let pred = m_old + j1 * dt + j2 * (0.5 * dt * dt);
+        let a = &pred - DMatrix::<f64>::identity(m, m);
+        if let Some(h) = a.try_inverse() {
+            self.jac = Some(h);
+        }
+        self.last_m = Some((omega, pred));
+    }
+
     /// Monodromy matrix (Jacobian of the period map) at state `z`, with the calibrated
     /// variational step (calibrating it on first use).
     pub fn monodromy_at(&mut self, omega: f64, z: &[f64]) -> DMatrix<f64> {
@@ -520,6 +595,7 @@ impl<'a> Shooter<'a> {
     /// Forget the cached Jacobian (e.g. before jumping to an unrelated starting state).
     pub fn reset_jacobian(&mut self) {
         self.jac = None;
+        self.last_m = None;
     }
 }
 
