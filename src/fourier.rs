@@ -15,6 +15,9 @@
 //! (the spline's Fourier attenuation factor) and of the same order, with a larger constant,
 //! on smoothly varying non-uniform grids.
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;

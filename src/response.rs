@@ -5,6 +5,9 @@
 //! dimensionless; results are in the same unit). NaN samples (no periodic response) break the
 //! curve: no extremum or jump is reported across them.
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 /// Kind of local extremum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExtremumKind {

@@ -9,6 +9,8 @@
 //! width ≈ d = 0.05. The last peak then merges into the flank of its neighbour and the paired
 //! anti-resonance disappears with it; the resonances near ω0 survive longer because the
 //! hardening nonlinearity (large amplitudes there) pushes them apart.
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::{DuffingChain, SweepDirection, sweep};
 use resona::response::{ExtremumKind, find_extrema, find_jumps};
 
@@ -45,7 +47,7 @@ fn counts(n: usize) -> (usize, usize) {
             .copied()
             .filter(|&m| m <= j.omega_from)
             .fold(f64::NAN, f64::max);
-        let peaked = last_max.is_finite() && !(last_min > last_max);
+        let peaked = last_max.is_finite() && (last_min.is_nan() || last_min <= last_max);
         if j.to < j.from && !peaked {
             maxw.push(j.omega_from);
         }

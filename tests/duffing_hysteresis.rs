@@ -7,6 +7,8 @@
 //! (amplitude-modulated) up to ω ≈ 2.03, where it drops to the lower branch; HB agrees: there
 //! its upper solution is an unstable focus (complex slow-flow eigenvalues with positive real
 //! part), so in that part two of the three HB solutions are unstable.
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::hb::HbParams;
 use resona::duffing::{DuffingChain, SweepDirection, sweep};
 use resona::response::hysteresis_intervals;

@@ -1,4 +1,6 @@
 //! Accuracy of the adaptive integrator and of the shooting periodic state.
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::{DuffingChain, ShootingOptions, periodic_orbit, simulate};
 use resona::fourier::fourier_coefficients;
 use rustfft::num_complex::Complex64;

@@ -9,6 +9,8 @@
 //! minimum of `u₊ = |z|²`, while `|X1|² = f² u₊/|z² − δ²|²` also varies through the
 //! denominator.
 
+#![allow(clippy::needless_range_loop)]
+
 use resona::duffing::hb::{HbParams, antiresonance_eq10, linear_amplitudes};
 use resona::duffing::{DuffingChain, ShootingOptions, periodic_orbit};
 use resona::response::golden_min;

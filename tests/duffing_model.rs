@@ -1,6 +1,8 @@
 //! Model consistency: the row-major variational right-hand side matches the single-vector
 //! one for every coupling (exact up to rounding), and the monodromy matches finite
 //! differences of the period map for velocity and unidirectional coupling.
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::{Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, simulate};
 
 fn chain(c: Coupling) -> DuffingChain {

@@ -1,4 +1,6 @@
 //! The pair with β = 1 (paper Fig. 1): two resonances and one anti-resonance of Q1, ODE vs HB.
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::hb::HbParams;
 use resona::duffing::{DuffingChain, Shooter, ShootingOptions, SweepDirection, sweep};
 use resona::response::{ExtremumKind, find_extrema_refined, golden_min};

@@ -1,4 +1,6 @@
 //! Frequency-response post-processing on synthetic curves with known extrema and jumps.
+
+#![allow(clippy::needless_range_loop)]
 use resona::response::{
     ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals,
 };

@@ -13,6 +13,8 @@
 //! the paper's unstable row at ω = 1.35 sums to −0.306, and it lists the ω = 2.0 upper branch as
 //! stable whereas here it is an unstable focus (complex pair with positive real part), in line
 //! with the ODE sweep, which finds no periodic upper-branch response for ω ∈ [1.955, 2.03].
+
+#![allow(clippy::needless_range_loop)]
 use resona::duffing::hb::HbParams;
 
 fn p20() -> HbParams {

@@ -13,6 +13,9 @@
 //! with `atan2` (the right quadrant), not from the bare arctangents of Eq. 7c/7d; the paper's
 //! Table 1 lists the principal arctangent values, i.e. `θ1 (mod π)` shifted into (−π/2, π/2].
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::Matrix4;
 use rustfft::num_complex::Complex64;
 

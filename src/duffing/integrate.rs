@@ -6,6 +6,9 @@
 //!   on a whole number of steps per drive period (for the state alone or the state together
 //!   with its variational equations).
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 use super::model::DuffingChain;
 
 // Dormand–Prince 5(4) tableau.

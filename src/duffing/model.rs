@@ -3,6 +3,9 @@
 //! `ẍ_i + d ẋ_i + ω0² x_i + β x_i³ + coupling_i = drive_i`, time and ω dimensionless.
 //! State vectors have length `2n`: positions `x_1..x_n` first, then velocities `ẋ_1..ẋ_n`.
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 /// How neighbouring oscillators are coupled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Coupling {

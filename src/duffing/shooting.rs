@@ -17,6 +17,9 @@
 //! `1e-7·max(‖z‖∞, 1e-6)` and Newton then converges from there; otherwise it is flagged as not
 //! periodic (quasi-periodic, chaotic or subharmonic) and no amplitude is reported (NaN).
 
+// Index loops mirror the equations (several arrays indexed together).
+#![allow(clippy::needless_range_loop)]
+
 use super::integrate::{Dopri, fixed_dopri};
 use super::model::DuffingChain;
 use crate::fourier::fourier_coefficients;
@@ -288,9 +291,7 @@ impl<'a> Shooter<'a> {
             if self.jac.is_none() {
                 self.refresh_jac(omega, &z);
                 fresh = true;
-                if self.jac.is_none() {
-                    return None;
-                }
+                self.jac.as_ref()?;
             }
             let mut accepted = None;
             let mut alpha = 1.0;
