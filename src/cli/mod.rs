@@ -1,7 +1,10 @@
 //! Subcommands of the `resona` binary; each lives in its own file.
 
+pub mod duffing;
+pub mod fourier;
 mod fresp;
 mod generate;
+pub mod hb;
 mod plot;
 pub mod run;
 
@@ -31,6 +34,21 @@ enum Command {
     /// Generate netlists (the chain of n coupled Duffing cells).
     #[command(subcommand)]
     Gen(generate::GenWhat),
+    /// Frequency sweep of the ideal n-coupled Duffing equations (shooting).
+    #[command(
+        after_help = "Example:\n  resona duffing --n 2 --d 0.1 --w0sq 1 --beta 1 --delta 1 --f 0.1 --omega 0.5:2.6:211 -o ode.csv"
+    )]
+    Duffing(duffing::DuffingArgs),
+    /// Harmonic-balance solutions (all branches) of the two-oscillator equations.
+    #[command(
+        after_help = "Example:\n  resona hb --d 0.1 --w0sq 1 --beta 20 --delta 1 --f 0.1 --omega 0.8:2.6:181 -o hb.csv"
+    )]
+    Hb(hb::HbArgs),
+    /// Fourier analysis (peak amplitudes, phases, THD) of a CSV transient.
+    #[command(
+        after_help = "Example:\n  resona fourier pair.csv --vector 'v(v1)' --omega 1120.3 --periods 10 --last"
+    )]
+    Fourier(fourier::FourierArgs),
     /// Plot CSV results (frequency responses, waveforms, overlays) as PNG or SVG.
     #[command(
         after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot circuit.csv ode.csv -o overlay.png"
@@ -45,5 +63,8 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Fresp(a) => fresp::run(&a),
         Command::Gen(w) => generate::run(&w),
         Command::Plot(a) => plot::run(&a),
+        Command::Duffing(a) => duffing::run(&a),
+        Command::Hb(a) => hb::run(&a),
+        Command::Fourier(a) => fourier::run(&a),
     }
 }
