@@ -6,7 +6,7 @@
 //! solved.
 
 use crate::analysis::{Method, SimOptions, TransientOptions};
-use crate::circuit::{Circuit, CircuitBuilder, closest_name, is_ground};
+use crate::circuit::{Circuit, CircuitBuilder, edit_distance, is_ground};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
     Edge, EdgeKind, Inductor, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
@@ -21,6 +21,10 @@ use std::collections::{HashMap, HashSet};
 
 /// Deepest subcircuit nesting accepted (deeper means runaway recursion).
 pub const MAX_DEPTH: usize = 64;
+
+/// Most elements plus subcircuit instances a flattened circuit may have (nested
+/// instances multiply: 64 levels of two instances each would be 2^64).
+pub const MAX_ELEMENTS: usize = 10_000_000;
 
 /// An analysis requested by the netlist.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,6 +92,8 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         flat: &mut flat,
         global_nodes: &global_nodes,
         warnings: &mut warnings,
+        count: 0,
+        sizes: HashMap::new(),
     };
     let defs = vec![top];
     ctx.body(top, &defs, "", &HashMap::new(), &global, 0)?;
@@ -103,6 +109,9 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
                     "duplicate element name '{}' (first defined at {prev})",
                     fe.name
                 ),
+            )
+            .with_hint(
+                "element names are case-insensitive and must be unique; rename one of them",
             ));
         }
         for n in fe.nodes.iter().chain(&fe.control_nodes) {
@@ -135,6 +144,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
     }
     let circuit = b.finish();
     check_structure(&circuit, &flat)?;
+    warn_dangling(&flat, &mut warnings);
 
     // Analyses and outputs.
     let mut analyses = Vec::new();
@@ -146,11 +156,24 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
                 for (node, e) in items {
                     let i = circuit
                         .node(node)
-                        .ok_or_else(|| unknown_node(&circuit, node, loc))?;
+                        .ok_or_else(|| unknown_node(&circuit, node, ".ic", loc))?;
                     ic.push((i, global.eval(e, loc)?));
                 }
             }
-            Directive::Save { vectors, .. } => saves.extend(vectors.iter().cloned()),
+            Directive::Save { vectors, loc } => {
+                // Node names of v(..) vectors are checked here, where the line is known.
+                for v in vectors {
+                    if let Some(inner) = v.strip_prefix("v(").and_then(|s| s.strip_suffix(')')) {
+                        for node in inner.split(',').map(str::trim) {
+                            if circuit.node(node).is_none() {
+                                let what = format!("output vector '{v}'");
+                                return Err(unknown_node(&circuit, node, &what, loc));
+                            }
+                        }
+                    }
+                }
+                saves.extend(vectors.iter().cloned())
+            }
             _ => {}
         }
     }
@@ -226,13 +249,48 @@ fn positive(v: f64, what: &str, loc: &Loc) -> Result<f64, NetlistError> {
     } else {
         Err(NetlistError::new(
             loc.clone(),
-            format!("{what} must be positive and finite, got {v}"),
-        ))
+            format!(".tran {what} must be positive and finite, got {v}"),
+        )
+        .with_hint(".tran TSTEP TSTOP [TSTART [TMAX]] [UIC], times in seconds"))
     }
 }
 
-fn unknown_node(c: &Circuit, node: &str, loc: &Loc) -> NetlistError {
-    let e = NetlistError::new(loc.clone(), format!("unknown node '{node}'"));
+/// The candidate closest to `name` (as [`crate::circuit::closest_name`], ties broken
+/// alphabetically), also accepting one swap of adjacent letters (`rlaod` for `rload`).
+fn closest_name<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    let mut cands: Vec<&str> = candidates.filter(|c| *c != name).collect();
+    cands.sort_unstable();
+    cands.dedup();
+    let limit = (name.len() / 3).max(1);
+    let swapped = |c: &str| {
+        let (a, b) = (name.as_bytes(), c.as_bytes());
+        a.len() == b.len() && {
+            let diff: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+            diff.len() == 2
+                && diff[1] == diff[0] + 1
+                && a[diff[0]] == b[diff[1]]
+                && a[diff[1]] == b[diff[0]]
+        }
+    };
+    cands
+        .iter()
+        .map(|c| {
+            (
+                if swapped(c) {
+                    1
+                } else {
+                    edit_distance(name, c)
+                },
+                *c,
+            )
+        })
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+fn unknown_node(c: &Circuit, node: &str, what: &str, loc: &Loc) -> NetlistError {
+    let e = NetlistError::new(loc.clone(), format!("unknown node '{node}' in {what}"));
     match closest_name(node, c.node_names()) {
         Some(s) => e.with_hint(format!("did you mean '{s}'?")),
         None => e,
@@ -294,21 +352,32 @@ impl Scope {
             .or_else(|| self.parent.as_ref().and_then(|p| p.func(name)))
     }
     fn eval(&self, e: &Expr, loc: &Loc) -> Result<f64, NetlistError> {
+        self.eval_in(e, loc, None)
+    }
+    /// Evaluates a value of element `owner` (named in the messages), if given.
+    fn eval_in(&self, e: &Expr, loc: &Loc, owner: Option<&str>) -> Result<f64, NetlistError> {
+        let of = owner.map(|o| format!(" in '{o}'")).unwrap_or_default();
         let v = e.eval(&ScopeEnv(self)).map_err(|err| {
-            let mut ne = NetlistError::new(loc.clone(), format!("{err}"));
+            let mut ne = NetlistError::new(loc.clone(), format!("{err}{of}"));
             if let crate::expr::EvalError::UndefinedParam(p) = &err {
                 let names: Vec<&str> = self.all_names();
-                if let Some(s) = closest_name(p, names.into_iter()) {
-                    ne = ne.with_hint(format!("did you mean '{s}'?"));
-                }
+                ne = match closest_name(p, names.into_iter()) {
+                    Some(s) => ne.with_hint(format!("did you mean '{s}'?")),
+                    None => ne.with_hint(format!(
+                        "define '{p}' with .param, or as a subcircuit parameter (params: {p}=...)"
+                    )),
+                };
+            }
+            if let crate::expr::EvalError::NotANumber(_) = &err {
+                ne = ne.with_hint("check for sqrt or log of a negative value, or 0/0");
             }
             ne
         })?;
         if !v.is_finite() {
-            return Err(NetlistError::new(
-                loc.clone(),
-                format!("value is not finite ({v})"),
-            ));
+            return Err(
+                NetlistError::new(loc.clone(), format!("value is not finite ({v}){of}"))
+                    .with_hint("check for a division by zero or an overflowing exponent"),
+            );
         }
         Ok(v)
     }
@@ -394,6 +463,10 @@ struct Flatten<'a, 'b> {
     flat: &'b mut Vec<FlatElement<'a>>,
     global_nodes: &'b HashSet<String>,
     warnings: &'b mut Vec<Warning>,
+    /// Elements and instances flattened so far.
+    count: usize,
+    /// Memo of [`Flatten::expanded_size`] by definition chain.
+    sizes: HashMap<Vec<usize>, (usize, bool)>,
 }
 
 impl<'a> Flatten<'a, '_> {
@@ -408,6 +481,39 @@ impl<'a> Flatten<'a, '_> {
             return node.to_string();
         }
         format!("{prefix}{node}")
+    }
+
+    /// How many elements and instances `body` flattens to when its subcircuit names
+    /// resolve through `defs` (capped a little above [`MAX_ELEMENTS`]), and whether it
+    /// instantiates a subcircuit that is already on the chain (recursion).
+    fn expanded_size(&mut self, body: &'a Body, defs: &[&'a Body], depth: usize) -> (usize, bool) {
+        let key: Vec<usize> = defs
+            .iter()
+            .map(|d| std::ptr::from_ref(*d) as usize)
+            .collect();
+        if let Some(&v) = self.sizes.get(&key) {
+            return v;
+        }
+        let (mut total, mut recursive) = (0usize, false);
+        for el in &body.elements {
+            total = total.saturating_add(1);
+            if let ElementKind::Instance { subckt, .. } = &el.kind
+                && let Some(def) = find_subckt(defs, subckt)
+                && depth < MAX_DEPTH
+            {
+                recursive |= defs.iter().any(|d| std::ptr::eq(*d, &def.body));
+                let mut chain = defs.to_vec();
+                chain.push(&def.body);
+                let (n, r) = self.expanded_size(&def.body, &chain, depth + 1);
+                total = total.saturating_add(n);
+                recursive |= r;
+            }
+            if total > MAX_ELEMENTS {
+                break;
+            }
+        }
+        self.sizes.insert(key, (total, recursive));
+        (total, recursive)
     }
 
     /// Flattens `body` (the top level or one subcircuit instance).
@@ -438,6 +544,15 @@ impl<'a> Flatten<'a, '_> {
         }
         for el in &body.elements {
             let name = format!("{prefix}{}", el.name);
+            self.count += 1;
+            if self.count > MAX_ELEMENTS {
+                return Err(NetlistError::new(
+                    el.loc.clone(),
+                    format!(
+                        "the flattened circuit has more than {MAX_ELEMENTS} elements and instances (at '{name}')"
+                    ),
+                ));
+            }
             if let ElementKind::Instance {
                 nodes,
                 subckt,
@@ -490,11 +605,26 @@ impl<'a> Flatten<'a, '_> {
                         let names = def.params.iter().map(|p| p.name.as_str());
                         let e = NetlistError::new(
                             el.loc.clone(),
-                            format!("subcircuit '{}' has no parameter '{k}'", def.name),
+                            format!(
+                                "subcircuit '{}' has no parameter '{k}' (instance '{name}')",
+                                def.name
+                            ),
                         );
                         return Err(match closest_name(k, names) {
                             Some(s) => e.with_hint(format!("did you mean '{s}'?")),
-                            None => e,
+                            None if def.params.is_empty() => e.with_hint(format!(
+                                "'{}' (defined at {}) takes no parameters",
+                                def.name, def.loc
+                            )),
+                            None => e.with_hint(format!(
+                                "'{}' takes: {}",
+                                def.name,
+                                def.params
+                                    .iter()
+                                    .map(|p| p.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(" ")
+                            )),
                         });
                     }
                     child.values.insert(k.clone(), scope.eval(v, &el.loc)?);
@@ -513,6 +643,24 @@ impl<'a> Flatten<'a, '_> {
                 }
                 let mut child_defs = defs.to_vec();
                 child_defs.push(&def.body);
+                let (size, recursive) = self.expanded_size(&def.body, &child_defs, depth + 1);
+                if self.count.saturating_add(size) > MAX_ELEMENTS {
+                    let e = NetlistError::new(
+                        el.loc.clone(),
+                        format!(
+                            "instance '{name}' of subcircuit '{}' expands to more than {MAX_ELEMENTS} elements and instances",
+                            def.name
+                        ),
+                    );
+                    return Err(if recursive {
+                        e.with_hint(format!(
+                            "'{}' instantiates itself (directly or through other subcircuits), so its expansion never ends",
+                            def.name
+                        ))
+                    } else {
+                        e.with_hint(format!("'{}' is defined at {}", def.name, def.loc))
+                    });
+                }
                 let child_prefix = format!("{name}.");
                 self.body(
                     &def.body,
@@ -583,7 +731,7 @@ impl FlatElement<'_> {
         &self.element.loc
     }
     fn eval(&self, e: &Expr) -> Result<f64, NetlistError> {
-        self.scope.eval(e, self.loc())
+        self.scope.eval_in(e, self.loc(), Some(&self.name))
     }
     fn node(&self, b: &CircuitBuilder, k: usize) -> usize {
         // Every node was created in pass 2.
@@ -620,7 +768,11 @@ impl FlatElement<'_> {
 
 fn finite_nonzero(fe: &FlatElement, v: f64, what: &str) -> Result<f64, NetlistError> {
     if v == 0.0 {
-        return Err(fe.err(format!("{what} of '{}' must not be zero", fe.name)));
+        return Err(fe
+            .err(format!("{what} of '{}' must not be zero", fe.name))
+            .with_hint(
+                "for a short circuit use a 0 V voltage source, or a small value such as 1u",
+            ));
     }
     Ok(v)
 }
@@ -1115,9 +1267,10 @@ fn apply_options(
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));
                             return Err(match closest_name(other, known.into_iter()) {
                                 Some(s) => e.with_hint(format!("did you mean '{s}'?")),
-                                None => e.with_hint(
-                                    "see docs/netlist.md for the options Resona accepts",
-                                ),
+                                None => e.with_hint(format!(
+                                    "options Resona uses: {}; see docs/netlist.md for those it ignores",
+                                    known.join(" ")
+                                )),
                             });
                         }
                     }
@@ -1165,7 +1318,8 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
                                 c.describe(e.a),
                                 c.describe(e.b)
                             ),
-                        ));
+                        )
+                        .with_hint("add a small series resistance (e.g. 1m) to one of the elements in the loop"));
                     }
                 }
                 EdgeKind::Capacitive | EdgeKind::CurrentSource => {}
@@ -1211,6 +1365,72 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
         ));
     }
     Ok(())
+}
+
+/// Warns about every node that only one element terminal uses (often a misspelt node
+/// name); controlling inputs and `V(..)` in expressions count as uses.
+fn warn_dangling(flat: &[FlatElement], warnings: &mut Vec<Warning>) {
+    let mut order: Vec<String> = Vec::new();
+    let mut uses: HashMap<String, (usize, usize)> = HashMap::new();
+    let mut add = |n: String, k: usize| {
+        if is_ground(&n) {
+            return;
+        }
+        let e = uses.entry(n.clone()).or_insert_with(|| {
+            order.push(n);
+            (0, k)
+        });
+        e.0 += 1;
+    };
+    for (k, fe) in flat.iter().enumerate() {
+        for n in fe.nodes.iter().chain(&fe.control_nodes) {
+            add(n.clone(), k);
+        }
+        let exprs: Vec<&Expr> = match &fe.element.kind {
+            ElementKind::Behavioral { expr, .. } => vec![expr],
+            ElementKind::Vcvs { control, .. } | ElementKind::Vccs { control, .. } => {
+                match control {
+                    VoltageControl::Value(e) => vec![e],
+                    VoltageControl::Table { input, .. } => vec![input],
+                    _ => Vec::new(),
+                }
+            }
+            _ => Vec::new(),
+        };
+        for e in exprs {
+            e.visit(&mut |leaf| {
+                if let Expr::Voltage(a, b) = leaf {
+                    add(fe.map_node_name(a), k);
+                    if let Some(b) = b {
+                        add(fe.map_node_name(b), k);
+                    }
+                }
+            });
+        }
+    }
+    let busy: Vec<&str> = order
+        .iter()
+        .filter(|n| uses[n.as_str()].0 > 1)
+        .map(String::as_str)
+        .collect();
+    for n in &order {
+        let (count, k) = uses[n.as_str()];
+        if count != 1 {
+            continue;
+        }
+        let fe = &flat[k];
+        let guess = match closest_name(n, busy.iter().copied()) {
+            Some(s) => format!(" (a misspelt node name? did you mean '{s}'?)"),
+            None => String::new(),
+        };
+        warnings.push(Warning {
+            loc: fe.loc().clone(),
+            message: format!(
+                "node '{n}' is connected to only one terminal (of '{}'){guess}",
+                fe.name
+            ),
+        });
+    }
 }
 
 struct UnionFind {
