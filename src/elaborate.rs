@@ -305,7 +305,20 @@ struct Scope {
     parent: Option<Box<Scope>>,
 }
 
-struct ScopeEnv<'a>(&'a Scope);
+struct ScopeEnv<'a>(&'a Scope, &'a CallBudget);
+
+/// Bounds the `.func` calls made while evaluating one value: a function that calls
+/// itself (possible through a redefinition) or an exponential call tree stops here.
+#[derive(Default)]
+struct CallBudget {
+    depth: std::cell::Cell<usize>,
+    calls: std::cell::Cell<usize>,
+    exceeded: std::cell::Cell<bool>,
+}
+
+/// Deepest nesting of `.func` calls, and most calls, for one value.
+const MAX_FUNC_DEPTH: usize = 32;
+const MAX_FUNC_CALLS: usize = 100_000;
 
 impl Env for ScopeEnv<'_> {
     fn param(&self, name: &str) -> Option<f64> {
@@ -316,6 +329,13 @@ impl Env for ScopeEnv<'_> {
         if formals.len() != args.len() {
             return None;
         }
+        let budget = self.1;
+        if budget.depth.get() >= MAX_FUNC_DEPTH || budget.calls.get() >= MAX_FUNC_CALLS {
+            budget.exceeded.set(true);
+            return None;
+        }
+        budget.calls.set(budget.calls.get() + 1);
+        budget.depth.set(budget.depth.get() + 1);
         let mut local = Scope {
             parent: Some(Box::new(self.0.clone())),
             ..Default::default()
@@ -323,7 +343,9 @@ impl Env for ScopeEnv<'_> {
         for (f, a) in formals.iter().zip(args) {
             local.values.insert(f.clone(), *a);
         }
-        body.eval(&ScopeEnv(&local)).ok()
+        let v = body.eval(&ScopeEnv(&local, budget)).ok();
+        budget.depth.set(budget.depth.get() - 1);
+        v
     }
 }
 
@@ -357,7 +379,17 @@ impl Scope {
     /// Evaluates a value of element `owner` (named in the messages), if given.
     fn eval_in(&self, e: &Expr, loc: &Loc, owner: Option<&str>) -> Result<f64, NetlistError> {
         let of = owner.map(|o| format!(" in '{o}'")).unwrap_or_default();
-        let v = e.eval(&ScopeEnv(self)).map_err(|err| {
+        let budget = CallBudget::default();
+        let v = e.eval(&ScopeEnv(self, &budget)).map_err(|err| {
+            if budget.exceeded.get() {
+                return NetlistError::new(
+                    loc.clone(),
+                    format!(
+                        "function calls nested more than {MAX_FUNC_DEPTH} deep, or more than {MAX_FUNC_CALLS} of them{of}"
+                    ),
+                )
+                .with_hint("a .func may not call itself, directly or through a redefinition");
+            }
             let mut ne = NetlistError::new(loc.clone(), format!("{err}{of}"));
             if let crate::expr::EvalError::UndefinedParam(p) = &err {
                 let names: Vec<&str> = self.all_names();
@@ -416,7 +448,7 @@ impl Scope {
                     progressed = true;
                     continue;
                 }
-                match p.value.eval(&ScopeEnv(self)) {
+                match p.value.eval(&ScopeEnv(self, &CallBudget::default())) {
                     Ok(v) if v.is_finite() => {
                         self.values.insert(p.name.clone(), v);
                         progressed = true;
@@ -465,8 +497,8 @@ struct Flatten<'a, 'b> {
     warnings: &'b mut Vec<Warning>,
     /// Elements and instances flattened so far.
     count: usize,
-    /// Memo of [`Flatten::expanded_size`] by definition chain.
-    sizes: HashMap<Vec<usize>, (usize, bool)>,
+    /// Memo of [`Flatten::expanded_size`] by body, depth and the definitions in scope.
+    sizes: HashMap<(usize, usize, Vec<usize>), usize>,
 }
 
 impl<'a> Flatten<'a, '_> {
@@ -484,36 +516,36 @@ impl<'a> Flatten<'a, '_> {
     }
 
     /// How many elements and instances `body` flattens to when its subcircuit names
-    /// resolve through `defs` (capped a little above [`MAX_ELEMENTS`]), and whether it
-    /// instantiates a subcircuit that is already on the chain (recursion).
-    fn expanded_size(&mut self, body: &'a Body, defs: &[&'a Body], depth: usize) -> (usize, bool) {
-        let key: Vec<usize> = defs
+    /// resolve through `defs` (which ends with `body`), capped a little above
+    /// [`MAX_ELEMENTS`].
+    fn expanded_size(&mut self, body: &'a Body, defs: &[&'a Body], depth: usize) -> usize {
+        // Only the bodies on the chain that define subcircuits affect name resolution.
+        let scope: Vec<usize> = defs
             .iter()
+            .filter(|d| !d.subckts.is_empty())
             .map(|d| std::ptr::from_ref(*d) as usize)
             .collect();
+        let key = (std::ptr::from_ref(body) as usize, depth, scope);
         if let Some(&v) = self.sizes.get(&key) {
             return v;
         }
-        let (mut total, mut recursive) = (0usize, false);
+        let mut total = 0usize;
         for el in &body.elements {
             total = total.saturating_add(1);
             if let ElementKind::Instance { subckt, .. } = &el.kind
                 && let Some(def) = find_subckt(defs, subckt)
                 && depth < MAX_DEPTH
             {
-                recursive |= defs.iter().any(|d| std::ptr::eq(*d, &def.body));
                 let mut chain = defs.to_vec();
                 chain.push(&def.body);
-                let (n, r) = self.expanded_size(&def.body, &chain, depth + 1);
-                total = total.saturating_add(n);
-                recursive |= r;
+                total = total.saturating_add(self.expanded_size(&def.body, &chain, depth + 1));
             }
             if total > MAX_ELEMENTS {
                 break;
             }
         }
-        self.sizes.insert(key, (total, recursive));
-        (total, recursive)
+        self.sizes.insert(key, total);
+        total
     }
 
     /// Flattens `body` (the top level or one subcircuit instance).
@@ -643,7 +675,7 @@ impl<'a> Flatten<'a, '_> {
                 }
                 let mut child_defs = defs.to_vec();
                 child_defs.push(&def.body);
-                let (size, recursive) = self.expanded_size(&def.body, &child_defs, depth + 1);
+                let size = self.expanded_size(&def.body, &child_defs, depth + 1);
                 if self.count.saturating_add(size) > MAX_ELEMENTS {
                     let e = NetlistError::new(
                         el.loc.clone(),
@@ -652,7 +684,7 @@ impl<'a> Flatten<'a, '_> {
                             def.name
                         ),
                     );
-                    return Err(if recursive {
+                    return Err(if instantiates_itself(def, &child_defs) {
                         e.with_hint(format!(
                             "'{}' instantiates itself (directly or through other subcircuits), so its expansion never ends",
                             def.name
@@ -706,6 +738,32 @@ impl<'a> Flatten<'a, '_> {
         }
         Ok(())
     }
+}
+
+/// True if subcircuit `def`, whose body ends `defs`, instantiates itself directly or
+/// through other subcircuits.
+fn instantiates_itself(def: &Subckt, defs: &[&Body]) -> bool {
+    let mut seen = HashSet::new();
+    let mut stack = vec![defs.to_vec()];
+    while let Some(chain) = stack.pop() {
+        let Some(body) = chain.last() else { continue };
+        if !seen.insert(std::ptr::from_ref(*body)) {
+            continue;
+        }
+        for el in &body.elements {
+            if let ElementKind::Instance { subckt, .. } = &el.kind
+                && let Some(d) = find_subckt(&chain, subckt)
+            {
+                if std::ptr::eq(d, def) {
+                    return true;
+                }
+                let mut next = chain.clone();
+                next.push(&d.body);
+                stack.push(next);
+            }
+        }
+    }
+    false
 }
 
 fn find_subckt<'a>(defs: &[&'a Body], name: &str) -> Option<&'a Subckt> {
@@ -1335,7 +1393,9 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
     if let Some(&i) = floating.first() {
         let name = &c.unknown(i).name;
         // The element that introduced the node, for the location.
-        let fe = flat.iter().find(|f| f.nodes.iter().any(|x| x == name));
+        let fe = flat
+            .iter()
+            .find(|f| f.nodes.iter().chain(&f.control_nodes).any(|x| x == name));
         let loc = fe
             .map(|f| f.loc().clone())
             .unwrap_or_else(|| Loc::new("<netlist>".into(), 0, 0));

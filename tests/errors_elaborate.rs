@@ -267,6 +267,14 @@ fn node_without_dc_path() {
         "node 'lone' is connected to only one terminal and has no DC path to ground",
         hint,
     );
+    // A node only sensed by a controlling input: located at that element.
+    let e = err("t\nv1 a 0 1\nr1 out 0 1k\ne1 out 0 a sense 2\n");
+    check(
+        &e,
+        (4, 1, 2),
+        "node 'sense' is connected to only one terminal and has no DC path to ground",
+        hint,
+    );
     // Current sources do not conduct either.
     let e = err("t\ni1 0 a 1m\nc1 a 0 1n\n");
     check(&e, (2, 1, 2), "node 'a' has no DC path to ground", hint);
