@@ -94,6 +94,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
     let mut ctx = Flatten {
         flat: &mut flat,
         global_nodes: &global_nodes,
+        globals: std::rc::Rc::new(global_nodes.clone()),
         warnings: &mut warnings,
         count: 0,
         sizes: HashMap::new(),
@@ -223,10 +224,8 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
                     ic: ic.clone(),
                 }));
             }
-            Directive::Other { name, loc, .. } => warnings.push(Warning {
-                loc: loc.clone(),
-                message: format!("'{name}' is not run by Resona; ignored"),
-            }),
+            // Directives Resona does not run were reported by the reader.
+            Directive::Other { .. } => {}
             Directive::Nodeset { loc, .. } => warnings.push(Warning {
                 loc: loc.clone(),
                 message: "'.nodeset' is ignored (the operating point is found without it)".into(),
@@ -499,11 +498,14 @@ struct FlatElement<'a> {
     models: Vec<&'a ModelDef>,
     /// Controlling node names (E/G), mapped to the flat circuit.
     control_nodes: Vec<String>,
+    /// `.global` nodes (kept unprefixed inside subcircuits).
+    globals: std::rc::Rc<HashSet<String>>,
 }
 
 struct Flatten<'a, 'b> {
     flat: &'b mut Vec<FlatElement<'a>>,
     global_nodes: &'b HashSet<String>,
+    globals: std::rc::Rc<HashSet<String>>,
     warnings: &'b mut Vec<Warning>,
     /// Elements and instances flattened so far.
     count: usize,
@@ -744,6 +746,7 @@ impl<'a> Flatten<'a, '_> {
                 node_map: pins_rc.clone(),
                 models: models.clone(),
                 control_nodes,
+                globals: self.globals.clone(),
             });
         }
         Ok(())
@@ -817,6 +820,9 @@ impl FlatElement<'_> {
         }
         if let Some(m) = self.node_map.get(n) {
             return m.clone();
+        }
+        if self.globals.contains(n) {
+            return n.to_string();
         }
         format!("{}{n}", self.prefix)
     }
@@ -1024,6 +1030,10 @@ fn behavioral_source(
     expr: &Expr,
 ) -> Result<Behavioral, NetlistError> {
     let scope = &fe.scope;
+    // User functions (.func) are inlined before compiling.
+    let expr = &expr
+        .inline_calls(&|name| scope.func(name).cloned())
+        .map_err(|e| fe.err(format!("in '{}': {e}", fe.name)))?;
     let substituted = expr.substitute(&|name| match name {
         "time" | "temp" => None,
         _ => scope.lookup(name),
@@ -1128,14 +1138,25 @@ fn source_values(
         None => None,
         Some(TransientSource::Sin(v)) => {
             let a = args(v, 6, "SIN")?;
-            if a.len() < 3 {
-                return Err(fe.err(format!("SIN of '{}' needs at least VO VA FREQ", fe.name)));
+            if a.len() < 2 {
+                return Err(fe.err(format!("SIN of '{}' needs at least VO VA", fe.name)));
             }
             let g = |k: usize| a.get(k).copied().unwrap_or(0.0);
+            // ngspice: FREQ defaults to 1/TSTOP.
+            let freq = match a.get(2) {
+                Some(&f) => f,
+                None if tstop > 0.0 => 1.0 / tstop,
+                None => {
+                    return Err(fe.err(format!(
+                        "SIN of '{}' has no FREQ and there is no .tran to default it from",
+                        fe.name
+                    )));
+                }
+            };
             Some(Waveform::Sin {
                 vo: g(0),
                 va: g(1),
-                freq: g(2),
+                freq,
                 td: g(3),
                 theta: g(4),
                 phase: g(5),

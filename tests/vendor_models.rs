@@ -284,21 +284,13 @@ fn ideal_x1(t_end: f64, h: f64) -> Vec<(f64, f64)> {
 /// frequency over the last 10 of 100 periods, against ngspice on the same
 /// netlist (0.5 %) and against the ideal circuit.
 ///
-/// Ignored: Resona's transient stops at t = 19.5 ms ("timestep too small")
-/// on this netlist. The truncation-error control (tran.rs) weighs every node
-/// voltage; node 73 of an AD633 (GZC into the antiparallel DZC1/DZC2, no
-/// capacitance) swings ±0.4 V within nanoseconds when the output current
-/// crosses zero, so the step shrinks to ~1e-14 s, where that node sits at
-/// zero current behind 2·gmin (≈ 5e11 Ω) and its voltage is round-off of the
-/// 0.17 A currents cancelling at node 72 — above vntol, so Newton cannot
-/// converge. ngspice steps over the crossing (its error control uses charges
-/// only). Needs the engine change described in the report.
+/// Measured: Resona 0.45306 V, ngspice 0.45279 V (+0.06 %), ideal circuit
+/// 0.46326 V (−2.2 %).
 /// The ideal-circuit bound is 3 %, not the 1 %, for a physical
 /// reason measured on ngspice's own run: its amplitude is 0.45279 V against
 /// the ideal 0.46327 V (−2.26 %), the AD633 model's 5 mV offsets amplified
 /// ×10 by the Z divider (tests/data/ngspice/duffing_pair_vendor.tran.txt).
 #[test]
-#[ignore = "transient step collapse at t = 19.5 ms (truncation error on a capacitor-less AD633 node)"]
 fn vendor_pair_amplitude_matches_ngspice_and_ideal() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let netlist = root.join("netlists/duffing_pair_vendor.cir");

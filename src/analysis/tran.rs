@@ -2,7 +2,7 @@
 //! controlled by the local truncation error, breakpoints at source corners,
 //! step rejection, TMAX and UIC.
 //!
-//! The truncation error of every node voltage and inductor current is
+//! The truncation error of every capacitor-node voltage and inductor current is
 //! estimated from the divided difference of order p + 1 over the new point and
 //! the p + 1 accepted points before it (p = order of the step): LTE ≈
 //! C·h^(p+1)·x^(p+1), with C = 1/2 for backward Euler, 1/12 for trapezoidal
@@ -12,7 +12,7 @@
 
 use super::{Method, OperatingPoint};
 use super::{NewtonParams, System, operating_point};
-use crate::devices::{AnalysisMode, Integration};
+use crate::devices::{AnalysisMode, EdgeKind, Integration};
 use crate::error::SimError;
 use crate::mna::UnknownKind;
 
@@ -206,27 +206,33 @@ pub fn transient_from(
         })
         .collect();
 
-    // Truncation error is controlled on node voltages and inductor currents
-    // (the circuit's states and what they drive); branch currents of sources
-    // are algebraic and would only hold the step down through their absolute
-    // tolerance.
-    let mut lte_mask: Vec<bool> = (0..=n)
-        .map(|i| i > 0 && sys.kind(i) == UnknownKind::Voltage)
-        .collect();
+    // Truncation error is controlled on the voltages of nodes with a
+    // capacitor and on inductor currents: the circuit's states. Algebraic
+    // unknowns (source branch currents, nodes without capacitance) follow
+    // them and would only hold the step down through their absolute
+    // tolerances, or through round-off where they are fast but unimportant.
+    let mut lte_mask = vec![false; n + 1];
     {
         let mut edges = Vec::new();
         for d in sys.circuit().devices() {
             edges.clear();
             d.edges(&mut edges);
-            if edges
-                .iter()
-                .any(|e| e.kind == crate::devices::EdgeKind::Inductive)
-            {
-                if let Some(k) = d.branch() {
-                    lte_mask[k] = true;
+            for e in &edges {
+                match e.kind {
+                    EdgeKind::Capacitive => {
+                        lte_mask[e.a] = true;
+                        lte_mask[e.b] = true;
+                    }
+                    EdgeKind::Inductive => {
+                        if let Some(k) = d.branch() {
+                            lte_mask[k] = true;
+                        }
+                    }
+                    _ => {}
                 }
             }
         }
+        lte_mask[0] = false;
     }
 
     // Breakpoints: source corners and TSTOP.
