@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod circuit;
+pub mod compare;
 pub mod devices;
 pub mod diag;
 pub mod duffing;

@@ -1,5 +1,6 @@
 //! Subcommands of the `resona` binary; each lives in its own file.
 
+mod compare;
 pub mod duffing;
 pub mod fourier;
 mod fresp;
@@ -54,6 +55,11 @@ enum Command {
         after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot circuit.csv ode.csv -o overlay.png"
     )]
     Plot(plot::PlotArgs),
+    /// A circuit's frequency response against the ideal Duffing equations (ω·RC grid).
+    #[command(
+        after_help = "Example:\n  resona compare netlists/duffing_pair.cir --source VDRV --omega 0.9:2.0:23 --probe 'v(v1),v(v2)' --n 2 --d 0.1 --w0sq 1 --beta 1 --delta 1 --f 0.1 -o cmp.csv --plot cmp.png"
+    )]
+    Compare(compare::CompareArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -66,5 +72,6 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Duffing(a) => duffing::run(&a),
         Command::Hb(a) => hb::run(&a),
         Command::Fourier(a) => fourier::run(&a),
+        Command::Compare(a) => compare::run(&a),
     }
 }
