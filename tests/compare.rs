@@ -1,8 +1,10 @@
 //! The ideal-op-amp pair circuit against the coupled Duffing equations (paper Fig. 1, β = 1).
 //!
 //! The circuit departs from the equations only by the op-amps' finite gain (1e6) and the
-//! trapezoidal step (200 steps per period here): both are small, so away from the fold at the
-//! first resonance the two responses agree to about 1e-3 (measured: see `docs/paper.md`).
+//! trapezoidal step. Measured on this grid (release, `resona compare`): the largest relative
+//! deviation of Q1/Q2 is 1.85e-3/2.06e-3 at 200 steps per period, 1.6e-4/1.5e-4 at 1000 and
+//! 9.7e-5/7.9e-5 at 4000 — the step error falls like h² down to a ~1e-4 floor. The test runs
+//! 200 steps (debug speed) and allows 3e-3.
 //! At the fold the two land on different sides of the jump at neighbouring grid points, so
 //! the points next to a jump are excluded.
 
@@ -48,13 +50,15 @@ fn pair_circuit_matches_equations() {
             .collect();
         assert_eq!(max.len(), 2, "maxima {max:?}");
         assert_eq!(min.len(), 1, "minima {min:?}");
-        // Grid spacing 0.05: a parabola through three points locates an extremum to ~0.02
-        // (the first resonance is a fold, where the grid maximum is the last point before
-        // the jump).
-        for (m, h) in max.iter().zip(hb) {
-            assert!((m - h).abs() < 0.03, "maximum at {m}, HB {h}");
+        // Grid spacing 0.05. The first resonance is a fold: the grid maximum is the last point
+        // before the jump (1.05) and the parabola through it and its neighbours lands at 1.038,
+        // so the true peak (HB 1.0736) is only located to one grid spacing. The smooth second
+        // resonance and the anti-resonance are located to ~0.005.
+        let tol = [0.05, 0.01];
+        for ((m, h), t) in max.iter().zip(hb).zip(tol) {
+            assert!((m - h).abs() < t, "maximum at {m}, HB {h}");
         }
-        assert!((min[0] - hb_min).abs() < 0.02, "minimum at {}", min[0]);
+        assert!((min[0] - hb_min).abs() < 0.01, "minimum at {}", min[0]);
     }
     for (a, b) in ec.iter().zip(&eo) {
         assert!((a.omega - b.omega).abs() < 2e-3, "{a:?} vs {b:?}");
