@@ -174,11 +174,10 @@ pub fn compare(s: &CompareSetup) -> Result<Comparison, SimError> {
                 .iter()
                 .map(|a| if c.periodic { a / s.model.f } else { f64::NAN })
                 .collect();
-            let q_ode = e
-                .q
-                .iter()
-                .map(|q| if e.periodic { *q } else { f64::NAN })
-                .collect();
+            let q_ode =
+                e.q.iter()
+                    .map(|q| if e.periodic { *q } else { f64::NAN })
+                    .collect();
             points.push(ComparePoint {
                 sweep: d,
                 omega: omegas[j],

@@ -3,7 +3,7 @@
 
 use super::duffing::{DirectionArg, OmegaRange, parse_range};
 use super::run::include_dirs;
-use resona::compare::{Comparison, CompareSetup, compare, extrema, max_deviation, near_jumps};
+use resona::compare::{CompareSetup, Comparison, compare, extrema, max_deviation, near_jumps};
 use resona::duffing::{DuffingChain, SweepDirection};
 use resona::fresp::Direction;
 use resona::plot::{CurveStyle, OverlayCurve, PlotOptions, overlay};
@@ -74,7 +74,11 @@ fn num(v: f64) -> String {
     }
 }
 
-fn write_csv(w: &mut dyn Write, c: &Comparison, n: usize) -> Result<(), Box<dyn std::error::Error>> {
+fn write_csv(
+    w: &mut dyn Write,
+    c: &Comparison,
+    n: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
     let mut wr = csv::Writer::from_writer(w);
     let mut h = vec!["sweep".to_string(), "omega".to_string()];
     for i in 1..=n {
