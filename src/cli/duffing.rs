@@ -110,6 +110,12 @@ pub struct DuffingArgs {
     /// Output CSV file (default: standard output).
     #[arg(short, long)]
     pub output: Option<std::path::PathBuf>,
+    /// Print nothing but errors on standard error (no spinner, no summary).
+    #[arg(short, long, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Print the model and the grid before the sweep.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
 /// Run the sweep, write the CSV and print the summary on stderr.
@@ -142,14 +148,29 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
         DirectionArg::Both => SweepDirection::Both,
     };
     let omegas = args.omega.values();
+    if args.verbose {
+        eprintln!(
+            "duffing: {model:?}\n  ω grid: {} points from {} to {}, {:?} sweep",
+            omegas.len(),
+            args.omega.lo,
+            args.omega.hi,
+            args.direction
+        );
+    }
     let t0 = std::time::Instant::now();
+    // The sweep reports no per-point progress: a spinner shows it is running.
+    let spinner = resona::progress::Progress::spinner("duffing sweep", args.quiet);
     let pts = sweep(&model, &omegas, dir);
+    spinner.finish();
     let elapsed = t0.elapsed().as_secs_f64();
     let out: Box<dyn Write> = match &args.output {
         Some(p) => Box::new(std::io::BufWriter::new(std::fs::File::create(p)?)),
         None => Box::new(std::io::BufWriter::new(std::io::stdout())),
     };
     write_csv(out, &pts, args.n)?;
+    if args.quiet {
+        return Ok(());
+    }
     eprintln!(
         "duffing: n={} d={} w0sq={} beta={} delta={} f={}: {} points in {:.2} s",
         args.n,

@@ -6,6 +6,7 @@ use resona::error::SimError;
 use resona::fresp::{Direction, ResponsePoint, SweepOptions, parse_range, sweep_direction};
 use resona::load::load_netlist;
 use resona::output::{OutputVector, format_number, resolve_vectors};
+use resona::progress::Progress;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -54,9 +55,13 @@ pub struct FrespArgs {
     /// Directories searched for .include/.lib files.
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
-    /// Print nothing but errors on standard error.
-    #[arg(short, long)]
+    /// Print nothing but errors on standard error (no progress bar, no summary).
+    #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
+    /// Print one line per finished point (frequency, amplitudes, periods
+    /// integrated, largest Floquet multiplier) instead of the progress bar.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
 fn setup(a: &FrespArgs) -> Result<(System, Vec<OutputVector>), Box<dyn std::error::Error>> {
@@ -140,6 +145,13 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         };
         (probes, journal)
     };
+    // One bar over the points of every sweep; in verbose mode the per-point
+    // lines replace it.
+    let progress = Progress::new(
+        (o.omegas.len() * dirs.len()) as u64,
+        "fresp",
+        a.quiet || a.verbose,
+    );
     let run_dir = |d: Direction| -> Result<Vec<ResponsePoint>, String> {
         let (mut sys, probes) = setup(a).map_err(|e| e.to_string())?;
         sweep_direction(&mut sys, &probes, &o, d, &mut |p| {
@@ -148,6 +160,23 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                 w.write_record(row(p))
                     .and_then(|_| Ok(w.flush()?))
                     .map_err(|e| SimError::Analysis(format!("cannot write the journal: {e}")))?;
+            }
+            progress.inc(1);
+            if a.verbose {
+                let amps: Vec<String> = p.amplitudes.iter().map(|v| format!("{v:.5e}")).collect();
+                eprintln!(
+                    "  {} ω = {:.6e} rad/s: A = [{}], {} periods, |μ|max = {:.4}, {}",
+                    d.as_str(),
+                    p.omega,
+                    amps.join(", "),
+                    p.periods,
+                    p.max_multiplier,
+                    match (p.periodic, p.stable) {
+                        (false, _) => "not periodic",
+                        (true, true) => "stable",
+                        (true, false) => "unstable",
+                    }
+                );
             }
             Ok(())
         })
@@ -159,6 +188,7 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         vec![run_dir(dirs[0])]
     };
+    progress.finish();
     let mut points = Vec::new();
     let mut errors = Vec::new();
     for r in results {

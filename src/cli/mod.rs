@@ -32,7 +32,10 @@ enum Command {
     )]
     Fresp(fresp::FrespArgs),
     /// Generate netlists (the chain of n coupled Duffing cells).
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Example:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir"
+    )]
     Gen(generate::GenWhat),
     /// Frequency sweep of the ideal n-coupled Duffing equations (shooting).
     #[command(

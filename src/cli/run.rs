@@ -4,6 +4,7 @@ use resona::analysis::{System, operating_point, transient};
 use resona::elaborate::AnalysisRequest;
 use resona::load::load_netlist;
 use resona::output::{CsvSink, OutputVector, resolve_vectors, write_raw};
+use resona::progress::Progress;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -25,9 +26,12 @@ pub struct RunArgs {
     /// After the transient, plot the saved vectors against time (.png or .svg).
     #[arg(long = "plot", value_name = "FILE")]
     pub plot: Option<PathBuf>,
-    /// Print nothing but errors on standard error.
-    #[arg(short, long)]
+    /// Print nothing but errors on standard error (no progress bar, no summary).
+    #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
+    /// Print extra detail: the analyses, their settings and the saved vectors.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
 /// Include directories from `-I` plus `RESONA_VENDOR_MODELS`, if set.
@@ -59,6 +63,11 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut sys = System::new(el.circuit, el.options)?;
     let n = sys.size();
+    if a.verbose {
+        eprintln!("{}: \"{title}\", {n} unknowns", a.netlist.display());
+        let names: Vec<&str> = vectors.iter().map(|v| v.name.as_str()).collect();
+        eprintln!("  saved vectors: {}", names.join(", "));
+    }
     for an in &analyses {
         match an {
             AnalysisRequest::Op => {
@@ -84,13 +93,31 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                     None => Box::new(std::io::BufWriter::new(std::io::stdout())),
                 };
                 let mut sink = CsvSink::new(writer, vectors.clone(), "time")?;
+                if a.verbose {
+                    eprintln!(
+                        "  .tran: TSTEP = {:e} s, TSTOP = {:e} s, TSTART = {:e} s, TMAX = {:e} s{}",
+                        t.tstep,
+                        t.tstop,
+                        t.tstart,
+                        t.max_step(),
+                        if t.uic { ", UIC" } else { "" }
+                    );
+                }
+                // A bar over simulated time 0..TSTOP, advanced in 1 % steps.
+                let progress = Progress::new(100, "transient", a.quiet);
+                let tstop = t.tstop;
                 let result = transient(&mut sys, t, &mut |time, x| {
+                    let pct = ((time / tstop) * 100.0).clamp(0.0, 100.0) as u64;
+                    if pct > progress.position() {
+                        progress.set_position(pct);
+                    }
                     sink.push(time, x)?;
                     if want_raw {
                         raw_rows.push((time, vectors.iter().map(|v| v.value(x)).collect()));
                     }
                     Ok(())
                 });
+                progress.finish();
                 sink.flush()?;
                 if let Some(p) = &a.raw {
                     write_raw_file(p, &title, &vectors, &raw_rows)?;

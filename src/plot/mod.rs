@@ -45,10 +45,20 @@ pub enum PlotError {
     Data(String),
     /// Drawing or writing the file failed.
     #[error("{path}: cannot draw the plot: {msg}")]
-    Draw { path: PathBuf, msg: String },
+    Draw {
+        /// The plot file being written.
+        path: PathBuf,
+        /// What the drawing backend reported.
+        msg: String,
+    },
     /// Reading an input file failed.
     #[error("{path}: {msg}")]
-    Read { path: PathBuf, msg: String },
+    Read {
+        /// The input file.
+        path: PathBuf,
+        /// Why it could not be read.
+        msg: String,
+    },
 }
 
 /// Image size and axis options shared by every plot.
