@@ -251,7 +251,7 @@ impl System {
         limited
     }
 
-    /// Newton–Raphson from the initial guess in `x` (length n + 1, x[0] = 0).
+    /// Newton–Raphson from the initial guess in `x` (length n + 1, `x[0] = 0`).
     /// On success `x` holds the solution and the present state vector holds
     /// the devices' states at it; returns the iterations used.
     pub fn newton(&mut self, x: &mut [f64], p: &NewtonParams) -> Result<usize, NewtonFailure> {

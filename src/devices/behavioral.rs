@@ -9,7 +9,7 @@ use crate::mna::{Slot, Stamp};
 /// One input of a behavioural expression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BehavioralInput {
-    /// x[plus] − x[minus]: a node voltage, a voltage difference, or a branch
+    /// `x[plus] − x[minus]`: a node voltage, a voltage difference, or a branch
     /// current (with `minus` = 0).
     Unknowns {
         /// Unknown added.

@@ -19,7 +19,7 @@ pub enum PolyKind {
     Current,
 }
 
-/// One controlling quantity: x[plus] − x[minus] (a voltage difference, or a
+/// One controlling quantity: `x[plus] − x[minus]` (a voltage difference, or a
 /// branch current with `minus` = 0).
 pub type PolyControl = (usize, usize);
 

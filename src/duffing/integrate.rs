@@ -2,7 +2,7 @@
 //!
 //! * [`simulate`]: adaptive Dormand–Prince 5(4) with step-size control on the embedded error
 //!   estimate and Hairer's 4th-order continuous extension (dense output) for uniform samples.
-//! * [`FixedDopri`]: the same 5th-order tableau with a fixed step, used by the shooting method
+//! * `FixedDopri`: the same 5th-order tableau with a fixed step, used by the shooting method
 //!   on a whole number of steps per drive period (for the state alone or the state together
 //!   with its variational equations).
 
