@@ -267,14 +267,24 @@ fn summarize(points: &[ResponsePoint], probes: &[OutputVector]) {
                     }
                 })
                 .collect();
+            // Extrema refined by a parabola through the grid neighbours
+            // (beyond the grid); points next to a jump are not extrema.
             let mut line = format!("  {} sweep, A({}):", d.as_str(), probe.name);
-            for i in 1..w.len().saturating_sub(1) {
-                let (a0, a1, a2) = (amp[i - 1], amp[i], amp[i + 1]);
-                if a1 > a0 && a1 >= a2 {
-                    line.push_str(&format!(" max {:.4e} V at ω = {:.5e} rad/s;", a1, w[i]));
-                } else if a1 < a0 && a1 <= a2 {
-                    line.push_str(&format!(" min {:.4e} V at ω = {:.5e} rad/s;", a1, w[i]));
-                }
+            for e in resona::response::find_extrema(&w, &amp) {
+                let what = match e.kind {
+                    resona::response::ExtremumKind::Max => "resonance",
+                    resona::response::ExtremumKind::Min => "anti-resonance",
+                };
+                line.push_str(&format!(
+                    " {what} {:.4e} V at ω = {:.5e} rad/s;",
+                    e.value, e.omega
+                ));
+            }
+            for j in resona::response::find_jumps(&w, &amp) {
+                line.push_str(&format!(
+                    " jump {:.4e} → {:.4e} V between ω = {:.5e} and {:.5e} rad/s;",
+                    j.from, j.to, j.omega_from, j.omega_to
+                ));
             }
             eprintln!("{line}");
         }
