@@ -138,6 +138,32 @@ fn one_period(
     })
 }
 
+/// The monodromy matrix ∂q(T)/∂q(0) over the charges by forward
+/// differences: one period per charge, perturbed by 1e-6 of its value (at
+/// least 1e-9 of the largest charge `scale`).
+fn monodromy(
+    sys: &mut System,
+    o: &PssOptions,
+    x0: &[f64],
+    s0: &[f64],
+    base_end: &[f64],
+    charges: &[usize],
+    scale: f64,
+) -> Result<DMatrix<f64>, SimError> {
+    let m = charges.len();
+    let mut phi = DMatrix::<f64>::zeros(m, m);
+    for (j, &kj) in charges.iter().enumerate() {
+        let eps = 1e-6 * s0[kj].abs().max(scale * 1e-3);
+        let mut sp = s0.to_vec();
+        sp[kj] += eps;
+        let pr = one_period(sys, o, x0, &sp, false)?;
+        for (i, &ki) in charges.iter().enumerate() {
+            phi[(i, j)] = (pr.state_end[ki] - base_end[ki]) / eps;
+        }
+    }
+    Ok(phi)
+}
+
 /// Finds the periodic steady state starting from `guess` = (x, state) or,
 /// without a guess, from the DC operating point.
 pub fn periodic_steady_state(
@@ -212,28 +238,21 @@ fn solve(
         let mut base = one_period(sys, o, &x0, &s0, true)?;
         periods += 1;
         let mut res = residual(&base.state_end, &s0);
+        // The monodromy matrix of the last Newton step (its eigenvalues are
+        // the Floquet multipliers reported).
+        let mut phi: Option<DMatrix<f64>> = None;
         for _ in 0..o.max_newton {
             if res <= o.tol {
                 break;
             }
             newton_iterations += 1;
-            // Monodromy matrix by forward differences.
-            let scale = qmax(&s0);
-            let mut phi = DMatrix::<f64>::zeros(m, m);
-            for (j, &kj) in charges.iter().enumerate() {
-                let eps = 1e-6 * s0[kj].abs().max(scale * 1e-3);
-                let mut sp = s0.clone();
-                sp[kj] += eps;
-                let pr = one_period(sys, o, &x0, &sp, false)?;
-                periods += 1;
-                for (i, &ki) in charges.iter().enumerate() {
-                    phi[(i, j)] = (pr.state_end[ki] - base.state_end[ki]) / eps;
-                }
-            }
-            let mut a = phi.clone();
+            let jac = monodromy(sys, o, &x0, &s0, &base.state_end, &charges, qmax(&s0))?;
+            periods += m;
+            let mut a = jac.clone();
             for i in 0..m {
                 a[(i, i)] -= 1.0;
             }
+            phi = Some(jac);
             let r = DVector::from_iterator(m, charges.iter().map(|&k| base.state_end[k] - s0[k]));
             let Some(delta) = a.lu().solve(&(-r)) else {
                 break;
@@ -262,41 +281,17 @@ fn solve(
             if !accepted {
                 break;
             }
-            if res <= o.tol {
-                let floquet: Vec<Complex<f64>> =
-                    phi.complex_eigenvalues().iter().copied().collect();
-                let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
-                return Ok(PeriodicOrbit {
-                    x0: base.x_end.clone(),
-                    state0: s0,
-                    times: base.times,
-                    samples: base.samples,
-                    floquet,
-                    max_multiplier: max_mu,
-                    periodic: true,
-                    stable: max_mu < 1.0,
-                    newton_iterations,
-                    periods,
-                    method: "shooting",
-                    residual: res,
-                });
-            }
         }
         if res <= o.tol {
-            // Converged without a Newton step (the guess was periodic already):
-            // one Jacobian for the multipliers.
-            let scale = qmax(&s0);
-            let mut phi = DMatrix::<f64>::zeros(m, m);
-            for (j, &kj) in charges.iter().enumerate() {
-                let eps = 1e-6 * s0[kj].abs().max(scale * 1e-3);
-                let mut sp = s0.clone();
-                sp[kj] += eps;
-                let pr = one_period(sys, o, &x0, &sp, false)?;
-                periods += 1;
-                for (i, &ki) in charges.iter().enumerate() {
-                    phi[(i, j)] = (pr.state_end[ki] - base.state_end[ki]) / eps;
+            let phi = match phi {
+                Some(p) => p,
+                None => {
+                    // Periodic from the start (the guess was the orbit): one
+                    // Jacobian for the multipliers.
+                    periods += m;
+                    monodromy(sys, o, &x0, &s0, &base.state_end, &charges, qmax(&s0))?
                 }
-            }
+            };
             let floquet: Vec<Complex<f64>> = phi.complex_eigenvalues().iter().copied().collect();
             let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
             return Ok(PeriodicOrbit {
