@@ -24,6 +24,8 @@ fn fresp_of_rlc_matches_phasor_and_keeps_columns() {
         ])
         .args(["--probe", "v(c),v(a)", "-o"])
         .arg(&out)
+        .arg("--plot")
+        .arg(dir.join("rlc.svg"))
         .output()
         .unwrap();
     assert!(
@@ -57,5 +59,8 @@ fn fresp_of_rlc_matches_phasor_and_keeps_columns() {
         !dir.join("rlc.csv.partial").exists(),
         "journal removed after success"
     );
+    // --plot: an SVG with the frequency axis in Hz (--hz) and a curve per sweep.
+    let svg = std::fs::read_to_string(dir.join("rlc.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("f (Hz)") && svg.contains("A(v(c)) up"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -55,6 +55,10 @@ pub struct FrespArgs {
     /// Directories searched for .include/.lib files.
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// Also plot the response (PNG or SVG by extension): up and down sweeps
+    /// told apart, unstable points hollow, jumps drawn.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
     /// Print nothing but errors on standard error (no progress bar, no summary).
     #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
@@ -111,6 +115,9 @@ fn row(p: &ResponsePoint) -> Vec<String> {
 
 pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
+    if let Some(p) = &a.plot {
+        resona::plot::Format::from_path(p)?;
+    }
     let mut omegas = parse_range(&a.omega)?;
     if a.hz {
         omegas
@@ -224,6 +231,9 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         );
         summarize(&points, &probes);
     }
+    if let Some(path) = &a.plot {
+        plot_response(path, &a.netlist, &points, &probes, a.hz)?;
+    }
     if !errors.is_empty() {
         let kept = match &a.output {
             Some(p) => format!("; the finished points are in {}", journal_path(p).display()),
@@ -289,4 +299,52 @@ fn summarize(points: &[ResponsePoint], probes: &[OutputVector]) {
             eprintln!("{line}");
         }
     }
+}
+
+/// Plots every probe's amplitude against frequency, one curve per sweep.
+fn plot_response(
+    path: &Path,
+    netlist: &Path,
+    points: &[ResponsePoint],
+    probes: &[OutputVector],
+    hz: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    use resona::plot::{
+        Direction as PlotDirection, FreqAxis, PlotOptions, ResponseCurve, frequency_response,
+    };
+    let mut curves = Vec::new();
+    for (k, probe) in probes.iter().enumerate() {
+        for d in [Direction::Up, Direction::Down] {
+            let pts: Vec<&ResponsePoint> = points.iter().filter(|p| p.sweep == d).collect();
+            if pts.is_empty() {
+                continue;
+            }
+            curves.push(ResponseCurve {
+                label: format!("A({}) {}", probe.name, d.as_str()),
+                direction: match d {
+                    Direction::Up => PlotDirection::Up,
+                    Direction::Down => PlotDirection::Down,
+                },
+                omega: pts
+                    .iter()
+                    .map(|p| if hz { p.freq_hz() } else { p.omega })
+                    .collect(),
+                amplitude: pts
+                    .iter()
+                    .map(|p| {
+                        if p.periodic {
+                            p.amplitudes[k]
+                        } else {
+                            f64::NAN
+                        }
+                    })
+                    .collect(),
+                stable: Some(pts.iter().map(|p| p.stable).collect()),
+            });
+        }
+    }
+    let axis = if hz { FreqAxis::Hz } else { FreqAxis::Omega };
+    let title = format!("frequency response of {}", netlist.display());
+    frequency_response(path, &title, &curves, axis, None, &PlotOptions::default())?;
+    Ok(())
 }
