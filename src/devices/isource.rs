@@ -1,6 +1,7 @@
 //! Independent current source.
 
-use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
+use super::waveform::SourceFunction;
+use super::{Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
 use crate::mna::Stamp;
 
 /// An independent current source: value(t) amperes flow from `p` through the
@@ -10,8 +11,7 @@ pub struct CurrentSource {
     name: String,
     p: usize,
     n: usize,
-    dc: f64,
-    waveform: Option<Waveform>,
+    source: SourceFunction,
 }
 
 impl CurrentSource {
@@ -27,8 +27,7 @@ impl CurrentSource {
             name: name.into(),
             p,
             n,
-            dc,
-            waveform,
+            source: SourceFunction { dc, waveform },
         }
     }
 }
@@ -39,27 +38,17 @@ impl Device for CurrentSource {
     }
     fn bind(&mut self, _b: &mut Binder) {}
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
-        let v = match (&self.waveform, ctx.mode) {
-            (Some(w), AnalysisMode::Transient) => w.value(ctx.time),
-            (Some(w), AnalysisMode::Dc) => w.value(0.0),
-            (None, _) => self.dc,
-        };
+        let v = self.source.value(ctx.mode, ctx.time);
         out.current(self.p, self.n, v * ctx.source_factor);
     }
     fn set_frequency(&mut self, hz: f64) -> Result<(), String> {
-        if self.waveform.as_mut().is_some_and(|w| w.set_frequency(hz)) {
-            Ok(())
-        } else {
-            Err(format!("'{}' has no SIN waveform", self.name))
-        }
+        self.source.set_frequency(&self.name, hz)
     }
     fn frequency(&self) -> Option<f64> {
-        self.waveform.as_ref().and_then(Waveform::frequency)
+        self.source.frequency()
     }
     fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
-        if let Some(w) = &self.waveform {
-            w.breakpoints(t_from, t_to, out);
-        }
+        self.source.breakpoints(t_from, t_to, out);
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         out.push(Edge {

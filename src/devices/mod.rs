@@ -34,7 +34,7 @@ pub use resistor::Resistor;
 pub use vccs::Vccs;
 pub use vcvs::Vcvs;
 pub use vsource::VoltageSource;
-pub use waveform::Waveform;
+pub use waveform::{SourceFunction, Waveform};
 
 use crate::mna::{ConductanceSlots, PatternBuilder, Slot, Stamp};
 

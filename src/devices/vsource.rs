@@ -1,5 +1,6 @@
 //! Independent voltage source (a branch-current unknown).
 
+use super::waveform::SourceFunction;
 use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
 use crate::mna::{Slot, Stamp};
 
@@ -11,8 +12,7 @@ pub struct VoltageSource {
     p: usize,
     n: usize,
     branch: usize,
-    dc: f64,
-    waveform: Option<Waveform>,
+    source: SourceFunction,
     slots: [Slot; 4],
 }
 
@@ -32,29 +32,24 @@ impl VoltageSource {
             p,
             n,
             branch,
-            dc,
-            waveform,
+            source: SourceFunction { dc, waveform },
             slots: [Slot::default(); 4],
         }
     }
 
     /// The source value at `time` in `mode`, before source stepping.
     pub fn value(&self, mode: AnalysisMode, time: f64) -> f64 {
-        match (&self.waveform, mode) {
-            (Some(w), AnalysisMode::Transient) => w.value(time),
-            (Some(w), AnalysisMode::Dc) => w.value(0.0),
-            (None, _) => self.dc,
-        }
+        self.source.value(mode, time)
     }
 
     /// Replaces the transient waveform (used by frequency sweeps).
     pub fn set_waveform(&mut self, waveform: Option<Waveform>) {
-        self.waveform = waveform;
+        self.source.waveform = waveform;
     }
 
     /// The transient waveform, if any.
     pub fn waveform(&self) -> Option<&Waveform> {
-        self.waveform.as_ref()
+        self.source.waveform.as_ref()
     }
 }
 
@@ -83,19 +78,13 @@ impl Device for VoltageSource {
         );
     }
     fn set_frequency(&mut self, hz: f64) -> Result<(), String> {
-        if self.waveform.as_mut().is_some_and(|w| w.set_frequency(hz)) {
-            Ok(())
-        } else {
-            Err(format!("'{}' has no SIN waveform", self.name))
-        }
+        self.source.set_frequency(&self.name, hz)
     }
     fn frequency(&self) -> Option<f64> {
-        self.waveform.as_ref().and_then(Waveform::frequency)
+        self.source.frequency()
     }
     fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
-        if let Some(w) = &self.waveform {
-            w.breakpoints(t_from, t_to, out);
-        }
+        self.source.breakpoints(t_from, t_to, out);
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         out.push(Edge {

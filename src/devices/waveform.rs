@@ -239,6 +239,45 @@ impl Waveform {
     }
 }
 
+/// The value of an independent source: a DC value and an optional transient
+/// waveform. The operating point uses the waveform at t = 0 when one is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceFunction {
+    /// DC value (V or A).
+    pub dc: f64,
+    /// Transient waveform, if any.
+    pub waveform: Option<Waveform>,
+}
+
+impl SourceFunction {
+    /// The value in `mode` at `time` (s), before source stepping.
+    pub fn value(&self, mode: super::AnalysisMode, time: f64) -> f64 {
+        match (&self.waveform, mode) {
+            (Some(w), super::AnalysisMode::Transient) => w.value(time),
+            (Some(w), super::AnalysisMode::Dc) => w.value(0.0),
+            (None, _) => self.dc,
+        }
+    }
+    /// Sets the frequency (Hz) of a SIN waveform; `name` is for the error.
+    pub fn set_frequency(&mut self, name: &str, hz: f64) -> Result<(), String> {
+        if self.waveform.as_mut().is_some_and(|w| w.set_frequency(hz)) {
+            Ok(())
+        } else {
+            Err(format!("'{name}' has no SIN waveform"))
+        }
+    }
+    /// The frequency of a SIN waveform, Hz.
+    pub fn frequency(&self) -> Option<f64> {
+        self.waveform.as_ref().and_then(Waveform::frequency)
+    }
+    /// The waveform's corners in (t_from, t_to].
+    pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
+        if let Some(w) = &self.waveform {
+            w.breakpoints(t_from, t_to, out);
+        }
+    }
+}
+
 fn pwl_value(points: &[(f64, f64)], r: Option<f64>, t: f64) -> f64 {
     let Some(&(t0, v0)) = points.first() else {
         return 0.0;
