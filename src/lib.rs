@@ -66,3 +66,4 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod response;
+pub mod shard;
