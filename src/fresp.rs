@@ -102,13 +102,81 @@ pub fn sweep_direction(
     direction: Direction,
     on_point: &mut dyn FnMut(&ResponsePoint) -> Result<(), SimError>,
 ) -> Result<Vec<ResponsePoint>, SimError> {
-    let mut order: Vec<f64> = o.omegas.clone();
+    let mut out = Vec::with_capacity(o.omegas.len());
+    let run = SegmentRun {
+        direction,
+        compute: 0..o.omegas.len(),
+        deliver_from: 0,
+        guess: None,
+    };
+    sweep_segment(sys, probes, o, &run, &mut |_, p, _| {
+        on_point(p)?;
+        out.push(p.clone());
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// The starting guess of a periodic-steady-state solve: the solution and the
+/// device state at t = 0 of the previous point's orbit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrbitStart {
+    /// Solution at t = 0, index 0 = ground (as [`PeriodicOrbit::x0`]).
+    pub x0: Vec<f64>,
+    /// Device state at t = 0 (as [`PeriodicOrbit::state0`]).
+    pub state0: Vec<f64>,
+}
+
+/// One continuation run of [`sweep_segment`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentRun {
+    /// The sweep direction.
+    pub direction: Direction,
+    /// Sweep-order indices computed, in order (index 0 is the lowest ω of
+    /// an up sweep and the highest of a down sweep).
+    pub compute: std::ops::Range<usize>,
+    /// Points with a sweep-order index below this are warm-up: computed to
+    /// carry the state forward but not delivered.
+    pub deliver_from: usize,
+    /// Guess of the first computed point; `None` starts from the operating point.
+    pub guess: Option<OrbitStart>,
+}
+
+/// The grid of `omegas` (increasing) in the sweep order of `direction`.
+pub fn sweep_order(omegas: &[f64], direction: Direction) -> Vec<f64> {
+    let mut order = omegas.to_vec();
     if direction == Direction::Down {
         order.reverse();
     }
-    let mut guess: Option<(Vec<f64>, Vec<f64>)> = None;
-    let mut out = Vec::with_capacity(order.len());
-    for &omega in &order {
+    order
+}
+
+/// Computes the points `run.compute` of one sweep direction (sweep-order
+/// indices), each point starting from the previous one's orbit and the first
+/// from `run.guess` (or the operating point). `on_point(index, point, start)`
+/// is called for every delivered point, where `start` is the guess the next
+/// point will use. Nothing but the guess carries over from one point to the
+/// next, so a run restarted at index `k` with the start delivered for `k − 1`
+/// reproduces the remaining points exactly.
+pub fn sweep_segment(
+    sys: &mut System,
+    probes: &[OutputVector],
+    o: &SweepOptions,
+    run: &SegmentRun,
+    on_point: &mut dyn FnMut(usize, &ResponsePoint, &OrbitStart) -> Result<(), SimError>,
+) -> Result<(), SimError> {
+    let order = sweep_order(&o.omegas, run.direction);
+    if run.compute.end > order.len() {
+        return Err(SimError::Analysis(format!(
+            "sweep points {}..{} asked of a grid of {} points",
+            run.compute.start,
+            run.compute.end,
+            order.len()
+        )));
+    }
+    let mut guess = run.guess.clone();
+    for k in run.compute.clone() {
+        let omega = order[k];
         if !(omega > 0.0 && omega.is_finite()) {
             return Err(SimError::Analysis(format!(
                 "drive frequency must be positive, got ω = {omega}"
@@ -126,12 +194,14 @@ pub fn sweep_direction(
         let orbit = periodic_steady_state(
             sys,
             &po,
-            guess.as_ref().map(|(x, s)| (x.as_slice(), s.as_slice())),
+            guess
+                .as_ref()
+                .map(|g| (g.x0.as_slice(), g.state0.as_slice())),
         )
         .map_err(|e| SimError::Analysis(format!("at ω = {omega:.6e} rad/s: {e}")))?;
         let (amplitudes, phases) = measure(&orbit, probes, omega)?;
         let p = ResponsePoint {
-            sweep: direction,
+            sweep: run.direction,
             omega,
             amplitudes,
             phases,
@@ -140,11 +210,72 @@ pub fn sweep_direction(
             max_multiplier: orbit.max_multiplier,
             periods: orbit.periods,
         };
-        on_point(&p)?;
-        out.push(p);
-        guess = Some((orbit.x0, orbit.state0));
+        let next = OrbitStart {
+            x0: orbit.x0,
+            state0: orbit.state0,
+        };
+        if k >= run.deliver_from {
+            on_point(k, &p, &next)?;
+        }
+        guess = Some(next);
     }
-    Ok(out)
+    Ok(())
+}
+
+/// One work unit of a segmented sweep: a contiguous run of one direction's
+/// grid, computed independently of every other unit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepUnit {
+    /// Unit number (see [`sweep_units`]).
+    pub number: usize,
+    /// The sweep direction.
+    pub direction: Direction,
+    /// Segment number within the direction, 0-based, in sweep order.
+    pub segment: usize,
+    /// Sweep-order indices of the delivered points.
+    pub points: std::ops::Range<usize>,
+    /// First sweep-order index computed: `points.start` minus the overlap
+    /// (warm-up points), clamped at 0; segment 0 has no warm-up.
+    pub warmup_from: usize,
+}
+
+/// Cuts each direction's sweep (in sweep order, `n_points` points) into
+/// `segments` contiguous segments and numbers the units: unit
+/// `d · segments + s` is segment `s` of `directions[d]`. Segment `s` holds
+/// the sweep-order indices `⌊s·n/K⌋ .. ⌊(s+1)·n/K⌋` (K = `segments`); a
+/// segment other than the first starts from the operating point `overlap`
+/// grid points before its first point and continues through them, so that
+/// its first point has a history like the single sweep's.
+pub fn sweep_units(
+    n_points: usize,
+    directions: &[Direction],
+    segments: usize,
+    overlap: usize,
+) -> Result<Vec<SweepUnit>, String> {
+    if segments == 0 || segments > n_points {
+        return Err(format!(
+            "--segments {segments}: need 1 ≤ segments ≤ the number of frequencies ({n_points})"
+        ));
+    }
+    let mut units = Vec::with_capacity(directions.len() * segments);
+    for (d, &direction) in directions.iter().enumerate() {
+        for s in 0..segments {
+            let start = s * n_points / segments;
+            let end = (s + 1) * n_points / segments;
+            units.push(SweepUnit {
+                number: d * segments + s,
+                direction,
+                segment: s,
+                points: start..end,
+                warmup_from: if s == 0 {
+                    0
+                } else {
+                    start.saturating_sub(overlap)
+                },
+            });
+        }
+    }
+    Ok(units)
 }
 
 /// Parses `LO:HI:N` into N linearly spaced values from LO to HI.
@@ -171,4 +302,39 @@ pub fn parse_range(s: &str) -> Result<Vec<f64>, String> {
     Ok((0..n)
         .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_cover_each_direction_once_in_order() {
+        let dirs = [Direction::Up, Direction::Down];
+        let units = sweep_units(10, &dirs, 4, 3).unwrap();
+        assert_eq!(units.len(), 8);
+        for (u, unit) in units.iter().enumerate() {
+            assert_eq!(unit.number, u);
+            assert_eq!(unit.direction, dirs[u / 4]);
+            assert_eq!(unit.segment, u % 4);
+        }
+        // ⌊s·10/4⌋ = 0, 2, 5, 7, 10: contiguous, covering 0..10.
+        let ranges: Vec<_> = units[..4].iter().map(|u| u.points.clone()).collect();
+        assert_eq!(ranges, [0..2, 2..5, 5..7, 7..10]);
+        let warm: Vec<usize> = units[..4].iter().map(|u| u.warmup_from).collect();
+        assert_eq!(warm, [0, 0, 2, 4]);
+        assert!(sweep_units(3, &dirs, 4, 0).is_err());
+        assert!(sweep_units(3, &dirs, 0, 0).is_err());
+        let one = sweep_units(5, &dirs[..1], 1, 7).unwrap();
+        assert_eq!(
+            one,
+            [SweepUnit {
+                number: 0,
+                direction: Direction::Up,
+                segment: 0,
+                points: 0..5,
+                warmup_from: 0
+            }]
+        );
+    }
 }

@@ -1,15 +1,22 @@
 //! `resona fresp`: the nonlinear frequency response of a netlist.
 
 use super::run::include_dirs;
+use rayon::prelude::*;
 use resona::analysis::System;
 use resona::error::SimError;
-use resona::fresp::{Direction, ResponsePoint, SweepOptions, parse_range, sweep_direction};
+use resona::fresp::{
+    Direction, ResponsePoint, SegmentRun, SweepOptions, SweepUnit, parse_range, sweep_segment,
+    sweep_units,
+};
 use resona::load::load_netlist;
 use resona::output::{OutputVector, format_number, resolve_vectors};
 use resona::progress::Progress;
+use resona::shard::Shard;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+
+mod journal;
 use std::time::Instant;
 
 /// Which sweeps to run.
@@ -62,6 +69,21 @@ pub struct FrespArgs {
     /// Print nothing but errors on standard error (no progress bar, no summary).
     #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
+    /// Compute only shard I of N (1-based): the work units u with
+    /// u mod N = I − 1 (units are numbered direction-major, see --segments).
+    #[arg(long, default_value = "1/1")]
+    pub shard: Shard,
+    /// Cut each sweep direction into K contiguous segments, each computed
+    /// independently (unit d·K + s is segment s of direction d, up before down).
+    #[arg(long, default_value_t = 1)]
+    pub segments: usize,
+    /// Warm-up points: a segment after the first starts from the operating
+    /// point M grid points before its first point (computed, not written).
+    #[arg(long, default_value_t = 3)]
+    pub overlap: usize,
+    /// Continue an interrupted run from its journal (FILE.partial next to -o FILE).
+    #[arg(long)]
+    pub resume: bool,
     /// Print one line per finished point (frequency, amplitudes, periods
     /// integrated, largest Floquet multiplier) instead of the progress bar.
     #[arg(short, long)]
@@ -113,10 +135,29 @@ fn row(p: &ResponsePoint) -> Vec<String> {
     r
 }
 
+/// Sort rank of a sweep in the output: every up row before every down row.
+fn direction_rank(d: Direction) -> usize {
+    match d {
+        Direction::Up => 0,
+        Direction::Down => 1,
+    }
+}
+
+/// One finished point: its place in the output and its CSV row.
+struct Finished {
+    /// (direction rank, sweep-order index): the output order.
+    key: (usize, usize),
+    point: ResponsePoint,
+    row: Vec<String>,
+}
+
 pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
     if let Some(p) = &a.plot {
         resona::plot::Format::from_path(p)?;
+    }
+    if a.resume && a.output.is_none() {
+        return Err("--resume needs -o FILE (the journal FILE.partial is next to it)".into());
     }
     let mut omegas = parse_range(&a.omega)?;
     if a.hz {
@@ -135,45 +176,137 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         Directions::Down => vec![Direction::Down],
         Directions::Both => vec![Direction::Up, Direction::Down],
     };
-    // Finished points are appended to a journal as they come (durable), and
-    // the final CSV is written in sweep order at the end.
-    let (probes, journal) = {
-        let (_, probes) = setup(a)?;
-        let journal = match &a.output {
-            Some(p) => {
-                let jp = journal_path(p);
-                let mut w = csv::Writer::from_path(&jp)
-                    .map_err(|e| format!("cannot create {}: {e}", jp.display()))?;
-                w.write_record(header(&probes))?;
-                w.flush()?;
-                Some(Mutex::new(w))
-            }
-            None => None,
-        };
-        (probes, journal)
+    let units = sweep_units(o.omegas.len(), &dirs, a.segments, a.overlap)?;
+    let mine: Vec<SweepUnit> = units
+        .into_iter()
+        .filter(|u| a.shard.owns(u.number))
+        .collect();
+    let (_, probes) = setup(a)?;
+    let netlist_bytes = std::fs::read(&a.netlist)
+        .map_err(|e| format!("cannot read {}: {e}", a.netlist.display()))?;
+    let identity = journal::RunIdentity {
+        netlist_hash: journal::hash_hex(&netlist_bytes),
+        options: run_options(a, &o, &probes),
     };
-    // One bar over the points of every sweep; in verbose mode the per-point
-    // lines replace it.
-    let progress = Progress::new(
-        (o.omegas.len() * dirs.len()) as u64,
-        "fresp",
-        a.quiet || a.verbose,
-    );
-    let run_dir = |d: Direction| -> Result<Vec<ResponsePoint>, String> {
-        let (mut sys, probes) = setup(a).map_err(|e| e.to_string())?;
-        sweep_direction(&mut sys, &probes, &o, d, &mut |p| {
+    // Finished points are appended to a journal as they come (durable), and
+    // the final CSV is written in the documented order at the end.
+    let mut resumed: Vec<journal::Entry> = Vec::new();
+    let journal = match &a.output {
+        Some(p) => {
+            let jp = journal_path(p);
+            let j = if a.resume && jp.exists() {
+                let (j, entries) = journal::Journal::resume(&jp, &identity)?;
+                resumed = entries;
+                j
+            } else {
+                if a.resume && !a.quiet {
+                    eprintln!(
+                        "fresp: no journal {} to resume; starting from the beginning",
+                        jp.display()
+                    );
+                }
+                journal::Journal::create(&jp, &identity)?
+            };
+            Some(Mutex::new(j))
+        }
+        None => None,
+    };
+    // Where each unit starts: after its last journaled point, or at its warm-up.
+    let mut plans = Vec::new();
+    let mut done: Vec<Finished> = Vec::new();
+    for u in &mine {
+        let mut entries: Vec<&journal::Entry> =
+            resumed.iter().filter(|e| e.unit == u.number).collect();
+        entries.sort_by_key(|e| e.index);
+        for (k, e) in entries.iter().enumerate() {
+            if e.index != u.points.start + k {
+                return Err(format!(
+                    "journal {}: unit {} has point {} where point {} was expected; the journal is corrupt, delete it to start over",
+                    journal_path(a.output.as_deref().unwrap_or(Path::new(""))).display(),
+                    u.number,
+                    e.index,
+                    u.points.start + k
+                )
+                .into());
+            }
+            let point = parse_row(&e.row, u.direction, probes.len()).map_err(|m| {
+                format!(
+                    "journal {}: unit {} point {}: {m}",
+                    journal_path(a.output.as_deref().unwrap_or(Path::new(""))).display(),
+                    u.number,
+                    e.index
+                )
+            })?;
+            done.push(Finished {
+                key: (direction_rank(u.direction), e.index),
+                point,
+                row: e.row.clone(),
+            });
+        }
+        let run = match entries.last() {
+            Some(last) if last.index + 1 >= u.points.end => continue,
+            Some(last) => SegmentRun {
+                direction: u.direction,
+                compute: last.index + 1..u.points.end,
+                deliver_from: last.index + 1,
+                guess: Some(last.start.clone()),
+            },
+            None => SegmentRun {
+                direction: u.direction,
+                compute: u.warmup_from..u.points.end,
+                deliver_from: u.points.start,
+                guess: None,
+            },
+        };
+        plans.push((u.clone(), run));
+    }
+    let remaining: usize = plans
+        .iter()
+        .map(|(_, r)| r.compute.end - r.deliver_from)
+        .sum();
+    if !done.is_empty() && !a.quiet {
+        eprintln!(
+            "fresp: resuming with {} finished point(s), {remaining} to go",
+            done.len()
+        );
+    }
+    // One bar over the points still to compute; in verbose mode the
+    // per-point lines replace it.
+    let progress = Progress::new(remaining as u64, "fresp", a.quiet || a.verbose);
+    let run_unit = |(u, plan): &(SweepUnit, SegmentRun)| -> Result<Vec<Finished>, String> {
+        let label = || {
+            if a.segments > 1 {
+                format!(
+                    "{} ({} sweep, segment {})",
+                    a.netlist.display(),
+                    u.direction.as_str(),
+                    u.segment
+                )
+            } else {
+                format!("{} ({} sweep)", a.netlist.display(), u.direction.as_str())
+            }
+        };
+        let (mut sys, probes) = setup(a).map_err(|e| format!("{}: {e}", label()))?;
+        let mut out = Vec::new();
+        sweep_segment(&mut sys, &probes, &o, plan, &mut |index, p, next| {
+            let r = row(p);
             if let Some(j) = &journal {
-                let mut w = j.lock().expect("journal lock");
-                w.write_record(row(p))
-                    .and_then(|_| Ok(w.flush()?))
-                    .map_err(|e| SimError::Analysis(format!("cannot write the journal: {e}")))?;
+                j.lock()
+                    .expect("journal lock")
+                    .append(&journal::Entry {
+                        unit: u.number,
+                        index,
+                        row: r.clone(),
+                        start: next.clone(),
+                    })
+                    .map_err(SimError::Analysis)?;
             }
             progress.inc(1);
             if a.verbose {
                 let amps: Vec<String> = p.amplitudes.iter().map(|v| format!("{v:.5e}")).collect();
                 eprintln!(
                     "  {} ω = {:.6e} rad/s: A = [{}], {} periods, |μ|max = {:.4}, {}",
-                    d.as_str(),
+                    u.direction.as_str(),
                     p.omega,
                     amps.join(", "),
                     p.periods,
@@ -185,44 +318,55 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                     }
                 );
             }
+            out.push(Finished {
+                key: (direction_rank(u.direction), index),
+                point: p.clone(),
+                row: r,
+            });
             Ok(())
         })
-        .map_err(|e| format!("{} ({} sweep): {e}", a.netlist.display(), d.as_str()))
+        .map_err(|e| format!("{}: {e}", label()))?;
+        Ok(out)
     };
-    let results: Vec<Result<Vec<ResponsePoint>, String>> = if dirs.len() == 2 {
-        let (u, d) = rayon::join(|| run_dir(Direction::Up), || run_dir(Direction::Down));
-        vec![u, d]
-    } else {
-        vec![run_dir(dirs[0])]
-    };
+    let results: Vec<Result<Vec<Finished>, String>> = plans.par_iter().map(run_unit).collect();
     progress.finish();
-    let mut points = Vec::new();
     let mut errors = Vec::new();
     for r in results {
         match r {
-            Ok(p) => points.extend(p),
+            Ok(p) => done.extend(p),
             Err(e) => errors.push(e),
         }
     }
+    done.sort_by_key(|f| f.key);
     let write_all = |w: &mut dyn Write| -> Result<(), Box<dyn std::error::Error>> {
         let mut c = csv::Writer::from_writer(w);
         c.write_record(header(&probes))?;
-        for p in &points {
-            c.write_record(row(p))?;
+        for f in &done {
+            c.write_record(&f.row)?;
         }
         c.flush()?;
         Ok(())
     };
     match &a.output {
         Some(p) if errors.is_empty() => {
-            let tmp = p.with_extension("csv.tmp");
-            write_all(&mut std::fs::File::create(&tmp)?)?;
-            std::fs::rename(&tmp, p)?;
+            let mut tmp = p.as_os_str().to_owned();
+            tmp.push(".tmp");
+            let tmp = PathBuf::from(tmp);
+            {
+                let mut f = std::fs::File::create(&tmp)
+                    .map_err(|e| format!("cannot create {}: {e}", tmp.display()))?;
+                write_all(&mut f)?;
+                f.sync_all()?;
+            }
+            std::fs::rename(&tmp, p)
+                .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), p.display()))?;
+            drop(journal);
             std::fs::remove_file(journal_path(p)).ok();
         }
         Some(_) => {}
         None => write_all(&mut std::io::stdout().lock())?,
     }
+    let points: Vec<ResponsePoint> = done.into_iter().map(|f| f.point).collect();
     if !a.quiet {
         eprintln!(
             "fresp: {} points in {:.2} s",
@@ -236,12 +380,88 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     }
     if !errors.is_empty() {
         let kept = match &a.output {
-            Some(p) => format!("; the finished points are in {}", journal_path(p).display()),
+            Some(p) => format!(
+                "; the finished points are in {} (rerun with --resume to continue)",
+                journal_path(p).display()
+            ),
             None => String::new(),
         };
         return Err(format!("{}{kept}", errors.join("\n")).into());
     }
     Ok(())
+}
+
+/// Everything that decides the rows of a run, as one line: a journal
+/// written under other settings cannot be resumed.
+fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> String {
+    let grid: Vec<String> = o
+        .omegas
+        .iter()
+        .map(|w| format!("{:016x}", w.to_bits()))
+        .collect();
+    let names: Vec<&str> = probes.iter().map(|p| p.name.as_str()).collect();
+    format!(
+        "source={} omega={} points={} grid={} direction={} steps={} tol={:?} probes={} segments={} overlap={} shard={}",
+        o.source,
+        a.omega.trim(),
+        o.omegas.len(),
+        journal::hash_hex(grid.join(",").as_bytes()),
+        match a.direction {
+            Directions::Up => "up",
+            Directions::Down => "down",
+            Directions::Both => "both",
+        },
+        o.steps,
+        o.tol,
+        names.join(";"),
+        a.segments,
+        a.overlap,
+        a.shard
+    )
+}
+
+/// Reads a CSV row written by [`row`] back into a point.
+fn parse_row(r: &[String], sweep: Direction, n: usize) -> Result<ResponsePoint, String> {
+    if r.len() != 3 + 2 * n + 4 {
+        return Err(format!(
+            "expected {} fields, found {}",
+            3 + 2 * n + 4,
+            r.len()
+        ));
+    }
+    if r[0] != sweep.as_str() {
+        return Err(format!(
+            "sweep '{}' where '{}' was expected",
+            r[0],
+            sweep.as_str()
+        ));
+    }
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("'{s}' is not a number"))
+    };
+    let flag = |s: &str| {
+        s.parse::<bool>()
+            .map_err(|_| format!("'{s}' is not true/false"))
+    };
+    Ok(ResponsePoint {
+        sweep,
+        omega: num(&r[1])?,
+        amplitudes: r[3..3 + n]
+            .iter()
+            .map(|s| num(s))
+            .collect::<Result<_, _>>()?,
+        phases: r[3 + n..3 + 2 * n]
+            .iter()
+            .map(|s| num(s))
+            .collect::<Result<_, _>>()?,
+        stable: flag(&r[3 + 2 * n])?,
+        periodic: flag(&r[4 + 2 * n])?,
+        max_multiplier: num(&r[5 + 2 * n])?,
+        periods: r[6 + 2 * n]
+            .parse()
+            .map_err(|_| format!("'{}' is not a period count", r[6 + 2 * n]))?,
+    })
 }
 
 /// The journal of finished points next to the output file.
