@@ -20,6 +20,7 @@ use crate::netlist::{
 use std::collections::{HashMap, HashSet};
 
 mod devices;
+mod topology;
 use devices::{poly_current, poly_voltage, semiconductor, table};
 
 /// Deepest subcircuit nesting accepted (deeper means runaway recursion).
@@ -1431,6 +1432,7 @@ fn check_structure(c: &Circuit, flat: &[FlatElement]) -> Result<(), NetlistError
             }
         }
     }
+    topology::check_cut_sets(c, flat)?;
     let mut floating = Vec::new();
     for i in 1..=n {
         if c.unknown(i).kind == crate::mna::UnknownKind::Voltage && dc.find(i) != dc.find(0) {

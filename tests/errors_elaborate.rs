@@ -275,9 +275,15 @@ fn node_without_dc_path() {
         "node 'sense' is connected to only one terminal and has no DC path to ground",
         hint,
     );
-    // Current sources do not conduct either.
+    // Current sources do not conduct either: with a capacitor they form a
+    // cut set (tests/errors_cut_sets.rs), reported by name.
     let e = err("t\ni1 0 a 1m\nc1 a 0 1n\n");
-    check(&e, (2, 1, 2), "node 'a' has no DC path to ground", hint);
+    check(
+        &e,
+        (2, 1, 2),
+        "node 'a' is joined to the rest of the circuit only through current sources and capacitors ('i1', 'c1'), a cut set with no DC path: the operating point is undetermined",
+        Some("add a DC path, e.g. a large resistor (1G) from one of these nodes to 0"),
+    );
 }
 
 #[test]
