@@ -1342,6 +1342,8 @@ fn apply_options(
                         "itl4" => o.itl4 = pos(num(v)?)? as usize,
                         "temp" => o.temp = num(v)?,
                         "tnom" => o.tnom = num(v)?,
+                        "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
+                        "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
                         "method" => {
                             let w = match v {
                                 OptionValue::Word(w) => w.as_str(),
@@ -1366,8 +1368,20 @@ fn apply_options(
                         }),
                         other => {
                             let known = [
-                                "reltol", "abstol", "vntol", "chgtol", "trtol", "gmin", "itl1",
-                                "itl2", "itl4", "temp", "tnom", "method",
+                                "reltol",
+                                "abstol",
+                                "vntol",
+                                "chgtol",
+                                "trtol",
+                                "gmin",
+                                "itl1",
+                                "itl2",
+                                "itl4",
+                                "temp",
+                                "tnom",
+                                "method",
+                                "maxmem",
+                                "maxpoints",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

@@ -36,8 +36,39 @@ pub struct SimOptions {
     pub temp: f64,
     /// Nominal (model) temperature, °C (default 27).
     pub tnom: f64,
-    /// Maximum number of accepted time points before the run is refused (0 = no limit).
+    /// Largest number of time points a transient may need: a run whose
+    /// lower bound (TSTOP/TMAX) exceeds it is refused before it starts
+    /// (`.options maxpoints`; 0 = no limit, the default).
     pub max_points: usize,
+    /// Memory, bytes, that results held in memory (the waveforms of
+    /// `resona run --plot`, the sampled orbits of `resona fresp`) may take,
+    /// estimated as points × (vectors + 1) × 8 B; a run whose estimate
+    /// exceeds it is refused up front (`.options maxmem`, default 2 GiB).
+    pub max_memory: u64,
+}
+
+/// Default of [`SimOptions::max_memory`]: 2 GiB.
+pub const DEFAULT_MAX_MEMORY: u64 = 2 << 30;
+
+/// `bytes` for a message: `1.5 GiB`, `12.0 MiB`, `512 B`.
+pub fn format_bytes(bytes: f64) -> String {
+    const UNITS: [&str; 6] = ["KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    if bytes < 1024.0 {
+        return format!("{bytes:.0} B");
+    }
+    let mut v = bytes / 1024.0;
+    let mut unit = UNITS[0];
+    for u in &UNITS[1..] {
+        if v < 1024.0 {
+            break;
+        }
+        v /= 1024.0;
+        unit = u;
+    }
+    if v >= 1024.0 {
+        return format!("{bytes:.3e} B");
+    }
+    format!("{v:.1} {unit}")
 }
 
 impl Default for SimOptions {
@@ -56,6 +87,21 @@ impl Default for SimOptions {
             temp: 27.0,
             tnom: 27.0,
             max_points: 0,
+            max_memory: DEFAULT_MAX_MEMORY,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_are_shown_in_binary_units() {
+        assert_eq!(format_bytes(512.0), "512 B");
+        assert_eq!(format_bytes(1536.0), "1.5 KiB");
+        assert_eq!(format_bytes(DEFAULT_MAX_MEMORY as f64), "2.0 GiB");
+        assert_eq!(format_bytes(8e15), "7.1 PiB");
+        assert_eq!(format_bytes(1e30), "1.000e30 B");
     }
 }

@@ -81,6 +81,10 @@ pub struct FrespArgs {
     /// point M grid points before its first point (computed, not written).
     #[arg(long, default_value_t = 3)]
     pub overlap: usize,
+    /// Memory limit, bytes, for the sampled orbits held while solving, e.g. 4g
+    /// (SPICE suffixes); overrides `.options maxmem` (default 2 GiB).
+    #[arg(long = "max-memory", value_name = "BYTES")]
+    pub max_memory: Option<String>,
     /// Continue an interrupted run from its journal (FILE.partial next to -o FILE).
     #[arg(long)]
     pub resume: bool,
@@ -181,7 +185,27 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         .into_iter()
         .filter(|u| a.shard.owns(u.number))
         .collect();
-    let (_, probes) = setup(a)?;
+    let (sys, probes) = setup(a)?;
+    // Each unit in flight keeps one period of every unknown (steps + 1
+    // samples); refuse a grid of steps that cannot fit.
+    let limit = match &a.max_memory {
+        Some(m) => super::run::parse_bytes(m)?,
+        None => sys.options.max_memory,
+    };
+    let in_flight = rayon::current_num_threads().min(mine.len()).max(1);
+    let bytes = in_flight as f64 * (a.steps as f64 + 1.0) * (sys.size() as f64 + 1.0) * 8.0;
+    if bytes > limit as f64 {
+        return Err(format!(
+            "--steps {}: {in_flight} periodic orbit(s) of {} steps × ({} unknowns + ground) × 8 B = {} would be held in memory, more than the limit of {}; use fewer --steps or raise the limit with .options maxmem / --max-memory",
+            a.steps,
+            a.steps,
+            sys.size(),
+            resona::analysis::format_bytes(bytes),
+            resona::analysis::format_bytes(limit as f64)
+        )
+        .into());
+    }
+    drop(sys);
     let netlist_bytes = std::fs::read(&a.netlist)
         .map_err(|e| format!("cannot read {}: {e}", a.netlist.display()))?;
     let identity = journal::RunIdentity {

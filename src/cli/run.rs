@@ -1,9 +1,10 @@
 //! `resona run`: operating point and transient of a netlist.
 
-use resona::analysis::{System, operating_point, transient};
+use resona::analysis::{System, TransientOptions, format_bytes, operating_point, transient};
 use resona::elaborate::AnalysisRequest;
+use resona::error::SimError;
 use resona::load::load_netlist;
-use resona::output::{CsvSink, OutputVector, resolve_vectors, write_raw};
+use resona::output::{CsvSink, OutputVector, RawFileWriter, resolve_vectors};
 use resona::progress::Progress;
 use std::io::Write;
 use std::path::PathBuf;
@@ -26,6 +27,11 @@ pub struct RunArgs {
     /// After the transient, plot the saved vectors against time (.png or .svg).
     #[arg(long = "plot", value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Memory limit, bytes, for results held in memory (the --plot waveforms),
+    /// e.g. 4g (= 4e9 B, SPICE suffixes); overrides `.options maxmem`
+    /// (default 2 GiB).
+    #[arg(long = "max-memory", value_name = "BYTES")]
+    pub max_memory: Option<String>,
     /// Print nothing but errors on standard error (no progress bar, no summary).
     #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
@@ -61,7 +67,11 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         el.analyses.clone()
     };
-    let mut sys = System::new(el.circuit, el.options)?;
+    let mut options = el.options;
+    if let Some(m) = &a.max_memory {
+        options.max_memory = parse_bytes(m)?;
+    }
+    let mut sys = System::new(el.circuit, options)?;
     let n = sys.size();
     if a.verbose {
         eprintln!("{}: \"{title}\", {n} unknowns", a.netlist.display());
@@ -83,8 +93,23 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             AnalysisRequest::Tran(t) => {
-                let mut raw_rows: Vec<(f64, Vec<f64>)> = Vec::new();
-                let want_raw = a.raw.is_some() || a.plot.is_some();
+                // The plot needs every point in memory: refuse up front when
+                // even the fewest points the run can take would not fit.
+                let limit = sys.options.max_memory;
+                if a.plot.is_some() {
+                    check_plot_memory(t, vectors.len(), limit)
+                        .map_err(|e| format!("{}: {e}", a.netlist.display()))?;
+                }
+                let mut kept = Waveforms::new(vectors.len());
+                let mut raw = match &a.raw {
+                    Some(p) => Some(RawFileWriter::create(
+                        p,
+                        &title,
+                        "Transient Analysis",
+                        &vectors,
+                    )?),
+                    None => None,
+                };
                 let writer: Box<dyn Write> = match &a.output {
                     Some(p) => Box::new(std::io::BufWriter::new(
                         std::fs::File::create(p)
@@ -112,20 +137,31 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                         progress.set_position(pct);
                     }
                     sink.push(time, x)?;
-                    if want_raw {
-                        raw_rows.push((time, vectors.iter().map(|v| v.value(x)).collect()));
+                    if let Some(r) = &mut raw {
+                        r.push(time, x).map_err(SimError::Analysis)?;
+                    }
+                    if a.plot.is_some() {
+                        kept.push(time, x, &vectors);
+                        if kept.bytes() > limit {
+                            return Err(SimError::Analysis(format!(
+                                "at t = {time:e} s: the {} time points kept for --plot take {}, more than the memory limit of {} (.options maxmem / --max-memory); the run takes more, smaller steps than TMAX",
+                                kept.times.len(),
+                                format_bytes(kept.bytes() as f64),
+                                format_bytes(limit as f64)
+                            )));
+                        }
                     }
                     Ok(())
                 });
                 progress.finish();
                 sink.flush()?;
-                if let Some(p) = &a.raw {
-                    write_raw_file(p, &title, &vectors, &raw_rows)?;
+                if let Some(r) = raw {
+                    r.finish()?;
                 }
                 if let Some(p) = &a.plot
-                    && !raw_rows.is_empty()
+                    && !kept.times.is_empty()
                 {
-                    match plot_rows(p, &title, &vectors, &raw_rows) {
+                    match plot_rows(p, &title, &vectors, &kept) {
                         Ok(()) if !a.quiet => eprintln!("plot: wrote {}", p.display()),
                         Ok(()) => {}
                         Err(e) if result.is_ok() => return Err(e),
@@ -159,51 +195,83 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// Plots the transient `rows` (time, values) of `vectors` to `p`.
+/// Time points and vector values kept in memory for the plot, one column
+/// per vector: (vectors + 1) × 8 B per point.
+struct Waveforms {
+    times: Vec<f64>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Waveforms {
+    fn new(vectors: usize) -> Self {
+        Waveforms {
+            times: Vec::new(),
+            columns: vec![Vec::new(); vectors],
+        }
+    }
+
+    fn push(&mut self, t: f64, x: &[f64], vectors: &[OutputVector]) {
+        self.times.push(t);
+        for (c, v) in self.columns.iter_mut().zip(vectors) {
+            c.push(v.value(x));
+        }
+    }
+
+    /// Memory taken by the values, bytes.
+    fn bytes(&self) -> u64 {
+        (self.times.len() * (self.columns.len() + 1) * 8) as u64
+    }
+}
+
+/// Parses a byte count: a number with SPICE suffixes (`4g` = 4e9, `512meg`).
+pub fn parse_bytes(s: &str) -> Result<u64, String> {
+    match resona::netlist::parse_number(s.trim()) {
+        Some(v) if v >= 1.0 && v.is_finite() => Ok(v.min(u64::MAX as f64) as u64),
+        _ => Err(format!(
+            "--max-memory '{s}': expected a positive number of bytes, e.g. 4g (4e9 B) or 512meg"
+        )),
+    }
+}
+
+/// Refuses a transient whose plot would not fit in `limit` bytes: the run
+/// takes at least ⌈(TSTOP − TSTART)/TMAX⌉ + 1 time points, each kept as
+/// (vectors + 1) values of 8 B.
+fn check_plot_memory(t: &TransientOptions, vectors: usize, limit: u64) -> Result<(), String> {
+    let points = ((t.tstop - t.tstart) / t.max_step()).ceil() + 1.0;
+    let bytes = points * (vectors as f64 + 1.0) * 8.0;
+    if bytes > limit as f64 {
+        return Err(format!(
+            "--plot would keep at least {points:.3e} time points × ({vectors} vectors + time) × 8 B = {} in memory ((TSTOP − TSTART)/TMAX with TSTOP = {:e} s, TMAX = {:e} s), more than the limit of {}; raise TMAX, save fewer vectors (.save), drop --plot (the CSV and raw files are streamed to disk), or raise the limit with .options maxmem / --max-memory",
+            format_bytes(bytes),
+            t.tstop,
+            t.max_step(),
+            format_bytes(limit as f64)
+        ));
+    }
+    Ok(())
+}
+
+/// Plots the kept waveforms of `vectors` to `p`.
 fn plot_rows(
     p: &std::path::Path,
     title: &str,
     vectors: &[OutputVector],
-    rows: &[(f64, Vec<f64>)],
+    kept: &Waveforms,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let columns: Vec<Vec<f64>> = (0..vectors.len())
-        .map(|k| rows.iter().map(|r| r.1[k]).collect())
-        .collect();
     let names: Vec<&str> = vectors.iter().map(|v| v.name.as_str()).collect();
     let series: Vec<(&str, &[f64])> = names
         .iter()
-        .zip(&columns)
+        .zip(&kept.columns)
         .map(|(n, c)| (*n, c.as_slice()))
         .collect();
     resona::plot::waveforms(
         p,
         title,
-        &times,
+        &kept.times,
         &series,
         None,
         Some(resona::plot::table::vector_label(&names)),
         &resona::plot::PlotOptions::default(),
-    )?;
-    Ok(())
-}
-
-fn write_raw_file(
-    p: &PathBuf,
-    title: &str,
-    vectors: &[OutputVector],
-    rows: &[(f64, Vec<f64>)],
-) -> Result<(), Box<dyn std::error::Error>> {
-    let f = std::fs::File::create(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
-    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let values: Vec<Vec<f64>> = rows.iter().map(|r| r.1.clone()).collect();
-    write_raw(
-        std::io::BufWriter::new(f),
-        title,
-        "Transient Analysis",
-        vectors,
-        &times,
-        &values,
     )?;
     Ok(())
 }
