@@ -20,6 +20,7 @@ use crate::netlist::{
 use std::collections::{HashMap, HashSet};
 
 mod devices;
+pub mod tolerance;
 use devices::{poly_current, poly_voltage, semiconductor, table};
 
 /// Deepest subcircuit nesting accepted (deeper means runaway recursion).
@@ -78,6 +79,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
     for (k, v) in &eo.param_overrides {
         global.values.insert(k.clone(), *v);
     }
+    tolerance::enter_top();
     global.define_all(&top.params, &top.funcs, None)?;
     let global_nodes: HashSet<String> = top
         .directives
@@ -334,6 +336,10 @@ impl Env for ScopeEnv<'_> {
         self.0.lookup(name)
     }
     fn call(&self, name: &str, args: &[f64]) -> Option<f64> {
+        // Tolerance analysis: sampled values of agauss, gauss, ...
+        if let Some(v) = tolerance::call(name, args) {
+            return Some(v);
+        }
         let (formals, body) = self.0.func(name)?;
         if formals.len() != args.len() {
             return None;
@@ -457,6 +463,7 @@ impl Scope {
                     progressed = true;
                     continue;
                 }
+                tolerance::owner_param(&p.name);
                 match p.value.eval(&ScopeEnv(self, &CallBudget::default())) {
                     Ok(v) if v.is_finite() => {
                         self.values.insert(p.name.clone(), v);
@@ -644,6 +651,7 @@ impl<'a> Flatten<'a, '_> {
                 }
                 // Instance scope: defaults, overridden by instance values (evaluated in the caller's scope).
                 let mut child = scope.child();
+                tolerance::enter_instance(&name);
                 for (k, v) in params {
                     if !def.params.iter().any(|p| &p.name == k) {
                         let names = def.params.iter().map(|p| p.name.as_str());
@@ -671,6 +679,7 @@ impl<'a> Flatten<'a, '_> {
                             )),
                         });
                     }
+                    tolerance::owner_param(k);
                     child.values.insert(k.clone(), scope.eval(v, &el.loc)?);
                 }
                 let mut defaults = Vec::new();
@@ -802,6 +811,7 @@ impl FlatElement<'_> {
         &self.element.loc
     }
     fn eval(&self, e: &Expr) -> Result<f64, NetlistError> {
+        tolerance::owner_element(&self.name);
         self.scope.eval_in(e, self.loc(), Some(&self.name))
     }
     fn node(&self, b: &CircuitBuilder, k: usize) -> usize {
@@ -890,6 +900,7 @@ fn build_device(
                 Some(e) => fe.eval(e)?,
                 None => 1.0,
             };
+            let v = tolerance::passive(fe, v)?;
             Box::new(Resistor::new(
                 name,
                 n0,
@@ -905,17 +916,19 @@ fn build_device(
                 None => 1.0,
             };
             let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
-            Box::new(Capacitor::new(name, n0, n1, fe.eval(value)? * m, ic))
+            let c = tolerance::passive(fe, fe.eval(value)?)?;
+            Box::new(Capacitor::new(name, n0, n1, c * m, ic))
         }
         ElementKind::Inductor { value, ic, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
             let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
+            let l = tolerance::passive(fe, fe.eval(value)?)?;
             Box::new(Inductor::new(
                 name,
                 n0,
                 n1,
                 k,
-                finite_nonzero(fe, fe.eval(value)?, "inductance")?,
+                finite_nonzero(fe, l, "inductance")?,
                 ic,
             ))
         }

@@ -60,6 +60,7 @@ pub mod fourier;
 pub mod fresp;
 pub mod generate;
 pub mod load;
+pub mod mc;
 pub mod mna;
 pub mod netlist;
 pub mod output;

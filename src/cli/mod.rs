@@ -6,6 +6,7 @@ pub mod fourier;
 mod fresp;
 mod generate;
 pub mod hb;
+mod mc;
 mod plot;
 pub mod run;
 
@@ -63,6 +64,12 @@ enum Command {
         after_help = "Example:\n  resona compare netlists/duffing_pair.cir --source VDRV --omega 0.9:2.0:23 --probe 'v(v1),v(v2)' --n 2 --d 0.1 --w0sq 1 --beta 1 --delta 1 --f 0.1 -o cmp.csv --plot cmp.png"
     )]
     Compare(compare::CompareArgs),
+    /// Monte Carlo and worst-case tolerance analysis: resonances, transient
+    /// measures, statistics, histograms and regression bounds.
+    #[command(
+        after_help = "Examples:\n  resona mc netlists/duffing_pair_mc.cir --runs 200 --seed 1 -o mc.csv fresp --source VDRV --omega 800:2200:29 --steps 200 --measure 'f1=res(v(v1),1)' --measure 'fa=antires(v(v1),1)'\n  resona mc rc.cir --runs 500 --seed 7 --tol R=1%,C=5% --assert 'tau in [0.9m, 1.1m]' run --measure 'tau=when(v(out),0.6321,rise)'\n  resona mc divider.cir --worst-case --tol R=1% run --measure 'vout=at(v(out),1m)'\n  resona mc rc.cir --runs 500 --seed 7 --sample 42 --tol R=1% run --measure 'tau=when(v(out),0.6321,rise)'\n  resona mc rc.cir --runs 10000 --seed 7 --shard 3/16 --resume -o part3.csv --tol R=1% run --measure 'v=max(v(out))'\n\nExit codes: 0 success, 1 an error (bad input, or some units failed: their rows hold the error), 3 an --assert bound violated."
+    )]
+    Mc(mc::McArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -76,5 +83,6 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Hb(a) => hb::run(&a),
         Command::Fourier(a) => fourier::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Mc(a) => mc::run(&a),
     }
 }

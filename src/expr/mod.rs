@@ -20,6 +20,7 @@ mod func;
 mod number;
 mod parse;
 mod program;
+pub mod tolerance;
 
 use std::collections::HashSet;
 use std::fmt;

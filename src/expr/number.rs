@@ -4,7 +4,7 @@
 //! digit), an optional engineering suffix and then any run of ASCII letters, which is ignored
 //! (`10kOhm` = 1e4, `1V` = 1). Suffixes, case-insensitive: `f` 1e-15, `p` 1e-12, `n` 1e-9,
 //! `u` 1e-6, `m` 1e-3, `k` 1e3, `meg` 1e6, `g` 1e9, `t` 1e12, `mil` 25.4e-6; `meg` and `mil`
-//! are recognised before `m`. An `e` that does not start a valid exponent makes the text
+//! are recognised before `m`; `%` (nothing after it) is 1e-2, so `5%` = 0.05. An `e` that does not start a valid exponent makes the text
 //! malformed (`1e`, `2eV`), as it would otherwise be read as a unit.
 
 /// The result of scanning a number at some position.
@@ -85,7 +85,14 @@ pub(crate) fn scan_number(b: &[u8]) -> Scan {
     // Power-of-ten suffixes shift the decimal exponent, so `96.4n` is the double nearest
     // to 96.4e-9 (no extra rounding from a multiplication).
     let three = (lower(0), lower(1), lower(2));
-    let (power, factor) = if three == (Some(b'm'), Some(b'e'), Some(b'g')) {
+    let (power, factor) = if rest.first() == Some(&b'%') {
+        // A percentage (PSpice `DEV=1%`): nothing may follow it.
+        end += 1;
+        if end < b.len() && b[end].is_ascii_alphanumeric() {
+            return Scan::Malformed(end + 1);
+        }
+        (-2, 1.0)
+    } else if three == (Some(b'm'), Some(b'e'), Some(b'g')) {
         end += 3;
         (6, 1.0)
     } else if three == (Some(b'm'), Some(b'i'), Some(b'l')) {
@@ -183,6 +190,9 @@ mod tests {
             ("-5", -5.0),
             ("+5", 5.0),
             ("15.00E-12", 15e-12),
+            ("1%", 0.01),
+            ("2.5%", 0.025),
+            ("1e1%", 0.1),
         ];
         for (s, v) in cases {
             let got = parse_number(s);
@@ -198,6 +208,7 @@ mod tests {
     fn rejects() {
         for s in [
             "", "e5", "1e", "1E+", "abc", ".", "-", "1.2.3", "1k5", "inf", "nan", "1 2", "2eV",
+            "1%k", "%",
         ] {
             assert_eq!(parse_number(s), None, "{s:?}");
         }
