@@ -393,3 +393,72 @@ fn assert_exit_codes_and_missing_measures() {
     let o = rc_campaign(&tmp("bad.csv"), &["--assert", "nope in [1, 2]"]);
     assert_eq!(o.status.code(), Some(1));
 }
+
+/// Samples whose elaboration fails (a square root of a negative value) keep their row with
+/// the error; the others are computed, and the exit code is 1.
+#[test]
+fn failed_samples_are_recorded_and_the_campaign_goes_on() {
+    let out = tmp("failed.csv");
+    let o = out.display().to_string();
+    let r = run(&[
+        "mc",
+        &data("mc_fail.cir"),
+        "--runs",
+        "12",
+        "--seed",
+        "4",
+        "-o",
+        &o,
+        "-q",
+        "run",
+        "--measure",
+        "top=max(v(out))",
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("failed"));
+    let (h, rows) = table(&out);
+    assert_eq!(rows.len(), 12);
+    let e = col(&h, "error");
+    let failed = rows.iter().filter(|r| !r[e].is_empty()).count();
+    // unif(1, 2) is negative with probability 1/4; the seed is fixed, so which samples fail
+    // is too (here some, not all).
+    assert!(failed > 0 && failed < 12, "{failed} of 12 failed");
+    for r in rows.iter().filter(|r| r[e].is_empty()) {
+        assert!(!r[col(&h, "top")].is_empty());
+    }
+}
+
+/// Histograms: one file per measure, PNG and SVG.
+#[test]
+fn histogram_plots() {
+    let png = tmp("hist.png");
+    let out = tmp("hist.csv");
+    let r = rc_campaign(&out, &["--plot", &png.display().to_string()]);
+    assert!(r.status.success());
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 5000);
+    let svg = tmp("hist.svg");
+    let rc = data("mc_rc.cir");
+    let s = svg.display().to_string();
+    let r = run(&[
+        "mc",
+        &rc,
+        "--runs",
+        "30",
+        "--tol",
+        "R=1%,C=5%",
+        "--plot",
+        &s,
+        "-q",
+        "run",
+        "--measure",
+        TAU,
+        "--measure",
+        "top=max(v(out))",
+    ]);
+    assert!(r.status.success());
+    for name in ["hist_tau.svg", "hist_top.svg"] {
+        let t = std::fs::read_to_string(svg.with_file_name(name)).unwrap();
+        assert!(t.starts_with("<svg"), "{name}");
+    }
+}
