@@ -296,7 +296,7 @@ fn model_tolerance(
             continue;
         };
         let rel = fe.eval(v)?;
-        if !(rel >= 0.0) {
+        if rel.is_nan() || rel < 0.0 {
             return Err(fe.err(format!(
                 "{} of model used by '{}' must be ≥ 0, got {rel}",
                 what.to_ascii_uppercase(),

@@ -76,7 +76,7 @@ impl Plan {
                     HashMap::from([(keys[u - 1].clone(), 1.0)])
                 } else {
                     let j = (u - m - 1) / 2;
-                    let toward_max = (u - m - 1) % 2 == 0;
+                    let toward_max = (u - m - 1).is_multiple_of(2);
                     let base = first[0].measures[j];
                     keys.iter()
                         .enumerate()
