@@ -103,8 +103,9 @@ impl Measure {
     }
 }
 
-/// Splits at top-level commas (not inside parentheses).
-fn split_args(s: &str) -> Vec<String> {
+/// Splits at top-level commas (not inside parentheses); `None` if the parentheses do not
+/// balance.
+fn split_args(s: &str) -> Option<Vec<String>> {
     let mut out = Vec::new();
     let mut depth = 0i32;
     let mut cur = String::new();
@@ -116,6 +117,9 @@ fn split_args(s: &str) -> Vec<String> {
             }
             ')' => {
                 depth -= 1;
+                if depth < 0 {
+                    return None;
+                }
                 cur.push(c)
             }
             ',' if depth == 0 => out.push(std::mem::take(&mut cur).trim().to_string()),
@@ -123,7 +127,7 @@ fn split_args(s: &str) -> Vec<String> {
         }
     }
     out.push(cur.trim().to_string());
-    out
+    (depth == 0).then_some(out)
 }
 
 /// Parses `NAME=FUNC(VECTOR, ARGS…)` (see the module documentation).
@@ -148,7 +152,8 @@ pub fn parse_measure(text: &str) -> Result<Measure, String> {
         return Err(bad("missing ')' at the end"));
     }
     let func = rhs[..open].trim().to_string();
-    let args = split_args(&rhs[open + 1..rhs.len() - 1]);
+    let args =
+        split_args(&rhs[open + 1..rhs.len() - 1]).ok_or_else(|| bad("unbalanced parentheses"))?;
     if args.iter().any(|a| a.is_empty()) {
         return Err(bad("empty argument"));
     }
