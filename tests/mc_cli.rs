@@ -210,7 +210,7 @@ fn sample_rerun_shards_and_same_seed() {
 /// resumed run computes only the missing samples.
 #[test]
 fn resume_after_kill() {
-    let rc = data("mc_rc.cir");
+    let rc = data("mc_rc_slow.cir");
     let full = tmp("resume_full.csv");
     let part = tmp("resume_part.csv");
     let args = |o: &Path| -> Vec<String> {
@@ -218,7 +218,7 @@ fn resume_after_kill() {
             "mc",
             &rc,
             "--runs",
-            "300",
+            "150",
             "--seed",
             "9",
             "--tol",
@@ -256,7 +256,7 @@ fn resume_after_kill() {
         eprintln!("run finished before it was killed");
     } else {
         let done = std::fs::read_to_string(&journal).unwrap().lines().count() - 2;
-        assert!(done < 300, "killed after {done} samples");
+        assert!(done < 150, "killed after {done} samples");
         let mut a = args(&part);
         a.insert(2, "--resume".into());
         let o = bin().args(&a[..]).output();
