@@ -6,8 +6,10 @@ pub mod fourier;
 mod fresp;
 mod generate;
 pub mod hb;
+mod merge;
 mod plot;
 pub mod run;
+mod slurm;
 
 use clap::{Parser, Subcommand};
 
@@ -63,6 +65,14 @@ enum Command {
         after_help = "Example:\n  resona compare netlists/duffing_pair.cir --source VDRV --omega 0.9:2.0:23 --probe 'v(v1),v(v2)' --n 2 --d 0.1 --w0sq 1 --beta 1 --delta 1 --f 0.1 -o cmp.csv --plot cmp.png"
     )]
     Compare(compare::CompareArgs),
+    /// Merge shard result files (`--shard I/N`) into the file one machine writes.
+    #[command(
+        after_help = "Examples:\n  resona merge -o fresp.csv shard-1.csv shard-2.csv shard-3.csv\n  resona merge -o mc.csv campaign/shards/"
+    )]
+    Merge(merge::MergeArgs),
+    /// Run a sharded campaign on a Slurm cluster: submit, status, resume, merge.
+    #[command(subcommand)]
+    Slurm(slurm::SlurmWhat),
 }
 
 /// Runs the chosen subcommand.
@@ -76,5 +86,7 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Hb(a) => hb::run(&a),
         Command::Fourier(a) => fourier::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Merge(a) => merge::run(&a),
+        Command::Slurm(w) => slurm::run(&w),
     }
 }
