@@ -6,7 +6,7 @@
 //! |---|---|
 //! | `campaign.json` | the command, shard count, binary, working directory, sbatch options and every submission (job id, script, shards) |
 //! | `jobs/array-K.sbatch` | the K-th array script submitted (1-based) |
-//! | `shards/shard-I.csv` | shard I's result, written atomically by `resona … --shard I/N -o …` |
+//! | `shards/shard-I.csv` | shard I's result, written atomically by `resona SUB --shard I/N -o … ARGS…` |
 //! | `status/shard-I.exit` | shard I's exit code, written (atomically) when its command ends |
 //! | `logs/shard-I.log` | shard I's standard output and error; `logs/slurm-J_T.out` Slurm's own |
 //!
@@ -298,12 +298,22 @@ fn render_script(c: &Campaign, shards: &[usize]) -> String {
     s.push_str(&format!("cd {} || exit 1\n", q(&c.workdir)));
     s.push_str("export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}\n");
     s.push_str("rm -f \"$DIR/status/shard-$SHARD.exit\"\n");
+    // --shard and -o go right after the subcommand's name, before its arguments: a command with
+    // a nested subcommand of its own (`mc … fresp …`) reads them as its own options there.
     let cmd: Vec<String> = c.command.iter().map(|a| shell_quote(a)).collect();
-    s.push_str(&format!(
-        "{} {} --shard \"$SHARD/$N\" -o \"$DIR/shards/shard-$SHARD.csv\" >\"$DIR/logs/shard-$SHARD.log\" 2>&1\n",
-        q(&c.binary),
-        cmd.join(" ")
-    ));
+    let (sub, rest) = cmd
+        .split_first()
+        .map_or(("", &[][..]), |(s, r)| (s.as_str(), r));
+    let mut line = format!(
+        "{} {sub} --shard \"$SHARD/$N\" -o \"$DIR/shards/shard-$SHARD.csv\"",
+        q(&c.binary)
+    );
+    for a in rest {
+        line.push(' ');
+        line.push_str(a);
+    }
+    s.push_str(&line);
+    s.push_str(" >\"$DIR/logs/shard-$SHARD.log\" 2>&1\n");
     s.push_str("rc=$?\n");
     s.push_str(
         "echo \"$rc\" >\"$DIR/status/shard-$SHARD.exit.tmp\" && mv -f \"$DIR/status/shard-$SHARD.exit.tmp\" \"$DIR/status/shard-$SHARD.exit\"\n",
@@ -530,7 +540,7 @@ mod tests {
         assert!(a.contains("SHARD=$(( 4 + SLURM_ARRAY_TASK_ID ))\nN=7\nDIR='/scratch/c 1'\n"));
         assert!(a.contains("module load gcc\ncd /home/u/runs || exit 1\n"));
         assert!(a.contains(
-            "/opt/resona/bin/resona fresp 'a b.cir' --omega 1:2:5 --shard \"$SHARD/$N\" -o \"$DIR/shards/shard-$SHARD.csv\""
+            "/opt/resona/bin/resona fresp --shard \"$SHARD/$N\" -o \"$DIR/shards/shard-$SHARD.csv\" 'a b.cir' --omega 1:2:5 >"
         ));
         let b = c.script(&[2, 7]);
         assert!(

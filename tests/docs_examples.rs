@@ -30,6 +30,12 @@ fn every_subcommand_help_has_an_example() {
         &["hb"],
         &["fourier"],
         &["plot"],
+        &["merge"],
+        &["slurm"],
+        &["slurm", "submit"],
+        &["slurm", "status"],
+        &["slurm", "resume"],
+        &["slurm", "merge"],
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_resona"))
             .args(sub)

@@ -71,7 +71,10 @@ enum Command {
     )]
     Merge(merge::MergeArgs),
     /// Run a sharded campaign on a Slurm cluster: submit, status, resume, merge.
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  resona slurm submit --shards 8 --time 00:10:00 --dir run1 -- fresp netlists/duffing_pair.cir --source VDRV --omega 500:2800:96 --segments 4 --probe 'v(v1)'\n  resona slurm status run1 --wait\n  resona slurm merge run1 -o fresp.csv"
+    )]
     Slurm(slurm::SlurmWhat),
 }
 

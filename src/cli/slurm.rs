@@ -217,7 +217,10 @@ fn submit_shards(
     t: &TaskArgs,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let jobs = c.dir.join("jobs");
-    for (n, chunk) in split_arrays(shards, c.max_array_size).into_iter().enumerate() {
+    for (n, chunk) in split_arrays(shards, c.max_array_size)
+        .into_iter()
+        .enumerate()
+    {
         let k = c.submissions.len() + 1 + if t.dry_run { n } else { 0 };
         let script = jobs.join(format!("array-{k}.sbatch"));
         write_atomic(&script, c.script(&chunk).as_bytes())
