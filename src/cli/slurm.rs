@@ -371,14 +371,26 @@ fn status(a: &StatusArgs) -> Result<(), Box<dyn std::error::Error>> {
     let c = Campaign::load(&a.dir)?;
     let started = Instant::now();
     let poll = Duration::from_secs_f64(a.poll.max(0.1));
+    // A busy controller can fail a query now and then; waiting tolerates a few in a row.
+    const QUERY_RETRIES: usize = 5;
+    let mut failed_queries = 0;
     loop {
         let q = match queue() {
-            Ok(q) => Some(q),
+            Ok(q) => {
+                failed_queries = 0;
+                Some(q)
+            }
             Err(e) if !a.wait => {
                 eprintln!("slurm: warning: {e}; states from the result files only");
                 None
             }
-            Err(e) => return Err(e.into()),
+            Err(e) if failed_queries + 1 < QUERY_RETRIES => {
+                failed_queries += 1;
+                eprintln!("slurm: warning: {e}; retrying");
+                std::thread::sleep(poll);
+                continue;
+            }
+            Err(e) => return Err(format!("{e} ({QUERY_RETRIES} times in a row)").into()),
         };
         let st = shard_states(&c, q.as_ref());
         let n = Counts::of(&st);
