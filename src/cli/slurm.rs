@@ -15,6 +15,8 @@ use std::time::{Duration, Instant};
 const DEFAULT_DIR: &str = "resona-campaign";
 
 /// `resona slurm` subcommands.
+// Parsed once per run; boxing the large variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(clap::Subcommand, Debug)]
 pub enum SlurmWhat {
     /// Write the array script(s) of a campaign and submit them with sbatch.
