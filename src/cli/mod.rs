@@ -6,6 +6,7 @@ pub mod fourier;
 mod fresp;
 mod generate;
 pub mod hb;
+mod mc;
 mod merge;
 mod plot;
 pub mod run;
@@ -76,6 +77,12 @@ enum Command {
         after_help = "Examples:\n  resona slurm submit --shards 8 --time 00:10:00 --dir run1 -- fresp netlists/duffing_pair.cir --source VDRV --omega 500:2800:96 --segments 4 --probe 'v(v1)'\n  resona slurm status run1 --wait\n  resona slurm merge run1 -o fresp.csv"
     )]
     Slurm(slurm::SlurmWhat),
+    /// Monte Carlo and worst-case tolerance analysis: resonances, transient
+    /// measures, statistics, histograms and regression bounds.
+    #[command(
+        after_help = "Examples:\n  resona mc netlists/duffing_pair_mc.cir --runs 200 --seed 1 -o mc.csv fresp --source VDRV --omega 800:2200:29 --steps 200 --measure 'f1=res(v(v1),1)' --measure 'fa=antires(v(v1),1)'\n  resona mc rc.cir --runs 500 --seed 7 --tol R=1%,C=5% --assert 'tau in [0.9m, 1.1m]' run --measure 'tau=when(v(out),0.6321,rise)'\n  resona mc divider.cir --worst-case --tol R=1% run --measure 'vout=at(v(out),1m)'\n  resona mc rc.cir --runs 500 --seed 7 --sample 42 --tol R=1% run --measure 'tau=when(v(out),0.6321,rise)'\n  resona mc rc.cir --runs 10000 --seed 7 --shard 3/16 --resume -o part3.csv --tol R=1% run --measure 'v=max(v(out))'\n\nExit codes: 0 success, 1 an error (bad input, or some units failed: their rows hold the error), 3 an --assert bound violated."
+    )]
+    Mc(mc::McArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -91,5 +98,6 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Compare(a) => compare::run(&a),
         Command::Merge(a) => merge::run(&a),
         Command::Slurm(w) => slurm::run(&w),
+        Command::Mc(a) => mc::run(&a),
     }
 }
