@@ -277,3 +277,70 @@ fn submit_without_sbatch_is_a_clear_error() {
     }
     std::fs::remove_dir_all(&work).ok();
 }
+
+/// A Monte Carlo campaign (20 samples, 7 per task → 3 shards): the options go before `mc`'s
+/// nested analysis, and the merged file equals the single-machine run's.
+#[test]
+fn monte_carlo_campaign_matches_single_run() {
+    if !cluster() {
+        return;
+    }
+    let work = std::env::temp_dir().join(format!("resona-slurm-mc-{}", std::process::id()));
+    std::fs::remove_dir_all(&work).ok();
+    std::fs::create_dir_all(&work).unwrap();
+    let dir = work.join("campaign");
+    let d = dir.to_str().unwrap();
+    let mc = [
+        "mc",
+        "tests/data/mc_rc.cir",
+        "--runs",
+        "20",
+        "--seed",
+        "7",
+        "--tol",
+        "R=1%,C=5%",
+        "run",
+        "--measure",
+        "tau=when(v(out),0.6321,rise)",
+    ];
+    let single = work.join("single.csv");
+    let mut args = vec!["mc", "-o", single.to_str().unwrap()];
+    args.extend(&mc[1..]);
+    ok(&resona(&args));
+    let mut args = vec![
+        "slurm",
+        "submit",
+        "--points-per-task",
+        "7",
+        "--dir",
+        d,
+        "--",
+    ];
+    args.extend(mc);
+    ok(&resona(&args));
+    assert_eq!(submissions(&dir), vec![vec![1, 2, 3]]);
+    let out = ok(&resona(&[
+        "slurm",
+        "status",
+        d,
+        "--wait",
+        "--timeout",
+        "40",
+        "--poll",
+        "0.3",
+    ]));
+    assert!(out.contains("3 shards: done 3"), "{out}");
+    let merged = work.join("merged.csv");
+    ok(&resona(&[
+        "slurm",
+        "merge",
+        d,
+        "-o",
+        merged.to_str().unwrap(),
+    ]));
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&single).unwrap()
+    );
+    std::fs::remove_dir_all(&work).ok();
+}
