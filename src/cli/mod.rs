@@ -7,8 +7,10 @@ mod fresp;
 mod generate;
 pub mod hb;
 mod mc;
+mod merge;
 mod plot;
 pub mod run;
+mod slurm;
 
 use clap::{Parser, Subcommand};
 
@@ -64,6 +66,17 @@ enum Command {
         after_help = "Example:\n  resona compare netlists/duffing_pair.cir --source VDRV --omega 0.9:2.0:23 --probe 'v(v1),v(v2)' --n 2 --d 0.1 --w0sq 1 --beta 1 --delta 1 --f 0.1 -o cmp.csv --plot cmp.png"
     )]
     Compare(compare::CompareArgs),
+    /// Merge shard result files (`--shard I/N`) into the file one machine writes.
+    #[command(
+        after_help = "Examples:\n  resona merge -o fresp.csv shard-1.csv shard-2.csv shard-3.csv\n  resona merge -o mc.csv campaign/shards/"
+    )]
+    Merge(merge::MergeArgs),
+    /// Run a sharded campaign on a Slurm cluster: submit, status, resume, merge.
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  resona slurm submit --shards 8 --time 00:10:00 --dir run1 -- fresp netlists/duffing_pair.cir --source VDRV --omega 500:2800:96 --segments 4 --probe 'v(v1)'\n  resona slurm status run1 --wait\n  resona slurm merge run1 -o fresp.csv"
+    )]
+    Slurm(slurm::SlurmWhat),
     /// Monte Carlo and worst-case tolerance analysis: resonances, transient
     /// measures, statistics, histograms and regression bounds.
     #[command(
@@ -83,6 +96,8 @@ pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Hb(a) => hb::run(&a),
         Command::Fourier(a) => fourier::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Merge(a) => merge::run(&a),
+        Command::Slurm(w) => slurm::run(&w),
         Command::Mc(a) => mc::run(&a),
     }
 }
