@@ -3,9 +3,43 @@
 //! The period map takes the device state at t = 0 (capacitor charges,
 //! inductor fluxes) through one drive period with fixed steps (h = T/N: the
 //! map is then smooth in its argument) to the state at t = T. Shooting-Newton
-//! solves P(q) = q with the monodromy matrix ∂P/∂q from finite differences;
-//! its eigenvalues are the Floquet multipliers, and the orbit is stable when
-//! they all lie inside the unit circle. When Newton does not converge the
+//! solves P(q) = q, each Newton step solving (I − M)Δq = P(q) − q with M the
+//! monodromy matrix ∂P/∂q. Its eigenvalues are the Floquet multipliers, and
+//! the orbit is stable when they all lie inside the unit circle.
+//!
+//! Two ways to solve the Newton equation, chosen by the number m of charges:
+//!
+//! - **dense** (m ≤ [`PssOptions::dense_shooting_states`]): M column by column
+//!   from forward differences, one period per charge; every multiplier is
+//!   reported.
+//! - **matrix-free** (larger m, Telichevesky–Kundert–White style): restarted
+//!   GMRES on (I − M)Δq = r, where each product M·v is one period integrated
+//!   from the perturbed state q + εv (a directional finite difference). A
+//!   Newton step then costs as many periods as GMRES iterations — a few tens
+//!   for a lightly damped chain of hundreds of charges — instead of m. The
+//!   directional difference is used rather than the exact sensitivity
+//!   recursion through the stored step Jacobians because the device layer
+//!   exposes the states only through the stamp, not their partial derivatives
+//!   with respect to the history; the difference reuses the transient engine
+//!   unchanged and is exact for linear charges. GMRES is right-preconditioned
+//!   by a dense secant model B ≈ I − M kept from one solve to the next on the
+//!   same thread: after each solve B is corrected to be exact on the Krylov
+//!   directions just explored, so along a frequency sweep (where M changes
+//!   little between neighbouring points) later solves need a few iterations
+//!   instead of tens. The model only affects the iteration count: GMRES
+//!   always applies the true I − M. The Floquet multipliers reported are the
+//!   Ritz values of M on the space spanned by every direction the solve's
+//!   GMRES iterations applied M to (Rayleigh–Ritz with those products, no
+//!   extra periods; the products come from successive Newton iterates, so
+//!   they are estimates at the orbit to the size of the last Newton steps).
+//!   They are the multipliers that space resolved, not all m — few when the
+//!   preconditioner made GMRES converge in a few iterations; the real
+//!   multiplier that crosses +1 at a fold is excited by the continuation
+//!   error and resolved first. When
+//!   the guess was already periodic a 12-step Arnoldi run on M gives the
+//!   dominant multipliers.
+//!
+//! When Newton does not converge the
 //! analysis falls back to integrating period after period until every
 //! charge repeats to within tol of its own oscillation amplitude; if that fails too the response is flagged as
 //! not periodic (quasi-periodic or chaotic), never reported as a periodic
@@ -28,9 +62,17 @@ pub struct PssOptions {
     pub tol: f64,
     /// Shooting-Newton iteration limit (default 12).
     pub max_newton: usize,
-    /// Largest state dimension solved by shooting; larger circuits go
-    /// straight to period-by-period integration (default 400).
+    /// Largest state dimension solved by shooting (dense or matrix-free);
+    /// larger circuits go straight to period-by-period integration (default
+    /// 1 000 000).
     pub max_shooting_states: usize,
+    /// Largest number of charges for which the monodromy matrix is formed
+    /// densely (one period per charge); above it Newton's equation is solved
+    /// matrix-free by GMRES (default 16).
+    pub dense_shooting_states: usize,
+    /// GMRES restart length of the matrix-free method (default 100); at most
+    /// 3 restarts per Newton step.
+    pub gmres_restart: usize,
     /// Period limit of the fallback integration (default 3000).
     pub max_periods: usize,
 }
@@ -43,7 +85,9 @@ impl PssOptions {
             steps: 1000,
             tol: 1e-9,
             max_newton: 12,
-            max_shooting_states: 400,
+            max_shooting_states: 1_000_000,
+            dense_shooting_states: 16,
+            gmres_restart: 100,
             max_periods: 3000,
         }
     }
@@ -60,7 +104,9 @@ pub struct PeriodicOrbit {
     pub times: Vec<f64>,
     /// Solutions at those time points.
     pub samples: Vec<Vec<f64>>,
-    /// Floquet multipliers (empty when the orbit came from the fallback).
+    /// Floquet multipliers: all of them with the dense method, the dominant
+    /// ones resolved by the Krylov space with the matrix-free method, none
+    /// when the orbit came from the fallback.
     pub floquet: Vec<Complex<f64>>,
     /// Largest |multiplier| (NaN when not computed).
     pub max_multiplier: f64,
@@ -72,7 +118,8 @@ pub struct PeriodicOrbit {
     pub newton_iterations: usize,
     /// Drive periods integrated in total.
     pub periods: usize,
-    /// "shooting" or "integration".
+    /// "shooting" (dense monodromy), "matrix-free shooting" (GMRES) or
+    /// "integration".
     pub method: &'static str,
     /// Final periodicity residual: max over charges of |q(T) − q(0)| / amplitude.
     pub residual: f64,
@@ -234,7 +281,141 @@ fn solve(
 
     // Shooting-Newton.
     let mut newton_iterations = 0;
-    if m > 0 && m <= o.max_shooting_states {
+    if m > o.dense_shooting_states && m <= o.max_shooting_states {
+        // Matrix-free: Newton–GMRES in charges weighted by their amplitudes
+        // (the weights of the periodicity residual), so that the 2-norm GMRES
+        // minimises matches the residual tested; right-preconditioned by the
+        // secant model of I − M this thread has built so far.
+        let mut model = SECANT_MODEL
+            .with(|c| c.borrow_mut().take())
+            .filter(|s| s.weights.len() == m)
+            .unwrap_or_else(|| SecantModel::identity(m));
+        let mut base = one_period(sys, o, &x0, &s0, true)?;
+        periods += 1;
+        let mut res = residual(&base.state_end, &s0);
+        let mut failed = false;
+        // Every (z, (I − M)z) of this solve, in the weights of the last step,
+        // for the Floquet estimate.
+        let mut explored: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut explored_weights: Vec<f64> = Vec::new();
+        for _ in 0..o.max_newton {
+            if res <= o.tol {
+                break;
+            }
+            newton_iterations += 1;
+            let weights = charge_weights(&base.state_end, &charges, &amplitude);
+            model.rescale(&weights);
+            let b: Vec<f64> = charges
+                .iter()
+                .zip(&weights)
+                .map(|(&k, w)| (base.state_end[k] - s0[k]) / w)
+                .collect();
+            // Inexact Newton: ask GMRES for a reduction that would bring the
+            // residual to half the tolerance if the map were linear.
+            let rtol = (0.5 * o.tol / res).clamp(1e-8, 1e-2);
+            let restart = o.gmres_restart.clamp(1, m);
+            let lu = model.b.clone().lu();
+            let precondition = |v: &[f64]| -> Vec<f64> {
+                lu.solve(&DVector::from_column_slice(v))
+                    .map(|z| z.as_slice().to_vec())
+                    .unwrap_or_else(|| v.to_vec())
+            };
+            let mut pairs: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+            let sol = {
+                let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
+                let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
+                    let z = precondition(v);
+                    let y = one_minus_monodromy_times(
+                        sys, o, x_ref, s_ref, end_ref, &charges, &weights, &z,
+                    )?;
+                    pairs.push((z, y.clone()));
+                    Ok(y)
+                };
+                gmres(&mut apply, &b, rtol, restart, 3 * restart)?
+            };
+            periods += sol.matvecs;
+            if sol.rel_residual > rtol.max(1e-3) {
+                // The model did not help (or was stale): start afresh next time.
+                failed = true;
+            }
+            model.update(&pairs);
+            // Re-express the earlier pairs in this step's weights (D'⁻¹D).
+            for (z, y) in explored.iter_mut() {
+                for i in 0..m {
+                    let ratio = explored_weights[i] / weights[i];
+                    z[i] *= ratio;
+                    y[i] *= ratio;
+                }
+            }
+            explored_weights = weights.clone();
+            explored.extend(pairs);
+            let dz = precondition(&sol.x);
+            let delta: Vec<f64> = dz.iter().zip(&weights).map(|(y, w)| y * w).collect();
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            for _ in 0..6 {
+                let mut sn = s0.clone();
+                for (i, &k) in charges.iter().enumerate() {
+                    sn[k] += lambda * delta[i];
+                }
+                let pr = one_period(sys, o, &base.x_end, &sn, true)?;
+                periods += 1;
+                let rn = residual(&pr.state_end, &sn);
+                if rn < res || rn <= o.tol {
+                    x0 = base.x_end.clone();
+                    s0 = sn;
+                    base = pr;
+                    res = rn;
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                failed = true;
+                break;
+            }
+        }
+        let mut floquet = Vec::new();
+        if res <= o.tol {
+            if explored.is_empty() {
+                // Periodic from the start and nothing known of M: a short
+                // Arnoldi run for the dominant multipliers.
+                let weights = charge_weights(&base.state_end, &charges, &amplitude);
+                let k = m.min(12);
+                let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
+                let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
+                    one_minus_monodromy_times(sys, o, x_ref, s_ref, end_ref, &charges, &weights, v)
+                };
+                let h = arnoldi(&mut apply, &start_vector(m), k)?;
+                periods += h.ncols();
+                floquet = ritz_multipliers(&h);
+            } else {
+                floquet = ritz_from_pairs(&explored);
+            }
+        }
+        if failed {
+            model = SecantModel::identity(m);
+        }
+        SECANT_MODEL.with(|c| *c.borrow_mut() = Some(model));
+        if res <= o.tol {
+            let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            return Ok(PeriodicOrbit {
+                x0: base.x_end.clone(),
+                state0: s0,
+                times: base.times,
+                samples: base.samples,
+                floquet,
+                max_multiplier: max_mu,
+                periodic: true,
+                stable: max_mu < 1.0,
+                newton_iterations,
+                periods,
+                method: "matrix-free shooting",
+                residual: res,
+            });
+        }
+    } else if m > 0 && m <= o.max_shooting_states {
         let mut base = one_period(sys, o, &x0, &s0, true)?;
         periods += 1;
         let mut res = residual(&base.state_end, &s0);
@@ -246,7 +427,15 @@ fn solve(
                 break;
             }
             newton_iterations += 1;
-            let jac = monodromy(sys, o, &x0, &s0, &base.state_end, &charges, qmax(&s0))?;
+            let jac = monodromy(
+                sys,
+                o,
+                &x0,
+                &s0,
+                &base.state_end,
+                &charges,
+                qmax(&s0).max(qmax(&base.state_end)),
+            )?;
             periods += m;
             let mut a = jac.clone();
             for i in 0..m {
@@ -289,7 +478,15 @@ fn solve(
                     // Periodic from the start (the guess was the orbit): one
                     // Jacobian for the multipliers.
                     periods += m;
-                    monodromy(sys, o, &x0, &s0, &base.state_end, &charges, qmax(&s0))?
+                    monodromy(
+                        sys,
+                        o,
+                        &x0,
+                        &s0,
+                        &base.state_end,
+                        &charges,
+                        qmax(&s0).max(qmax(&base.state_end)),
+                    )?
                 }
             };
             let floquet: Vec<Complex<f64>> = phi.complex_eigenvalues().iter().copied().collect();
@@ -338,5 +535,386 @@ fn solve(
         periods,
         method: "integration",
         residual: res,
+    })
+}
+
+thread_local! {
+    /// The secant model of I − M left by the last matrix-free solve on this
+    /// thread (a frequency sweep runs one direction per thread, so the model
+    /// follows the sweep from one frequency to the next).
+    static SECANT_MODEL: std::cell::RefCell<Option<SecantModel>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// A dense approximation B of I − M in weighted charges, exact on every
+/// direction the last Krylov space explored (a multi-secant update), used
+/// as a right preconditioner of the next GMRES solve. Only the speed of
+/// GMRES depends on it: the operator GMRES solves with is always the true
+/// I − M, so a stale model (another frequency, even another circuit of the
+/// same size) costs iterations, never accuracy.
+struct SecantModel {
+    /// The charge weights B is expressed in.
+    weights: Vec<f64>,
+    /// The m×m model of I − M.
+    b: DMatrix<f64>,
+    /// Secant updates applied since it was the identity.
+    updates: usize,
+}
+
+impl SecantModel {
+    fn identity(m: usize) -> Self {
+        SecantModel {
+            weights: vec![1.0; m],
+            b: DMatrix::identity(m, m),
+            updates: 0,
+        }
+    }
+
+    /// Re-expresses B in new weights: B' = D'⁻¹ D B D⁻¹ D'.
+    fn rescale(&mut self, w: &[f64]) {
+        let m = w.len();
+        for i in 0..m {
+            let ri = self.weights[i] / w[i];
+            for j in 0..m {
+                let rj = w[j] / self.weights[j];
+                self.b[(i, j)] *= ri * rj;
+            }
+        }
+        self.weights.copy_from_slice(w);
+    }
+
+    /// B ← B + (Y − B·Z)·Z⁺ for the pairs (z, y = (I − M)·z): afterwards
+    /// B·z = y on their span.
+    fn update(&mut self, pairs: &[(Vec<f64>, Vec<f64>)]) {
+        if pairs.is_empty() {
+            return;
+        }
+        let m = self.b.nrows();
+        let k = pairs.len();
+        let z = DMatrix::from_fn(m, k, |i, j| pairs[j].0[i]);
+        let y = DMatrix::from_fn(m, k, |i, j| pairs[j].1[i]);
+        let svd = z.clone().svd(true, true);
+        let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
+        let Ok(zp) = svd.pseudo_inverse(1e-10 * smax) else {
+            return;
+        };
+        let corr = (y - &self.b * &z) * zp;
+        if corr.iter().all(|v| v.is_finite()) {
+            self.b += corr;
+            self.updates += 1;
+        }
+    }
+}
+
+/// Ritz values of M on the span of the z of `pairs` (z, y = (I − M)·z), by
+/// Rayleigh–Ritz: with Z = UΣVᵀ (rank r), M·U = (Z − Y)·V·Σ⁻¹, so
+/// H = Uᵀ(Z − Y)VΣ⁻¹ and its eigenvalues are the Ritz values.
+fn ritz_from_pairs(pairs: &[(Vec<f64>, Vec<f64>)]) -> Vec<Complex<f64>> {
+    if pairs.is_empty() {
+        return Vec::new();
+    }
+    let m = pairs[0].0.len();
+    let k = pairs.len();
+    let z = DMatrix::from_fn(m, k, |i, j| pairs[j].0[i]);
+    let y = DMatrix::from_fn(m, k, |i, j| pairs[j].1[i]);
+    let svd = z.clone().svd(true, true);
+    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
+        return Vec::new();
+    };
+    let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
+    let r = svd
+        .singular_values
+        .iter()
+        .filter(|s| **s > 1e-8 * smax)
+        .count();
+    if r == 0 {
+        return Vec::new();
+    }
+    let ur = u.columns(0, r);
+    let mut vs = vt.rows(0, r).transpose();
+    for j in 0..r {
+        let sj = svd.singular_values[j];
+        vs.column_mut(j).iter_mut().for_each(|x| *x /= sj);
+    }
+    let h = ur.transpose() * (&z - &y) * vs;
+    if !h.iter().all(|v| v.is_finite()) {
+        return Vec::new();
+    }
+    h.complex_eigenvalues().iter().copied().collect()
+}
+
+/// The weight of each charge in the periodicity residual: its oscillation
+/// amplitude, at least 1e-9 of the largest one.
+fn charge_weights(
+    end: &[f64],
+    charges: &[usize],
+    amplitude: &dyn Fn(&[f64], usize) -> f64,
+) -> Vec<f64> {
+    let big = charges
+        .iter()
+        .map(|&k| amplitude(end, k))
+        .fold(0.0, f64::max)
+        .max(1e-30);
+    charges
+        .iter()
+        .map(|&k| amplitude(end, k).max(1e-9 * big))
+        .collect()
+}
+
+/// (I − M)·v in weighted charges (charge i = weights\[i\]·v\[i\]), with M·v
+/// from one period integrated from the perturbed state: a directional
+/// forward difference, the largest charge perturbation 1e-6 of the largest
+/// weight.
+#[allow(clippy::too_many_arguments)]
+fn one_minus_monodromy_times(
+    sys: &mut System,
+    o: &PssOptions,
+    x0: &[f64],
+    s0: &[f64],
+    base_end: &[f64],
+    charges: &[usize],
+    weights: &[f64],
+    v: &[f64],
+) -> Result<Vec<f64>, SimError> {
+    let wmax = weights.iter().copied().fold(0.0, f64::max);
+    let dmax = v
+        .iter()
+        .zip(weights)
+        .map(|(a, w)| (a * w).abs())
+        .fold(0.0, f64::max);
+    if dmax == 0.0 {
+        return Ok(vec![0.0; v.len()]);
+    }
+    let eps = 1e-6 * wmax / dmax;
+    let mut sp = s0.to_vec();
+    for (i, &k) in charges.iter().enumerate() {
+        sp[k] += eps * weights[i] * v[i];
+    }
+    let pr = one_period(sys, o, x0, &sp, false)?;
+    Ok(charges
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| v[i] - (pr.state_end[k] - base_end[k]) / (eps * weights[i]))
+        .collect())
+}
+
+/// A fixed start vector for Arnoldi runs (deterministic, exciting every
+/// component): unit norm, entries of alternating sign and varying size.
+fn start_vector(m: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..m)
+        .map(|i| {
+            let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+            s * (1.0 + 0.5 * ((i as f64) * 0.7548776662).fract())
+        })
+        .collect();
+    let n = norm(&v);
+    v.iter_mut().for_each(|z| *z /= n);
+    v
+}
+
+/// Multipliers μ = 1 − θ from the Ritz values θ of I − M (the eigenvalues
+/// of the Arnoldi Hessenberg matrix `h`).
+fn ritz_multipliers(h: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    if h.nrows() == 0 {
+        return Vec::new();
+    }
+    h.complex_eigenvalues()
+        .iter()
+        .map(|th| Complex::new(1.0 - th.re, -th.im))
+        .collect()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The Linear operator of a Krylov method: v ↦ A·v.
+type Operator<'a> = dyn FnMut(&[f64]) -> Result<Vec<f64>, SimError> + 'a;
+
+/// Orthogonalises `w` against `basis` (modified Gram–Schmidt, two passes),
+/// returning the projections.
+fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>]) -> Vec<f64> {
+    let mut h = vec![0.0; basis.len()];
+    for _ in 0..2 {
+        for (i, b) in basis.iter().enumerate() {
+            let c = dot(w, b);
+            h[i] += c;
+            for (x, y) in w.iter_mut().zip(b) {
+                *x -= c * y;
+            }
+        }
+    }
+    h
+}
+
+/// `k` steps of Arnoldi on A from `v0` (unit norm): the square k×k
+/// Hessenberg matrix (smaller on breakdown), whose eigenvalues are the Ritz
+/// values of A.
+fn arnoldi(apply: &mut Operator, v0: &[f64], k: usize) -> Result<DMatrix<f64>, SimError> {
+    let mut basis = vec![v0.to_vec()];
+    let mut h = DMatrix::<f64>::zeros(k + 1, k);
+    let mut done = 0;
+    for j in 0..k {
+        let mut w = apply(&basis[j])?;
+        let proj = orthogonalise(&mut w, &basis);
+        for (i, c) in proj.iter().enumerate() {
+            h[(i, j)] = *c;
+        }
+        let hn = norm(&w);
+        h[(j + 1, j)] = hn;
+        done = j + 1;
+        if hn <= 1e-14 * proj.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1e-300) {
+            break;
+        }
+        w.iter_mut().for_each(|z| *z /= hn);
+        basis.push(w);
+    }
+    Ok(h.view((0, 0), (done, done)).into_owned())
+}
+
+/// What one GMRES solve produced.
+struct GmresOutcome {
+    /// The approximate solution.
+    x: Vec<f64>,
+    /// Operator applications used.
+    matvecs: usize,
+    /// ‖b − A·x‖/‖b‖ reached (from the GMRES recurrence).
+    rel_residual: f64,
+}
+
+/// Restarted GMRES for A·x = b from x = 0 (Arnoldi with two-pass modified
+/// Gram–Schmidt, Givens rotations): stops when ‖b − A·x‖ ≤ rtol·‖b‖, on
+/// breakdown (exact solution in the Krylov space), or after `max_matvec`
+/// applications, returning the best iterate in every case.
+fn gmres(
+    apply: &mut Operator,
+    b: &[f64],
+    rtol: f64,
+    restart: usize,
+    max_matvec: usize,
+) -> Result<GmresOutcome, SimError> {
+    let n = b.len();
+    let bnorm = norm(b);
+    let mut x = vec![0.0; n];
+    let mut matvecs = 0;
+    if bnorm == 0.0 || n == 0 {
+        return Ok(GmresOutcome {
+            x,
+            matvecs,
+            rel_residual: 0.0,
+        });
+    }
+    let mut r = b.to_vec();
+    let mut beta = bnorm;
+    let kmax = restart.clamp(1, n);
+    let mut rel_residual = 1.0;
+    loop {
+        let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|z| z / beta).collect()];
+        let mut h = DMatrix::<f64>::zeros(kmax + 1, kmax);
+        // The triangular factor after the rotations, and the rotated βe1.
+        let mut rr = DMatrix::<f64>::zeros(kmax, kmax);
+        let (mut cs, mut sn) = (vec![0.0; kmax], vec![0.0; kmax]);
+        let mut g = vec![0.0; kmax + 1];
+        g[0] = beta;
+        let mut k = 0;
+        let mut breakdown = false;
+        let mut res = beta;
+        while k < kmax && matvecs < max_matvec {
+            let mut w = apply(&basis[k])?;
+            matvecs += 1;
+            let proj = orthogonalise(&mut w, &basis);
+            let hn = norm(&w);
+            let mut col = vec![0.0; k + 2];
+            for (i, c) in proj.iter().enumerate() {
+                h[(i, k)] = *c;
+                col[i] = *c;
+            }
+            h[(k + 1, k)] = hn;
+            col[k + 1] = hn;
+            for i in 0..k {
+                let t = cs[i] * col[i] + sn[i] * col[i + 1];
+                col[i + 1] = -sn[i] * col[i] + cs[i] * col[i + 1];
+                col[i] = t;
+            }
+            let d = col[k].hypot(col[k + 1]);
+            if d == 0.0 {
+                cs[k] = 1.0;
+                sn[k] = 0.0;
+            } else {
+                cs[k] = col[k] / d;
+                sn[k] = col[k + 1] / d;
+            }
+            col[k] = d;
+            for i in 0..=k {
+                rr[(i, k)] = col[i];
+            }
+            g[k + 1] = -sn[k] * g[k];
+            g[k] *= cs[k];
+            res = g[k + 1].abs();
+            k += 1;
+            let scale = proj.iter().map(|c| c.abs()).fold(hn, f64::max).max(1e-300);
+            if hn <= 1e-14 * scale {
+                breakdown = true;
+                break;
+            }
+            w.iter_mut().for_each(|z| *z /= hn);
+            basis.push(w);
+            if res <= rtol * bnorm {
+                break;
+            }
+        }
+        if k == 0 {
+            break;
+        }
+        rel_residual = res / bnorm;
+        // y from the triangular system; skip directions with a zero pivot.
+        let mut y = vec![0.0; k];
+        for i in (0..k).rev() {
+            let mut s = g[i];
+            for j in i + 1..k {
+                s -= rr[(i, j)] * y[j];
+            }
+            y[i] = if rr[(i, i)] != 0.0 {
+                s / rr[(i, i)]
+            } else {
+                0.0
+            };
+        }
+        for (j, yj) in y.iter().enumerate() {
+            for (xi, vi) in x.iter_mut().zip(&basis[j]) {
+                *xi += yj * vi;
+            }
+        }
+        if breakdown || res <= rtol * bnorm || matvecs >= max_matvec {
+            break;
+        }
+        // Residual for the restart from the Arnoldi relation:
+        // r = V_{k+1}(βe1 − H̄y).
+        let mut coef = vec![0.0; k + 1];
+        coef[0] = beta;
+        for i in 0..=k {
+            for j in 0..k {
+                coef[i] -= h[(i, j)] * y[j];
+            }
+        }
+        r = vec![0.0; n];
+        for (i, c) in coef.iter().enumerate() {
+            for (ri, vi) in r.iter_mut().zip(&basis[i]) {
+                *ri += c * vi;
+            }
+        }
+        beta = norm(&r);
+        if beta == 0.0 {
+            break;
+        }
+    }
+    Ok(GmresOutcome {
+        x,
+        matvecs,
+        rel_residual,
     })
 }

@@ -4,7 +4,8 @@
 //! the peak amplitude of the drive-frequency harmonic of `x_i` in the periodic steady state.
 
 use crate::duffing::{
-    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint, sweep,
+    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint,
+    sweep_with_callback,
 };
 use crate::response::{
     ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals,
@@ -110,6 +111,11 @@ pub struct DuffingArgs {
     /// Output CSV file (default: standard output).
     #[arg(short, long)]
     pub output: Option<std::path::PathBuf>,
+    /// Also plot Q1…Qn against ω (PNG or SVG by extension; at most the first
+    /// six oscillators): up and down sweeps told apart, unstable points
+    /// hollow, jumps drawn.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
     /// Print nothing but errors on standard error (no spinner, no summary).
     #[arg(short, long, conflicts_with = "verbose")]
     pub quiet: bool,
@@ -157,17 +163,28 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
             args.direction
         );
     }
+    if let Some(p) = &args.plot {
+        resona::plot::Format::from_path(p)?;
+    }
     let t0 = std::time::Instant::now();
-    // The sweep reports no per-point progress: a spinner shows it is running.
-    let spinner = resona::progress::Progress::spinner("duffing sweep", args.quiet);
-    let pts = sweep(&model, &omegas, dir);
-    spinner.finish();
+    let total = match dir {
+        SweepDirection::Both => 2 * omegas.len(),
+        _ => omegas.len(),
+    };
+    let bar = resona::progress::Progress::new(total as u64, "duffing sweep", args.quiet);
+    let pts = sweep_with_callback(&model, &omegas, dir, &ShootingOptions::default(), &|_| {
+        bar.inc(1)
+    });
+    bar.finish();
     let elapsed = t0.elapsed().as_secs_f64();
     let out: Box<dyn Write> = match &args.output {
         Some(p) => Box::new(std::io::BufWriter::new(std::fs::File::create(p)?)),
         None => Box::new(std::io::BufWriter::new(std::io::stdout())),
     };
     write_csv(out, &pts, args.n)?;
+    if let Some(p) = &args.plot {
+        plot_sweep(p, &model, &pts)?;
+    }
     if args.quiet {
         return Ok(());
     }
@@ -183,6 +200,58 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
         elapsed
     );
     summarize(&model, &pts);
+    Ok(())
+}
+
+/// Plots Q_i against ω for the first (up to six) oscillators, one curve per
+/// oscillator and sweep direction; points without a periodic response are
+/// left out.
+pub fn plot_sweep(
+    path: &std::path::Path,
+    model: &DuffingChain,
+    pts: &[SweepPoint],
+) -> Result<(), Box<dyn std::error::Error>> {
+    use resona::plot::{
+        Direction as PlotDirection, FreqAxis, PlotOptions, ResponseCurve, frequency_response,
+    };
+    let mut curves = Vec::new();
+    for i in 0..model.n.min(6) {
+        for (d, pd) in [
+            (SweepDirection::Up, PlotDirection::Up),
+            (SweepDirection::Down, PlotDirection::Down),
+        ] {
+            let mut v: Vec<&SweepPoint> = pts.iter().filter(|p| p.sweep == d).collect();
+            if v.is_empty() {
+                continue;
+            }
+            v.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+            if d == SweepDirection::Down {
+                v.reverse();
+            }
+            curves.push(ResponseCurve {
+                label: format!("Q{} {}", i + 1, d.as_str()),
+                direction: pd,
+                omega: v.iter().map(|p| p.omega).collect(),
+                amplitude: v
+                    .iter()
+                    .map(|p| if p.periodic { p.q[i] } else { f64::NAN })
+                    .collect(),
+                stable: Some(v.iter().map(|p| p.stable).collect()),
+            });
+        }
+    }
+    let title = format!(
+        "Duffing chain n = {}, d = {}, β = {}, δ = {}, f = {}",
+        model.n, model.d, model.beta, model.delta, model.f
+    );
+    frequency_response(
+        path,
+        &title,
+        &curves,
+        FreqAxis::OmegaRc,
+        Some("Q = A/f (peak amplitude / drive)"),
+        &PlotOptions::default(),
+    )?;
     Ok(())
 }
 

@@ -14,4 +14,6 @@ pub mod sweep;
 pub use integrate::{Trajectory, simulate};
 pub use model::{Coupling, DrivePhase, DuffingChain};
 pub use shooting::{PeriodicOrbit, Shooter, ShootingOptions, periodic_orbit};
-pub use sweep::{SweepDirection, SweepPoint, sweep, sweep_with};
+pub use sweep::{
+    PointCallback, SweepDirection, SweepPoint, sweep, sweep_with, sweep_with_callback,
+};

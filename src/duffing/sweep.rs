@@ -60,6 +60,7 @@ fn run_one(
     omegas: &[f64],
     dir: SweepDirection,
     opts: &ShootingOptions,
+    on_point: &PointCallback<'_>,
 ) -> Vec<SweepPoint> {
     let mut sh = Shooter::new(model, opts.clone());
     let mut z = vec![0.0; model.dim()];
@@ -107,7 +108,7 @@ fn run_one(
             prev = None;
         }
         let q = o.amplitudes.iter().map(|a| a / model.f).collect();
-        out.push(SweepPoint {
+        let point = SweepPoint {
             sweep: dir,
             omega: w,
             q,
@@ -116,10 +117,16 @@ fn run_one(
             periodic: o.periodic,
             floquet_max: o.floquet_max,
             state: o.state,
-        });
+        };
+        on_point(&point);
+        out.push(point);
     }
     out
 }
+
+/// Called after every computed point, from the thread computing its sweep
+/// direction (with `Both` the two directions call it concurrently).
+pub type PointCallback<'a> = dyn Fn(&SweepPoint) + Sync + 'a;
 
 /// Sweep the drive frequency over `omegas` (any order; sorted internally).
 ///
@@ -136,16 +143,28 @@ pub fn sweep_with(
     direction: SweepDirection,
     opts: &ShootingOptions,
 ) -> Vec<SweepPoint> {
+    sweep_with_callback(model, omegas, direction, opts, &|_| {})
+}
+
+/// [`sweep_with`], calling `on_point` after each point (for progress
+/// reporting).
+pub fn sweep_with_callback(
+    model: &DuffingChain,
+    omegas: &[f64],
+    direction: SweepDirection,
+    opts: &ShootingOptions,
+    on_point: &PointCallback<'_>,
+) -> Vec<SweepPoint> {
     let mut up: Vec<f64> = omegas.to_vec();
     up.sort_by(|a, b| a.total_cmp(b));
     let down: Vec<f64> = up.iter().rev().copied().collect();
     match direction {
-        SweepDirection::Up => run_one(model, &up, SweepDirection::Up, opts),
-        SweepDirection::Down => run_one(model, &down, SweepDirection::Down, opts),
+        SweepDirection::Up => run_one(model, &up, SweepDirection::Up, opts, on_point),
+        SweepDirection::Down => run_one(model, &down, SweepDirection::Down, opts, on_point),
         SweepDirection::Both => {
             let (mut a, b) = rayon::join(
-                || run_one(model, &up, SweepDirection::Up, opts),
-                || run_one(model, &down, SweepDirection::Down, opts),
+                || run_one(model, &up, SweepDirection::Up, opts, on_point),
+                || run_one(model, &down, SweepDirection::Down, opts, on_point),
             );
             a.extend(b);
             a

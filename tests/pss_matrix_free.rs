@@ -1,0 +1,172 @@
+//! Matrix-free (Newton–GMRES) shooting: the same orbit as the dense method on
+//! the Duffing pair, and the orbit a long transient settles on for a chain of
+//! ten cells.
+
+use resona::analysis::{
+    PeriodicOrbit, PssOptions, System, TransientOptions, periodic_steady_state, transient,
+};
+use resona::elaborate::{ElaborateOptions, elaborate_with};
+use resona::fourier::fourier_coefficients;
+use resona::generate::{ChainSpec, chain_netlist};
+use resona::load::load_str;
+use std::f64::consts::PI;
+use std::path::Path;
+
+fn amplitude(orbit: &PeriodicOrbit, node: usize, omega: f64) -> f64 {
+    let (t, y) = orbit.waveform(|x| x[node]);
+    fourier_coefficients(&t, &y, omega, 0.0, 1, 1).unwrap()[1].amplitude
+}
+
+/// The pair (β = 1) at ω = 1.3/RC, 400 steps per period: GMRES shooting
+/// (forced by `dense_shooting_states = 0`) against the dense monodromy.
+/// Both converge to periodicity tol = 1e-9 relative to each charge's
+/// amplitude, so the charges at t = 0 agree to a few 1e-9 of the amplitude
+/// (bound 1e-7: the orbit is contracting with |μ| ≈ 0.75, so an error ε in
+/// periodicity moves the orbit by ≲ ε/(1 − |μ|) = 4ε) and V1's amplitude to
+/// 1e-7 relative. The matrix-free multipliers come from the secant model of
+/// M, assembled from the Krylov directions of the Newton steps, i.e. at the
+/// Newton iterates before the last; the dense ones from the monodromy at the
+/// last-but-one iterate. They differ by the change of M between those
+/// iterates (measured 4.5e-4 on the largest modulus); the bound is 3e-3, and
+/// both must call the orbit stable.
+#[test]
+fn gmres_shooting_matches_dense_on_the_pair() {
+    let deck =
+        resona::netlist::parse_file(Path::new("netlists/duffing_pair.cir"), &Default::default())
+            .unwrap();
+    let mut eo = ElaborateOptions::default();
+    eo.param_overrides.insert("wn".into(), 1.3);
+    let el = elaborate_with(&deck, &eo).unwrap();
+    let period = el.params["t"];
+    let v1 = el.circuit.node("v1").unwrap();
+    let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
+    let mut po = PssOptions::new(period);
+    po.steps = 400;
+    let dense = periodic_steady_state(&mut sys, &po, None).unwrap();
+    po.dense_shooting_states = 0;
+    let free = periodic_steady_state(&mut sys, &po, None).unwrap();
+    assert_eq!(dense.method, "shooting");
+    assert_eq!(free.method, "matrix-free shooting");
+    assert!(free.periodic && free.stable, "{free:?}");
+    let omega = 2.0 * PI / period;
+    let (ad, af) = (amplitude(&dense, v1, omega), amplitude(&free, v1, omega));
+    eprintln!(
+        "dense {ad:.10} ({} periods, μmax {:.6}), GMRES {af:.10} ({} periods, μmax {:.6})",
+        dense.periods, dense.max_multiplier, free.periods, free.max_multiplier
+    );
+    assert!((af / ad - 1.0).abs() < 1e-7, "{af} vs {ad}");
+    let qmax = dense
+        .state0
+        .iter()
+        .step_by(2)
+        .fold(0.0f64, |a, q| a.max(q.abs()));
+    for (k, (a, b)) in dense.state0.iter().zip(&free.state0).enumerate().step_by(2) {
+        assert!((a - b).abs() <= 1e-7 * qmax, "charge {k}: {a} vs {b}");
+    }
+    assert_eq!(free.floquet.len(), dense.floquet.len());
+    assert!(dense.stable);
+    assert!((free.max_multiplier - dense.max_multiplier).abs() < 3e-3);
+}
+
+/// A chain of ten cells (d = 0.2, β = 1, δ = 1, f = 0.1, ω·RC = 1.08, 20
+/// charges: above the dense limit, so the matrix-free method is chosen by
+/// size) against 150 periods of plain integration with the same fixed steps
+/// (T/400). d = 0.2 rather than the paper's 0.05 keeps the transient short:
+/// the multipliers have modulus ≈ 0.77, so after 150 periods the start-up is
+/// below 1e-16 relative.
+///
+/// The period map starts every period with one backward-Euler step (the
+/// transient engine's start) while the long transient is trapezoidal
+/// throughout, so the two orbits differ by O(h²): measured 2e-6 (V1) and
+/// 2.2e-5 (V10) at T/200, 6e-7 and 5e-6 at T/400 (a factor ≈ 4 per halving
+/// of h). At T/400 the bound is 1e-5 relative. The matrix-free orbit itself
+/// is checked against the dense method on the same map to 1e-7.
+#[test]
+fn gmres_shooting_matches_long_transient_on_a_chain() {
+    let spec = ChainSpec {
+        n: 10,
+        d: 0.2,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let text = chain_netlist(&spec).unwrap();
+    let el = load_str(&text, "chain10.cir", &[]).unwrap();
+    let period = el.params["t"];
+    let v1 = el.circuit.node("v1").unwrap();
+    let v10 = el.circuit.node("v10").unwrap();
+    let steps = 400;
+    let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
+    let mut po = PssOptions::new(period);
+    po.steps = steps;
+    let orbit = periodic_steady_state(&mut sys, &po, None).unwrap();
+    assert_eq!(orbit.method, "matrix-free shooting");
+    assert!(orbit.periodic && orbit.stable, "{orbit:?}");
+    // The multipliers of cells damped at d = 0.2 have modulus near
+    // exp(−d·T'/2) = 0.56 (T' = 2π/1.08); all inside the unit circle.
+    assert!(
+        orbit.max_multiplier > 0.3 && orbit.max_multiplier < 1.0,
+        "{}",
+        orbit.max_multiplier
+    );
+    let omega = 2.0 * PI / period;
+    let (p1, p10) = (amplitude(&orbit, v1, omega), amplitude(&orbit, v10, omega));
+    let mut pd = po.clone();
+    pd.dense_shooting_states = 1000;
+    let dense = periodic_steady_state(&mut sys, &pd, None).unwrap();
+    assert_eq!(
+        dense.method,
+        "shooting",
+        "{} Newton, {} periods, residual {}, floquet {}",
+        dense.newton_iterations,
+        dense.periods,
+        dense.residual,
+        dense.floquet.len()
+    );
+    let (d1, d10) = (amplitude(&dense, v1, omega), amplitude(&dense, v10, omega));
+    eprintln!(
+        "dense V1 {d1:.9} V10 {d10:.9e} ({} periods, μmax {:.4})",
+        dense.periods, dense.max_multiplier
+    );
+    assert!((p1 / d1 - 1.0).abs() < 1e-7, "V1 {p1} vs dense {d1}");
+    // The Ritz estimate mixes products from the Newton iterates, the first of
+    // which starts from rest, far from the orbit: measured 0.63 against the
+    // dense 0.559. Bound 0.1, and both inside the unit circle.
+    assert!((orbit.max_multiplier - dense.max_multiplier).abs() < 0.1);
+    assert!((p10 / d10 - 1.0).abs() < 1e-7, "V10 {p10} vs dense {d10}");
+
+    sys.options.trtol = 1e12;
+    sys.options.reltol = 1e-6;
+    sys.options.vntol = 1e-9;
+    sys.options.abstol = 1e-14;
+    let h = period / steps as f64;
+    let tr = TransientOptions {
+        tstep: h,
+        tstop: 150.0 * period,
+        tstart: 0.0,
+        tmax: Some(h),
+        uic: false,
+        ic: Vec::new(),
+    };
+    let (mut tt, mut y1, mut y10) = (Vec::new(), Vec::new(), Vec::new());
+    transient(&mut sys, &tr, &mut |time, x| {
+        if time >= 148.0 * period {
+            tt.push(time);
+            y1.push(x[v1]);
+            y10.push(x[v10]);
+        }
+        Ok(())
+    })
+    .unwrap();
+    let t0 = 149.0 * period * (1.0 - 1e-12);
+    let a1 = fourier_coefficients(&tt, &y1, omega, t0, 1, 1).unwrap()[1].amplitude;
+    let a10 = fourier_coefficients(&tt, &y10, omega, t0, 1, 1).unwrap()[1].amplitude;
+    eprintln!(
+        "PSS V1 {p1:.9} V10 {p10:.9e} ({} Newton, {} periods, μmax {:.4}, {} Ritz values); transient V1 {a1:.9} V10 {a10:.9e}",
+        orbit.newton_iterations,
+        orbit.periods,
+        orbit.max_multiplier,
+        orbit.floquet.len()
+    );
+    assert!((p1 / a1 - 1.0).abs() < 1e-5, "V1 {p1} vs {a1}");
+    assert!((p10 / a10 - 1.0).abs() < 1e-5, "V10 {p10} vs {a10}");
+}
