@@ -305,6 +305,10 @@ fn solve(
             newton_iterations += 1;
             let weights = charge_weights(&base.state_end, &charges, &amplitude);
             model.rescale(&weights);
+            if !model.b.iter().all(|x| x.is_finite()) {
+                model = SecantModel::identity(m);
+                model.weights.copy_from_slice(&weights);
+            }
             let b: Vec<f64> = charges
                 .iter()
                 .zip(&weights)
@@ -315,9 +319,11 @@ fn solve(
             let rtol = (0.5 * o.tol / res).clamp(1e-8, 1e-2);
             let restart = o.gmres_restart.clamp(1, m);
             let lu = model.b.clone().lu();
+            // A singular or non-finite model falls back to no preconditioning.
             let precondition = |v: &[f64]| -> Vec<f64> {
                 lu.solve(&DVector::from_column_slice(v))
                     .map(|z| z.as_slice().to_vec())
+                    .filter(|z| z.iter().all(|x| x.is_finite()))
                     .unwrap_or_else(|| v.to_vec())
             };
             let mut pairs: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
