@@ -273,7 +273,9 @@ fn ngspice_one(c: &Chain) -> Option<f64> {
     let dir = std::env::temp_dir().join(format!("bench_fresp_{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
     let path = dir.join("chain60_ng.cir");
-    std::fs::write(&path, &c.text).ok()?;
+    // ngspice 39 knows no `pi` in `.param` expressions.
+    let text = c.text.replace("2*pi", "(2*3.141592653589793)");
+    std::fs::write(&path, text).ok()?;
     let t0 = Instant::now();
     let out = std::process::Command::new("ngspice")
         .arg("-b")
