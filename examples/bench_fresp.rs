@@ -275,6 +275,11 @@ fn ngspice_one(c: &Chain) -> Option<f64> {
     let path = dir.join("chain60_ng.cir");
     // ngspice 39 knows no `pi` in `.param` expressions.
     let text = c.text.replace("2*pi", "(2*3.141592653589793)");
+    // Batch mode runs nothing without an output request.
+    let text = match text.to_lowercase().rfind("\n.end") {
+        Some(i) => format!("{}\n.print tran v(v1) v(v60){}", &text[..i], &text[i..]),
+        None => text,
+    };
     std::fs::write(&path, text).ok()?;
     let t0 = Instant::now();
     let out = std::process::Command::new("ngspice")
