@@ -7,7 +7,9 @@ use std::path::PathBuf;
 #[derive(clap::Subcommand, Debug)]
 pub enum GenWhat {
     /// The chain of n coupled Duffing cells, only cell 1 driven.
-    #[command(after_help = "Example:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir")]
+    #[command(
+        after_help = "Examples:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir\n  resona gen chain --n 10 --d 0.05 --model vendor -o chain10_vendor.cir"
+    )]
     Chain(ChainArgs),
 }
 
@@ -16,6 +18,11 @@ pub enum GenWhat {
 pub enum ModelArg {
     /// Ideal op-amps (VCVS) and behavioural multipliers.
     Ideal,
+    /// Resona's TL082-like/AD633-like models (`.include models/*.lib`), ±15 V.
+    Behavioral,
+    /// The vendors' TL082/AD633 macromodels (`.include TL082.mod`, `AD633.sub`;
+    /// run with `-I DIR` or `RESONA_VENDOR_MODELS`), ±15 V.
+    Vendor,
 }
 
 /// Arguments of `resona gen chain`.
@@ -71,6 +78,8 @@ pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
                 steps: a.steps,
                 model: match a.model {
                     ModelArg::Ideal => ChainModel::Ideal,
+                    ModelArg::Behavioral => ChainModel::Behavioral,
+                    ModelArg::Vendor => ChainModel::Vendor,
                 },
                 ..ChainSpec::default()
             };
