@@ -7,7 +7,7 @@ use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
 use crate::error::SimError;
 use crate::mna::{
-    LinearSolver, MatrixPattern, PatternBuilder, SolverError, SparseLuSolver, Stamp, UnknownKind,
+    LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, SolverError, Stamp, UnknownKind,
 };
 
 /// Conductance (S) that holds a `.ic` node during the operating point.
@@ -96,7 +96,7 @@ impl System {
             binder.state_count()
         };
         let pattern = pb.finish();
-        let solver = SparseLuSolver::new(&pattern)
+        let solver = RefactorLu::new(&pattern)
             .map_err(|e| SimError::Circuit(format!("cannot analyse the MNA matrix: {e}")))?;
         let mut kinds = vec![UnknownKind::Voltage];
         kinds.extend(circuit.unknowns().iter().map(|u| u.kind));

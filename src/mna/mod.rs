@@ -8,9 +8,11 @@
 //! through it, and out of its negative terminal (SPICE convention).
 
 mod pattern;
+mod refactor_lu;
 mod solver;
 
 pub use pattern::{MatrixPattern, PatternBuilder, Slot};
+pub use refactor_lu::RefactorLu;
 pub use solver::{LinearSolver, SolverError, SparseLuSolver};
 
 /// Whether an unknown is a node voltage (V) or a branch current (A).

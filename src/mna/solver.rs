@@ -88,7 +88,7 @@ use faer::reborrow::Reborrow;
 /// Sets `residual` to r = b − A·x for the CSC matrix (`cp`, `ri`, `values`)
 /// and the solution `x`; returns whether any row's residual exceeds 64 ε of
 /// its scale |b| + |A|·|x| (`scale` is scratch).
-fn refine_residual(
+pub(super) fn refine_residual(
     (cp, ri, values): (&[usize], &[usize], &[f64]),
     b: &[f64],
     x: &[f64],
