@@ -4,7 +4,10 @@
 //! structure of L and U (as KLU's `klu_refactor` does).
 //!
 //! Factors P·A·Q = L·U with L unit lower triangular. The column order Q is
-//! COLAMD's (faer), computed once per pattern. A full factorisation chooses
+//! the approximate minimum degree order of A + Aᵀ (faer's AMD), computed once
+//! per pattern: it keeps fill low when most pivots stay on the diagonal, as
+//! they do in MNA matrices (COLAMD, which orders for any row pivots, gave
+//! 7× the fill on the vendor-model chain). A full factorisation chooses
 //! each pivot by the threshold rule of KLU: the diagonal entry when its
 //! magnitude is at least [`PIVOT_THRESHOLD`] times the column's largest
 //! candidate, the largest candidate otherwise. A refactorisation does no
@@ -17,10 +20,15 @@ use super::MatrixPattern;
 use super::solver::{LinearSolver, SolverError};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
-use faer::sparse::linalg::colamd;
+use faer::sparse::linalg::amd;
 
-/// Diagonal preference of the full factorisation (KLU's default `tol`).
-pub const PIVOT_THRESHOLD: f64 = 1e-3;
+/// Diagonal preference of the full factorisation. KLU's default is 1e-3;
+/// on the vendor-model chain (conductances from 1e-12 to 1e6 S, gains of
+/// 1e6) that moves two thirds of the pivots off the diagonal and fills L·U
+/// with 4× the entries of 1e-9 (48,800 against 13,200 at n = 10); iterative
+/// refinement in [`LinearSolver::solve`] recovers the accuracy small pivots
+/// cost (waveforms agree to 3e-12 V with either threshold).
+pub const PIVOT_THRESHOLD: f64 = 1e-9;
 /// A refactorisation pivot below this fraction of its column's largest
 /// sub-diagonal magnitude triggers a new pivot search.
 pub const REFACTOR_THRESHOLD: f64 = 1e-8;
@@ -73,7 +81,7 @@ pub struct RefactorLu {
 }
 
 impl RefactorLu {
-    /// Orders the pattern's columns (COLAMD); the first [`LinearSolver::factor`]
+    /// Orders the pattern's columns (AMD on A + Aᵀ); the first [`LinearSolver::factor`]
     /// then chooses the pivots.
     pub fn new(pattern: &MatrixPattern) -> Result<Self, SolverError> {
         let n = pattern.size();
@@ -85,13 +93,13 @@ impl RefactorLu {
             let mut perm = vec![0usize; n];
             let mut perm_inv = vec![0usize; n];
             let sym = SymbolicSparseColMatRef::new_checked(n, n, &a_ptr, None, &a_idx);
-            let mut mem = MemBuffer::try_new(colamd::order_scratch::<usize>(n, n, nnz))
+            let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(n, nnz))
                 .map_err(|e| SolverError::Analysis(format!("{e:?}")))?;
-            colamd::order(
+            amd::order(
                 &mut perm,
                 &mut perm_inv,
                 sym,
-                colamd::Control::default(),
+                amd::Control::default(),
                 MemStack::new(&mut mem),
             )
             .map_err(|e| SolverError::Analysis(format!("{e:?}")))?;
