@@ -30,7 +30,25 @@ wrdata duffing_pair_vendor.full.txt v(v1) v(v2)
 .end
 CTRL
 
-for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor; do
+# chain10_vendor.cir is `resona gen chain --n 10 --d 0.05 --model vendor
+# --periods 0` with the tolerances tightened (reltol=1e-6 vntol=1e-9), its
+# .save line removed (so `print all` lists every node) and a .control block
+# that prints the operating point (made here):
+"$root/target/release/resona" gen chain --n 10 --d 0.05 --model vendor --periods 0 2>/dev/null \
+    | sed '/^\.end$/d; /^\.save/d; s/^\.options reltol=1e-4 abstol=1e-6 pivrel=1e-6$/.options reltol=1e-6 vntol=1e-9 abstol=1e-6 pivrel=1e-6/' \
+    > "$here/chain10_vendor.cir" || true
+if [ -s "$here/chain10_vendor.cir" ]; then
+cat >> "$here/chain10_vendor.cir" <<'CTRL'
+.control
+set numdgt=15
+op
+print all > chain10_vendor.op.txt
+.endc
+.end
+CTRL
+fi
+
+for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor chain10_vendor; do
     cp "$here/$case.cir" "$work/"
     # ngspice -b exits with 1 after a .control run ("no simulations run"); the
     # data files are checked for below instead.
@@ -38,6 +56,7 @@ for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor; do
 done
 cp "$work"/tl082_inverting.op.txt "$work"/tl082_inverting.tran.txt "$here/"
 cp "$work"/ad633_squarer.op.txt "$work"/ad633_squarer.tran.txt "$work"/ad633_dc.txt "$here/"
+cp "$work"/chain10_vendor.op.txt "$here/"
 # T = 2 pi R C / 1.08 with R = 10k, C = 96.4n
 awk 'NR == 1 || $1 >= 90 * 6.283185307179586 * 9.64e-4 / 1.08 - 1e-9' \
     "$work/duffing_pair_vendor.full.txt" > "$here/duffing_pair_vendor.tran.txt"

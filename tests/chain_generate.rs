@@ -1,0 +1,215 @@
+//! `resona gen chain` with real op-amp and multiplier models.
+//!
+//! - The generated n = 2 chains are the shipped pair netlists
+//!   (`netlists/duffing_pair_tl082.cir`, `duffing_pair_vendor.cir`): same
+//!   operating point and the same short transient, to round-off.
+//! - The n = 10 vendor-model chain's operating point against ngspice 39
+//!   (tests/data/ngspice/chain10_vendor.cir, made by regenerate.sh there):
+//!   every node voltage to 1e-6 relative, plus 2 nV for nodes at 0 V (both
+//!   runs use reltol = 1e-6 and vntol = 1e-9, so each answer is only that
+//!   accurate).
+//! - The vendor pair at TMAX = T/400 at ω·RC = 1.75 and 2.1 (where ngspice 39
+//!   stops with "timestep too small") completes, with the drive-frequency
+//!   amplitude of V1 consistent with the T/100 run.
+
+use resona::analysis::{System, TransientOptions, operating_point, transient};
+use resona::elaborate::Elaborated;
+use resona::fourier::fourier_amplitude;
+use resona::generate::{ChainModel, ChainSpec, chain_netlist};
+use resona::load::{load_netlist, load_str};
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn vendor_dir() -> PathBuf {
+    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("../shared/vendor-models"));
+    assert!(
+        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
+        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS",
+        dir.display()
+    );
+    dir
+}
+
+fn includes() -> Vec<PathBuf> {
+    vec![root().join("netlists"), vendor_dir()]
+}
+
+fn generated(spec: &ChainSpec) -> Elaborated {
+    let text = chain_netlist(spec).unwrap();
+    load_str(&text, "generated.cir", &includes()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn shipped(name: &str) -> Elaborated {
+    load_netlist(&root().join("netlists").join(name), &includes()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Operating point and a 3-period transient (TMAX = T/100) of `el`:
+/// (node names with voltages at the operating point, v1 and v2 samples).
+type Run = (Vec<(String, f64)>, Vec<(f64, f64, f64)>);
+
+fn run(el: Elaborated, period: f64) -> Run {
+    let c = el.circuit;
+    let names: Vec<(String, usize)> = c
+        .node_names()
+        .map(|n| (n.to_string(), c.node(n).unwrap()))
+        .collect();
+    let (i1, i2) = (c.node("v1").unwrap(), c.node("v2").unwrap());
+    let mut sys = System::new(c, el.options).unwrap();
+    let op = operating_point(&mut sys, None).unwrap_or_else(|e| panic!("{e}"));
+    let volts = names.iter().map(|(n, i)| (n.clone(), op.x[*i])).collect();
+    let mut opts = TransientOptions::new(period / 100.0, 3.0 * period);
+    opts.tmax = Some(period / 100.0);
+    let mut w = Vec::new();
+    transient(&mut sys, &opts, &mut |t, x| {
+        w.push((t, x[i1], x[i2]));
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    (volts, w)
+}
+
+const RC: f64 = 10e3 * 96.4e-9;
+
+fn period(wn: f64) -> f64 {
+    std::f64::consts::TAU * RC / wn
+}
+
+fn assert_same(a: &Run, b: &Run, what: &str) {
+    // Same circuit, same element order: the numbers agree to round-off
+    // (1e-9 V allows for the last bits of parameter arithmetic such as
+    // R/0.1 against 100k).
+    assert_eq!(a.0.len(), b.0.len(), "{what}: node count");
+    let bmap: std::collections::HashMap<_, _> = b.0.iter().cloned().collect();
+    for (n, v) in &a.0 {
+        let w = bmap
+            .get(n)
+            .unwrap_or_else(|| panic!("{what}: node {n} missing"));
+        assert!(
+            (v - w).abs() <= 1e-9 * (1.0 + v.abs()),
+            "{what}: v({n}) {v} vs {w}"
+        );
+    }
+    assert_eq!(a.1.len(), b.1.len(), "{what}: time points");
+    for (p, q) in a.1.iter().zip(&b.1) {
+        assert!(
+            (p.0 - q.0).abs() <= 1e-15 && (p.1 - q.1).abs() <= 1e-9 && (p.2 - q.2).abs() <= 1e-9,
+            "{what}: at t = {} generated ({}, {}) vs shipped ({}, {})",
+            p.0,
+            p.1,
+            p.2,
+            q.1,
+            q.2
+        );
+    }
+}
+
+#[test]
+fn generated_behavioural_pair_is_the_shipped_pair() {
+    let spec = ChainSpec {
+        n: 2,
+        model: ChainModel::Behavioral,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let t = period(1.08);
+    let a = run(generated(&spec), t);
+    let b = run(shipped("duffing_pair_tl082.cir"), t);
+    assert_same(&a, &b, "behavioural pair");
+}
+
+#[test]
+fn generated_vendor_pair_is_the_shipped_pair() {
+    let spec = ChainSpec {
+        n: 2,
+        model: ChainModel::Vendor,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let t = period(1.08);
+    let a = run(generated(&spec), t);
+    let b = run(shipped("duffing_pair_vendor.cir"), t);
+    assert_same(&a, &b, "vendor pair");
+}
+
+#[test]
+fn chain10_vendor_operating_point_matches_ngspice() {
+    let dir = root().join("tests/data/ngspice");
+    let el = load_netlist(&dir.join("chain10_vendor.cir"), &[vendor_dir()])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let golden: Vec<(String, f64)> = std::fs::read_to_string(dir.join("chain10_vendor.op.txt"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| {
+            let (k, v) = l.split_once(" = ")?;
+            Some((k.trim().to_string(), v.trim().parse().ok()?))
+        })
+        .collect();
+    let mut sys = System::new(el.circuit, el.options).unwrap();
+    let op = operating_point(&mut sys, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut n = 0;
+    for (name, v) in &golden {
+        if name.contains('#') || name.contains('$') {
+            continue; // branch currents
+        }
+        let i = sys
+            .circuit()
+            .node(name)
+            .unwrap_or_else(|| panic!("ngspice node '{name}' not in Resona's circuit"));
+        let err = (op.x[i] - v).abs();
+        let tol = 1e-6 * v.abs() + 2e-9;
+        assert!(
+            err <= tol,
+            "v({name}): Resona {:.12e}, ngspice {v:.12e}, error {err:.3e} > {tol:.3e}",
+            op.x[i]
+        );
+        n += 1;
+    }
+    assert!(n > 1000, "only {n} node voltages compared");
+}
+
+/// V1 of the vendor pair at ω·RC = `wn`: 12 periods from the operating point
+/// at TMAX = T/`steps`; amplitude at ω over the last 4.
+fn vendor_pair_amplitude(wn: f64, steps: usize) -> f64 {
+    let spec = ChainSpec {
+        n: 2,
+        model: ChainModel::Vendor,
+        omega: wn,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let el = generated(&spec);
+    let i1 = el.circuit.node("v1").unwrap();
+    let mut sys = System::new(el.circuit, el.options).unwrap();
+    let t = period(wn);
+    let periods = 12;
+    let mut opts = TransientOptions::new(t / steps as f64, periods as f64 * t);
+    opts.tmax = Some(t / steps as f64);
+    let (mut ts, mut vs) = (Vec::new(), Vec::new());
+    transient(&mut sys, &opts, &mut |tt, x| {
+        ts.push(tt);
+        vs.push(x[i1]);
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("ω·RC = {wn}, T/{steps}: {e}"));
+    let w = std::f64::consts::TAU / t;
+    fourier_amplitude(&ts, &vs, w, (periods - 4) as f64 * t, 4, 1).unwrap()
+}
+
+#[test]
+fn vendor_pair_at_t_over_400_completes_where_ngspice_stops() {
+    for wn in [1.75, 2.1] {
+        let fine = vendor_pair_amplitude(wn, 400);
+        let coarse = vendor_pair_amplitude(wn, 100);
+        let rel = (fine - coarse).abs() / fine;
+        eprintln!("ω·RC = {wn}: A1 = {fine:.6} V at T/400, {coarse:.6} V at T/100 ({rel:.2e})");
+        // Both runs start from the same operating point and follow the same
+        // transient; trapezoidal phase error at T/100 is (ωh)²/12 ≈ 3e-4 per
+        // radian, which moves the amplitude off resonance by well under 1 %.
+        assert!(fine > 0.0 && rel < 0.01, "ω·RC = {wn}: {fine} vs {coarse}");
+    }
+}
