@@ -121,7 +121,7 @@ pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
     let _ = writeln!(o, ".param R={} C={} RC_T={{R*C}}", s.r, s.c);
     let _ = writeln!(
         o,
-        ".param F={} WN={} W={{WN/(R*C)}} T={{2*pi/W}}",
+        ".param F={} WN={} W={{WN/(R*C)}} T={{6.283185307179586/W}}",
         s.f, s.omega
     );
     let _ = writeln!(
@@ -135,7 +135,7 @@ pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
         s.w0sq, s.delta, s.w0sq, s.delta
     );
     o.push_str(CELL_IDEAL);
-    let _ = writeln!(o, "VDRV drive 0 SIN(0 {{F}} {{W/(2*pi)}})");
+    let _ = writeln!(o, "VDRV drive 0 SIN(0 {{F}} {{W/6.283185307179586}})");
     for i in 1..=s.n {
         let left = if i == 1 {
             "0".to_string()
