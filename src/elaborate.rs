@@ -5,7 +5,7 @@
 //! numbered, devices built, and the structure checked before anything is
 //! solved.
 
-use crate::analysis::{Method, SimOptions, TransientOptions};
+use crate::analysis::{Method, SimOptions, SolverKind, TransientOptions};
 use crate::circuit::{Circuit, CircuitBuilder, edit_distance, is_ground};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
@@ -1375,6 +1375,22 @@ fn apply_options(
                                 }
                             };
                         }
+                        "solver" => {
+                            let w = match v {
+                                OptionValue::Word(w) => w.as_str(),
+                                _ => "",
+                            };
+                            o.solver = match w {
+                                "refactor" => SolverKind::Refactor,
+                                "faer" => SolverKind::Faer,
+                                other => {
+                                    return Err(NetlistError::new(
+                                        loc.clone(),
+                                        format!("unknown solver '{other}' (use refactor or faer)"),
+                                    ));
+                                }
+                            };
+                        }
                         other if IGNORED_OPTIONS.contains(&other) => warnings.push(Warning {
                             loc: loc.clone(),
                             message: format!("option '{other}' has no effect in Resona; ignored"),
@@ -1395,6 +1411,7 @@ fn apply_options(
                                 "method",
                                 "maxmem",
                                 "maxpoints",
+                                "solver",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

@@ -8,7 +8,7 @@ mod system;
 mod tran;
 
 pub use op::{OperatingPoint, operating_point};
-pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, format_bytes};
+pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};
 pub use pss::{PeriodicOrbit, PssOptions, periodic_steady_state};
 pub use system::{NewtonFailure, NewtonParams, Stats, System};
 pub use tran::{

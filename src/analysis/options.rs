@@ -9,6 +9,17 @@ pub enum Method {
     Gear2,
 }
 
+/// The sparse LU behind every Newton iteration (`.options solver=`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverKind {
+    /// Pivot-reusing left-looking LU (AMD order from faer, KLU-style
+    /// refactorisation on the stored pivot sequence); the default.
+    Refactor,
+    /// faer's sparse LU: symbolic analysis once, partial pivoting at every
+    /// numeric factorisation (slower, the reference).
+    Faer,
+}
+
 /// Tolerances and limits, as SPICE's `.options`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimOptions {
@@ -45,6 +56,8 @@ pub struct SimOptions {
     /// estimated as points × (vectors + 1) × 8 B; a run whose estimate
     /// exceeds it is refused up front (`.options maxmem`, default 2 GiB).
     pub max_memory: u64,
+    /// Sparse LU used for the MNA matrix (default [`SolverKind::Refactor`]).
+    pub solver: SolverKind,
 }
 
 /// Default of [`SimOptions::max_memory`]: 2 GiB.
@@ -88,6 +101,7 @@ impl Default for SimOptions {
             tnom: 27.0,
             max_points: 0,
             max_memory: DEFAULT_MAX_MEMORY,
+            solver: SolverKind::Refactor,
         }
     }
 }

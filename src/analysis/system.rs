@@ -2,12 +2,13 @@
 //! (analysed once), value and state arrays (allocated once), and the
 //! Newton–Raphson iteration shared by every analysis.
 
-use super::SimOptions;
+use super::{SimOptions, SolverKind};
 use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
 use crate::error::SimError;
 use crate::mna::{
-    LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, SolverError, Stamp, UnknownKind,
+    LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, SolverError, SparseLuSolver, Stamp,
+    UnknownKind,
 };
 
 /// Conductance (S) that holds a `.ic` node during the operating point.
@@ -96,8 +97,12 @@ impl System {
             binder.state_count()
         };
         let pattern = pb.finish();
-        let solver = RefactorLu::new(&pattern)
-            .map_err(|e| SimError::Circuit(format!("cannot analyse the MNA matrix: {e}")))?;
+        let analyse =
+            |e: SolverError| SimError::Circuit(format!("cannot analyse the MNA matrix: {e}"));
+        let solver: Box<dyn LinearSolver> = match options.solver {
+            SolverKind::Refactor => Box::new(RefactorLu::new(&pattern).map_err(analyse)?),
+            SolverKind::Faer => Box::new(SparseLuSolver::new(&pattern).map_err(analyse)?),
+        };
         let mut kinds = vec![UnknownKind::Voltage];
         kinds.extend(circuit.unknowns().iter().map(|u| u.kind));
         let nonlinear = circuit.devices().iter().any(|d| d.is_nonlinear());
@@ -106,7 +111,7 @@ impl System {
             rhs: vec![0.0; n + 1],
             states: [vec![0.0; nstates], vec![0.0; nstates], vec![0.0; nstates]],
             pattern,
-            solver: Box::new(solver),
+            solver,
             circuit,
             kinds,
             nonlinear,
