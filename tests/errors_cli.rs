@@ -221,3 +221,22 @@ fn usage_errors() {
     assert!(!o.status.success());
     assert!(!stderr(&o).contains("panicked"));
 }
+
+/// A behavioural source turning NaN mid-run (sqrt of a negative number after
+/// t = 1 ms): the error names the element and the time, exit code 1.
+#[test]
+fn nan_from_a_device_names_it() {
+    let err = fails(&data("tran_nan.cir"), &[]);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.contains("non-finite value at t = 1.0000"), "{err}");
+    assert!(err.contains("element b1 produced NaN or infinity"), "{err}");
+}
+
+/// A Jacobian that becomes singular at t = 0.5 ms (the only conductance on
+/// node a switches off): the error names the time, the node and its elements.
+#[test]
+fn singular_jacobian_in_a_transient_names_the_node() {
+    let err = fails(&data("tran_singular.cir"), &[]);
+    assert!(err.contains("singular matrix at t = 5.0000"), "{err}");
+    assert!(err.contains("node a (connected to i1, b1)"), "{err}");
+}

@@ -28,16 +28,9 @@
 //!   little between neighbouring points) later solves need a few iterations
 //!   instead of tens. The model only affects the iteration count: GMRES
 //!   always applies the true I − M. The Floquet multipliers reported are the
-//!   Ritz values of M on the space spanned by every direction the solve's
-//!   GMRES iterations applied M to (Rayleigh–Ritz with those products, no
-//!   extra periods; the products come from successive Newton iterates, so
-//!   they are estimates at the orbit to the size of the last Newton steps).
-//!   They are the multipliers that space resolved, not all m — few when the
-//!   preconditioner made GMRES converge in a few iterations; the real
-//!   multiplier that crosses +1 at a fold is excited by the continuation
-//!   error and resolved first. When
-//!   the guess was already periodic a 12-step Arnoldi run on M gives the
-//!   dominant multipliers.
+//!   Ritz values of a 12-step Arnoldi run on M at the converged orbit
+//!   (12 extra periods per point): estimates of the dominant multipliers,
+//!   not all m.
 //!
 //! When Newton does not converge the
 //! analysis falls back to integrating period after period until every
@@ -241,6 +234,13 @@ fn solve(
     o: &PssOptions,
     guess: Option<(&[f64], &[f64])>,
 ) -> Result<PeriodicOrbit, SimError> {
+    // A point's result depends only on its inputs (guess, period), not on
+    // the solver's pivot history, and a start from rest begins a new
+    // continuation: nothing carried from other sweeps on this thread.
+    sys.forget_pivots();
+    if guess.is_none() {
+        SECANT_MODEL.with(|c| c.borrow_mut().take());
+    }
     let (mut x0, mut s0) = match guess {
         Some((x, s)) => (x.to_vec(), s.to_vec()),
         None => {
@@ -294,10 +294,6 @@ fn solve(
         periods += 1;
         let mut res = residual(&base.state_end, &s0);
         let mut failed = false;
-        // Every (z, (I − M)z) of this solve, in the weights of the last step,
-        // for the Floquet estimate.
-        let mut explored: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
-        let mut explored_weights: Vec<f64> = Vec::new();
         for _ in 0..o.max_newton {
             if res <= o.tol {
                 break;
@@ -345,16 +341,6 @@ fn solve(
                 failed = true;
             }
             model.update(&pairs);
-            // Re-express the earlier pairs in this step's weights (D'⁻¹D).
-            for (z, y) in explored.iter_mut() {
-                for i in 0..m {
-                    let ratio = explored_weights[i] / weights[i];
-                    z[i] *= ratio;
-                    y[i] *= ratio;
-                }
-            }
-            explored_weights = weights.clone();
-            explored.extend(pairs);
             let dz = precondition(&sol.x);
             let delta: Vec<f64> = dz.iter().zip(&weights).map(|(y, w)| y * w).collect();
             let mut lambda = 1.0;
@@ -384,21 +370,19 @@ fn solve(
         }
         let mut floquet = Vec::new();
         if res <= o.tol {
-            if explored.is_empty() {
-                // Periodic from the start and nothing known of M: a short
-                // Arnoldi run for the dominant multipliers.
-                let weights = charge_weights(&base.state_end, &charges, &amplitude);
-                let k = m.min(12);
-                let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
-                let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
-                    one_minus_monodromy_times(sys, o, x_ref, s_ref, end_ref, &charges, &weights, v)
-                };
-                let h = arnoldi(&mut apply, &start_vector(m), k)?;
-                periods += h.ncols();
-                floquet = ritz_multipliers(&h);
-            } else {
-                floquet = ritz_from_pairs(&explored);
-            }
+            // The dominant multipliers: a short Arnoldi run on M at the
+            // converged orbit. (Ritz values from the Newton steps' GMRES
+            // products mix linearisations about different iterates, in
+            // different weights, and can be far off: 4.4 for a true 0.93.)
+            let weights = charge_weights(&base.state_end, &charges, &amplitude);
+            let k = m.min(12);
+            let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
+            let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
+                one_minus_monodromy_times(sys, o, x_ref, s_ref, end_ref, &charges, &weights, v)
+            };
+            let h = arnoldi(&mut apply, &start_vector(m), k)?;
+            periods += h.ncols();
+            floquet = ritz_multipliers(&h);
         }
         if failed {
             model = SecantModel::identity(m);
@@ -547,7 +531,9 @@ fn solve(
 thread_local! {
     /// The secant model of I − M left by the last matrix-free solve on this
     /// thread (a frequency sweep runs one direction per thread, so the model
-    /// follows the sweep from one frequency to the next).
+    /// follows the sweep from one frequency to the next). Dropped whenever a
+    /// PSS starts from rest (no guess), so a sweep unit's results do not
+    /// depend on what ran on the thread before it.
     static SECANT_MODEL: std::cell::RefCell<Option<SecantModel>> =
         const { std::cell::RefCell::new(None) };
 }
@@ -610,43 +596,6 @@ impl SecantModel {
             self.updates += 1;
         }
     }
-}
-
-/// Ritz values of M on the span of the z of `pairs` (z, y = (I − M)·z), by
-/// Rayleigh–Ritz: with Z = UΣVᵀ (rank r), M·U = (Z − Y)·V·Σ⁻¹, so
-/// H = Uᵀ(Z − Y)VΣ⁻¹ and its eigenvalues are the Ritz values.
-fn ritz_from_pairs(pairs: &[(Vec<f64>, Vec<f64>)]) -> Vec<Complex<f64>> {
-    if pairs.is_empty() {
-        return Vec::new();
-    }
-    let m = pairs[0].0.len();
-    let k = pairs.len();
-    let z = DMatrix::from_fn(m, k, |i, j| pairs[j].0[i]);
-    let y = DMatrix::from_fn(m, k, |i, j| pairs[j].1[i]);
-    let svd = z.clone().svd(true, true);
-    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
-        return Vec::new();
-    };
-    let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
-    let r = svd
-        .singular_values
-        .iter()
-        .filter(|s| **s > 1e-8 * smax)
-        .count();
-    if r == 0 {
-        return Vec::new();
-    }
-    let ur = u.columns(0, r);
-    let mut vs = vt.rows(0, r).transpose();
-    for j in 0..r {
-        let sj = svd.singular_values[j];
-        vs.column_mut(j).iter_mut().for_each(|x| *x /= sj);
-    }
-    let h = ur.transpose() * (&z - &y) * vs;
-    if !h.iter().all(|v| v.is_finite()) {
-        return Vec::new();
-    }
-    h.complex_eigenvalues().iter().copied().collect()
 }
 
 /// The weight of each charge in the periodicity residual: its oscillation

@@ -46,10 +46,12 @@ pub enum NewtonFailure {
         /// 1-based unknown index, if known.
         unknown: Option<usize>,
     },
-    /// The solution contained NaN/inf.
+    /// A device load or the solution contained NaN/inf.
     NonFinite {
-        /// 1-based unknown index.
-        unknown: usize,
+        /// 1-based unknown index of the first affected equation, if known.
+        unknown: Option<usize>,
+        /// The element whose load was not finite, if one was.
+        device: Option<String>,
     },
 }
 
@@ -119,6 +121,16 @@ impl System {
             options,
             stats: Stats::default(),
         })
+    }
+
+    /// Makes what follows independent of the linear solver's history: the
+    /// pivot sequence kept from earlier factorisations is dropped and chosen
+    /// afresh at the next one. Analyses whose results must not depend on
+    /// what ran before on this `System` (each point of a sweep, so that a
+    /// resumed or sharded sweep reproduces an uninterrupted one bit for bit)
+    /// call it at their start.
+    pub fn forget_pivots(&mut self) {
+        self.solver.forget_pivots();
     }
 
     /// Holds node voltages during DC solutions (`.ic` without UIC); an empty
@@ -212,6 +224,11 @@ impl System {
 
     /// Loads every device at `x` into the matrix and right-hand side.
     fn load(&mut self, x: &[f64], p: &NewtonParams) -> bool {
+        self.load_devices(x, p, None)
+    }
+
+    /// Loads every device (`only = None`) or device `only` alone.
+    fn load_devices(&mut self, x: &[f64], p: &NewtonParams, only: Option<usize>) -> bool {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         self.rhs.iter_mut().for_each(|v| *v = 0.0);
         let (present, hist) = self.states.split_at_mut(1);
@@ -232,8 +249,10 @@ impl System {
             &mut self.rhs,
             &mut present[0],
         );
-        for d in self.circuit.devices_mut() {
-            d.load(&ctx, &mut stamp);
+        for (k, d) in self.circuit.devices_mut().iter_mut().enumerate() {
+            if only.is_none_or(|o| o == k) {
+                d.load(&ctx, &mut stamp);
+            }
         }
         let limited = stamp.limited;
         if p.mode == AnalysisMode::Dc {
@@ -256,6 +275,38 @@ impl System {
         limited
     }
 
+    /// After a load: `None` when every matrix and right-hand-side value is
+    /// finite; otherwise the first non-finite equation and the element that
+    /// produced it (found by loading the devices one at a time).
+    fn non_finite_load(&mut self, x: &[f64], p: &NewtonParams) -> Option<NewtonFailure> {
+        if self.values.iter().chain(&self.rhs).all(|v| v.is_finite()) {
+            return None;
+        }
+        let first_row = self
+            .rhs
+            .iter()
+            .position(|v| !v.is_finite())
+            .filter(|&i| i > 0);
+        let n_devices = self.circuit.devices().len();
+        for k in 0..n_devices {
+            self.load_devices(x, p, Some(k));
+            let bad_values = self.values.iter().any(|v| !v.is_finite());
+            if bad_values || self.rhs.iter().any(|v| !v.is_finite()) {
+                let unknown = self
+                    .rhs
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .filter(|&i| i > 0);
+                let device = Some(self.circuit.devices()[k].name().to_string());
+                return Some(NewtonFailure::NonFinite { unknown, device });
+            }
+        }
+        Some(NewtonFailure::NonFinite {
+            unknown: first_row,
+            device: None,
+        })
+    }
+
     /// Newton–Raphson from the initial guess in `x` (length n + 1, `x[0] = 0`).
     /// On success `x` holds the solution and the present state vector holds
     /// the devices' states at it; returns the iterations used.
@@ -271,6 +322,9 @@ impl System {
                 ..*p
             };
             let limited = self.load(x, &params);
+            if let Some(f) = self.non_finite_load(x, &params) {
+                return Err(f);
+            }
             first = false;
             self.stats.newton_iterations += 1;
             if let Err(e) = self.solver.factor(&self.values) {
@@ -282,7 +336,10 @@ impl System {
             if let Err(SolverError::Singular { unknown }) = self.solver.solve(&mut self.rhs) {
                 return Err(match unknown {
                     Some(u) if self.values.iter().any(|v| !v.is_finite()) => {
-                        NewtonFailure::NonFinite { unknown: u }
+                        NewtonFailure::NonFinite {
+                            unknown: Some(u),
+                            device: None,
+                        }
                     }
                     _ => NewtonFailure::Singular { unknown },
                 });
@@ -363,11 +420,15 @@ impl System {
                 )
             }
             NewtonFailure::Singular { unknown: None } => "singular matrix".to_string(),
-            NewtonFailure::NonFinite { unknown } => {
-                format!(
-                    "a device produced NaN or infinity; first affected: {}",
-                    self.describe_unknown(*unknown)
-                )
+            NewtonFailure::NonFinite { unknown, device } => {
+                let what = match device {
+                    Some(d) => format!("element {d} produced NaN or infinity"),
+                    None => "a device produced NaN or infinity".to_string(),
+                };
+                match unknown {
+                    Some(u) => format!("{what}; first affected: {}", self.describe_unknown(*u)),
+                    None => what,
+                }
             }
         }
     }

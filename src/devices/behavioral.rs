@@ -72,6 +72,15 @@ pub fn table_lookup(pts: &[(f64, f64)], x: f64) -> (f64, f64) {
 }
 
 impl Behavioral {
+    /// Whether the expression reads the voltage of one of its own output nodes.
+    fn reads_own_terminals(&self) -> bool {
+        let own = |u: usize| u != 0 && (u == self.p || u == self.n);
+        self.inputs.iter().any(|i| match i {
+            BehavioralInput::Unknowns { plus, minus } => own(*plus) || own(*minus),
+            _ => false,
+        })
+    }
+
     /// A source computing `program` over `inputs` (input slot k of the program
     /// reads `inputs[k]`).
     pub fn new(
@@ -197,6 +206,9 @@ impl Device for Behavioral {
             b: self.n,
             kind: match self.kind {
                 BehavioralKind::Voltage { .. } => EdgeKind::VoltageDefining,
+                // A current that depends on its own terminal voltages may
+                // conduct (I = f(V(a)) is a nonlinear conductance).
+                BehavioralKind::Current if self.reads_own_terminals() => EdgeKind::Conductive,
                 BehavioralKind::Current => EdgeKind::CurrentSource,
             },
         });

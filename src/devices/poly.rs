@@ -200,6 +200,16 @@ impl Device for PolySource {
             b: self.n,
             kind: match self.kind {
                 PolyKind::Voltage { .. } => EdgeKind::VoltageDefining,
+                // Controlled by its own terminal voltages: it may conduct.
+                PolyKind::Current
+                    if self.controls.iter().any(|&(a, b)| {
+                        [a, b]
+                            .iter()
+                            .any(|&u| u != 0 && (u == self.p || u == self.n))
+                    }) =>
+                {
+                    EdgeKind::Conductive
+                }
                 PolyKind::Current => EdgeKind::CurrentSource,
             },
         });

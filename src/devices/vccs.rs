@@ -53,7 +53,16 @@ impl Device for Vccs {
         out.push(Edge {
             a: self.p,
             b: self.n,
-            kind: EdgeKind::CurrentSource,
+            // Controlled by its own terminal voltages (G1 a 0 a 0 1m is a
+            // conductance): it may conduct.
+            kind: if [self.cp, self.cn]
+                .iter()
+                .any(|&u| u != 0 && (u == self.p || u == self.n))
+            {
+                EdgeKind::Conductive
+            } else {
+                EdgeKind::CurrentSource
+            },
         });
     }
     fn scale_value(&mut self, factor: f64) -> bool {

@@ -348,6 +348,10 @@ impl RefactorLu {
 }
 
 impl LinearSolver for RefactorLu {
+    fn forget_pivots(&mut self) {
+        self.have_structure = false;
+    }
+
     fn factor(&mut self, values: &[f64]) -> Result<(), SolverError> {
         self.factored = false;
         if self.n == 0 {

@@ -29,6 +29,10 @@ pub trait LinearSolver: Send {
     /// Solves in place: on entry `rhs[1..=n]` is the right-hand side, on exit the
     /// solution; `rhs[0]` (ground) is left untouched.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolverError>;
+    /// Forgets any pivot sequence kept from earlier factorisations, so the
+    /// next factorisation (and every result after it) depends only on the
+    /// matrices from then on. No-op for solvers that keep none.
+    fn forget_pivots(&mut self) {}
 }
 
 /// faer's sparse LU with COLAMD ordering and partial pivoting: analysed once,
