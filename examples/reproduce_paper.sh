@@ -31,3 +31,6 @@ for n in 2 3 4 5 6 7 8 9 10; do
   $R duffing --n $n --d 0.05 --w0sq 1 --beta 1 --delta 1 --f 0.1 --omega 0.8:2.4:321 --direction up \
     -o "$OUT/fig9_$n.csv" 2>"$OUT/fig9_$n.txt"
 done
+# Fig. 9a and Fig. 10: chains n = 2, 5, 10, 20, 40, 60 (d = 0.05), circuit against the ODE.
+# The circuit sweeps dominate (see docs/paper.md for wall times); CIRCUIT=0 skips them.
+OUT="$OUT" R="$R" sh examples/chain_figures.sh
