@@ -135,8 +135,8 @@ impl Dopri {
 
     /// Move the FSAL derivative (`k7`) into `k1` for the next step.
     pub fn accept(&mut self) {
-        let (a, b) = self.k.split_at_mut(6);
-        a[0].copy_from_slice(&b[0]);
+        // k7 is fully overwritten by the next step, so a swap is enough.
+        self.k.swap(0, 6);
     }
 
     /// Mutable access to `k1` (the derivative at the start of the next step).

@@ -22,7 +22,6 @@
 
 use super::integrate::{Dopri, fixed_dopri};
 use super::model::DuffingChain;
-use crate::fourier::fourier_coefficients;
 use nalgebra::{DMatrix, DVector};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
@@ -82,17 +81,15 @@ pub struct PeriodicOrbit {
     pub residual: f64,
 }
 
-/// Floquet multipliers: eigenvalues of the monodromy matrix (real Schur form, bounded number
-/// of QR iterations). If the iteration does not converge the multipliers are NaN, which marks
-/// the orbit as not stable.
+/// Floquet multipliers: eigenvalues of the monodromy matrix (Hessenberg reduction and
+/// Francis QR in faer, bounded iterations). If the iteration does not converge the multipliers
+/// are NaN, which marks the orbit as not stable.
 pub fn floquet_multipliers(m: &DMatrix<f64>) -> Vec<Complex64> {
-    match nalgebra::Schur::try_new(m.clone(), f64::EPSILON, 20 * m.nrows().max(10)) {
-        Some(s) => s
-            .complex_eigenvalues()
-            .iter()
-            .map(|c| Complex64::new(c.re, c.im))
-            .collect(),
-        None => vec![Complex64::new(f64::NAN, f64::NAN); m.nrows()],
+    let k = m.nrows();
+    let a = faer::Mat::<f64>::from_fn(k, m.ncols(), |i, j| m[(i, j)]);
+    match a.eigenvalues() {
+        Ok(ev) => ev.iter().map(|c| Complex64::new(c.re, c.im)).collect(),
+        Err(_) => vec![Complex64::new(f64::NAN, f64::NAN); k],
     }
 }
 
@@ -106,6 +103,21 @@ fn max_modulus(mu: &[Complex64]) -> f64 {
             a.max(r)
         }
     })
+}
+
+/// Inverse of a square matrix by LU with partial pivoting (faer); `None` when a pivot is
+/// exactly zero or the result is not finite (a singular or numerically singular matrix).
+fn inverse(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    use faer::linalg::solvers::DenseSolveCore;
+    let k = a.nrows();
+    let fa = faer::Mat::<f64>::from_fn(k, a.ncols(), |i, j| a[(i, j)]);
+    let lu = fa.partial_piv_lu();
+    if (0..k).any(|i| lu.U()[(i, i)] == 0.0) {
+        return None;
+    }
+    let inv = lu.inverse();
+    let out = DMatrix::<f64>::from_fn(k, k, |i, j| inv[(i, j)]);
+    out.iter().all(|x| x.is_finite()).then_some(out)
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
@@ -165,37 +177,22 @@ impl<'a> Shooter<'a> {
         0.1 / lam
     }
 
-    /// One period map with `steps` steps; optionally records positions at each step.
-    fn map_n(
-        &mut self,
-        omega: f64,
-        z: &[f64],
-        steps: usize,
-        rec: Option<&mut Vec<Vec<f64>>>,
-    ) -> Vec<f64> {
+    /// One period map with `steps` steps.
+    fn map_n(&mut self, omega: f64, z: &[f64], steps: usize) -> Vec<f64> {
         self.maps += 1;
         let md = self.model;
-        let n = md.n;
         let period = 2.0 * PI / omega;
         let h = period / steps as f64;
         let mut y = z.to_vec();
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| md.rhs(t, omega, y, dy);
-        match rec {
-            Some(r) => {
-                r.clear();
-                fixed_dopri(&mut self.rk_state, &mut f, &mut y, 0.0, h, steps, |_, y| {
-                    r.push(y[..n].to_vec())
-                });
-            }
-            None => fixed_dopri(&mut self.rk_state, &mut f, &mut y, 0.0, h, steps, |_, _| {}),
-        }
+        fixed_dopri(&mut self.rk_state, &mut f, &mut y, 0.0, h, steps, |_, _| {});
         y
     }
 
     fn map(&mut self, omega: f64, z: &[f64]) -> Vec<f64> {
         let h = self.h_state.unwrap_or_else(|| self.initial_h(omega));
         let steps = self.steps_for(2.0 * PI / omega, h);
-        self.map_n(omega, z, steps, None)
+        self.map_n(omega, z, steps)
     }
 
     /// Monodromy matrix at `z` with `steps` steps (state integrated alongside).
@@ -263,7 +260,7 @@ impl<'a> Shooter<'a> {
         let mm = self.monodromy(omega, z);
         let m = mm.nrows();
         let a = &mm - DMatrix::<f64>::identity(m, m);
-        self.jac = a.try_inverse();
+        self.jac = inverse(&a);
         self.last_m = Some((omega, mm.clone()));
         mm
     }
@@ -356,7 +353,7 @@ impl<'a> Shooter<'a> {
         let period = 2.0 * PI / omega;
         let h = self.h_state.unwrap_or_else(|| self.initial_h(omega));
         let steps = self.steps_for(period, h);
-        let p2 = self.map_n(omega, z, 2 * steps, None);
+        let p2 = self.map_n(omega, z, 2 * steps);
         let e: Vec<f64> = p2.iter().zip(z).map(|(a, b)| a - b).collect();
         let Some(h) = self.jac.as_ref() else {
             return true;
@@ -505,31 +502,49 @@ impl<'a> Shooter<'a> {
     }
 
     /// Drive-frequency harmonic of each position over one period of the orbit through `z`.
+    ///
+    /// The orbit is sampled at the `N` uniform step points of one period and the first
+    /// harmonic taken by the discrete Fourier sum (the trapezoidal rule on a periodic
+    /// function): it is exact for harmonics below `N − 1`, and the response's harmonics decay
+    /// geometrically, so the aliasing error with `N ≥ 64` is far below the integration error.
     fn harmonic1(&mut self, omega: f64, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let period = 2.0 * PI / omega;
         let h = self.h_state.unwrap_or_else(|| self.initial_h(omega));
         let steps = self.steps_for(period, h);
-        let mut rec = Vec::new();
-        self.map_n(omega, z, steps, Some(&mut rec));
-        let dt = period / steps as f64;
-        // Extend periodically by a few samples each side so the spline's end conditions do
-        // not touch the window [0, T].
-        const EXT: usize = 6;
-        let mut t = Vec::with_capacity(steps + 2 * EXT + 1);
-        let mut idx = Vec::with_capacity(steps + 2 * EXT + 1);
-        for j in 0..steps + 2 * EXT + 1 {
-            let jj = j as isize - EXT as isize;
-            t.push(jj as f64 * dt);
-            idx.push(jj.rem_euclid(steps as isize) as usize);
-        }
         let n = self.model.n;
+        let mut ca = vec![0.0; n];
+        let mut sb = vec![0.0; n];
+        let md = self.model;
+        self.maps += 1;
+        let mut y = z.to_vec();
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| md.rhs(t, omega, y, dy);
+        let dtheta = 2.0 * PI / steps as f64;
+        fixed_dopri(
+            &mut self.rk_state,
+            &mut f,
+            &mut y,
+            0.0,
+            period / steps as f64,
+            steps,
+            |j, y| {
+                // Sample j = steps is sample 0 again (periodic orbit): skip it.
+                if j < steps {
+                    let (s, c) = (j as f64 * dtheta).sin_cos();
+                    for i in 0..n {
+                        ca[i] += y[i] * c;
+                        sb[i] += y[i] * s;
+                    }
+                }
+            },
+        );
+        let scale = 2.0 / steps as f64;
         let mut amps = Vec::with_capacity(n);
         let mut phases = Vec::with_capacity(n);
         for i in 0..n {
-            let y: Vec<f64> = idx.iter().map(|&j| rec[j][i]).collect();
-            let hh = fourier_coefficients(&t, &y, omega, 0.0, 1, 1).expect("valid orbit samples");
-            amps.push(hh[1].amplitude);
-            phases.push(hh[1].phase);
+            let a = scale * ca[i];
+            let b = scale * sb[i];
+            amps.push(a.hypot(b));
+            phases.push((-b).atan2(a));
         }
         (amps, phases)
     }
@@ -546,7 +561,7 @@ impl<'a> Shooter<'a> {
         if *w_old == omega {
             if self.jac.is_none() {
                 let m = m_old.nrows();
-                self.jac = (m_old - DMatrix::<f64>::identity(m, m)).try_inverse();
+                self.jac = inverse(&(m_old - DMatrix::<f64>::identity(m, m)));
             }
             return;
         }
@@ -568,7 +583,7 @@ impl<'a> Shooter<'a> {
         }
         let pred = m_old + j1 * dt + j2 * (0.5 * dt * dt);
         let a = &pred - DMatrix::<f64>::identity(m, m);
-        if let Some(h) = a.try_inverse() {
+        if let Some(h) = inverse(&a) {
             self.jac = Some(h);
         }
         self.last_m = Some((omega, pred));
