@@ -170,3 +170,35 @@ fn gmres_shooting_matches_long_transient_on_a_chain() {
     assert!((p1 / a1 - 1.0).abs() < 1e-5, "V1 {p1} vs {a1}");
     assert!((p10 / a10 - 1.0).abs() < 1e-5, "V10 {p10} vs {a10}");
 }
+
+/// The matrix-free Floquet estimate at a practically linear point: the
+/// 10-cell chain (d = 0.05) driven at ω·RC = 2.3, far above its band, has
+/// V1 ≈ 0.037 V, so the cubic terms are negligible and every multiplier of
+/// the damped linear chain has modulus exp(−πd/ω) = 0.9340. Bound 0.01: the
+/// op-amps' finite gain (1e6) and T/200 steps move it by far less; an
+/// estimate in amplitude-weighted charges gave 1.05 here (wrongly unstable).
+#[test]
+fn matrix_free_floquet_estimate_at_a_linear_point() {
+    let spec = ChainSpec {
+        n: 10,
+        d: 0.05,
+        omega: 2.3,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let text = chain_netlist(&spec).unwrap();
+    let el = load_str(&text, "chain10.cir", &[]).unwrap();
+    let period = el.params["t"];
+    let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
+    let mut po = PssOptions::new(period);
+    po.steps = 200;
+    let orbit = periodic_steady_state(&mut sys, &po, None).unwrap();
+    assert_eq!(orbit.method, "matrix-free shooting");
+    let want = (-PI * 0.05 / 2.3f64).exp();
+    assert!(
+        (orbit.max_multiplier - want).abs() < 0.01,
+        "|mu|max = {} vs exp(-pi d/w) = {want}",
+        orbit.max_multiplier
+    );
+    assert!(orbit.periodic && orbit.stable);
+}

@@ -28,9 +28,9 @@
 //!   little between neighbouring points) later solves need a few iterations
 //!   instead of tens. The model only affects the iteration count: GMRES
 //!   always applies the true I − M. The Floquet multipliers reported are the
-//!   Ritz values of a 12-step Arnoldi run on M at the converged orbit
-//!   (12 extra periods per point): estimates of the dominant multipliers,
-//!   not all m.
+//!   Ritz values of a 12-step Arnoldi run on M at the converged orbit, in
+//!   uniformly weighted charges (12 extra periods per point): estimates of
+//!   the dominant multipliers, not all m.
 //!
 //! When Newton does not converge the
 //! analysis falls back to integrating period after period until every
@@ -374,7 +374,14 @@ fn solve(
             // converged orbit. (Ritz values from the Newton steps' GMRES
             // products mix linearisations about different iterates, in
             // different weights, and can be far off: 4.4 for a true 0.93.)
-            let weights = charge_weights(&base.state_end, &charges, &amplitude);
+            // In uniform weights: eigenvalues do not depend on the scaling,
+            // but Ritz values do, and amplitude weights spanning orders of
+            // magnitude (far cells of a chain) make M so non-normal that
+            // Ritz values land far outside its spectrum.
+            let big = charge_weights(&base.state_end, &charges, &amplitude)
+                .into_iter()
+                .fold(0.0, f64::max);
+            let weights = vec![big; m];
             let k = m.min(12);
             let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
             let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
