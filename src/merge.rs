@@ -518,7 +518,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        crate::output::replace_file(&tmp, path)
     })();
     if result.is_err() {
         std::fs::remove_file(&tmp).ok();

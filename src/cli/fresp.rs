@@ -382,7 +382,7 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                 write_all(&mut f)?;
                 f.sync_all()?;
             }
-            std::fs::rename(&tmp, p)
+            resona::output::replace_file(&tmp, p)
                 .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), p.display()))?;
             drop(journal);
             std::fs::remove_file(journal_path(p)).ok();

@@ -547,7 +547,8 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
             let tmp = PathBuf::from(tmp);
             std::fs::write(&tmp, &text)
                 .map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-            std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+            resona::output::replace_file(&tmp, p)
+                .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
             drop(journal_file);
             std::fs::remove_file(journal_path(p)).ok();
         }

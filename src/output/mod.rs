@@ -74,3 +74,19 @@ pub fn format_number(v: f64) -> String {
         format!("{v:e}")
     }
 }
+
+/// Puts the finished file `tmp` in place of `dest`: an atomic rename, except
+/// when `dest` exists and is not a regular file (`/dev/null`, a FIFO, a
+/// terminal), which must not be replaced: the bytes are copied into it and
+/// `tmp` removed.
+pub fn replace_file(tmp: &std::path::Path, dest: &std::path::Path) -> std::io::Result<()> {
+    let special = std::fs::metadata(dest).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    if special {
+        let mut from = std::fs::File::open(tmp)?;
+        let mut to = std::fs::OpenOptions::new().write(true).open(dest)?;
+        std::io::copy(&mut from, &mut to)?;
+        std::fs::remove_file(tmp)
+    } else {
+        std::fs::rename(tmp, dest)
+    }
+}

@@ -133,6 +133,6 @@ impl RawFileWriter {
             w.flush().map_err(|e| werr(&tmp, e))?;
         }
         std::fs::remove_file(&self.values_path).ok();
-        std::fs::rename(&tmp, &self.path).map_err(|e| werr(&self.path, e))
+        super::replace_file(&tmp, &self.path).map_err(|e| werr(&self.path, e))
     }
 }
