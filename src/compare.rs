@@ -102,6 +102,7 @@ fn circuit_sweep(
     s: &CompareSetup,
     omegas_rad: &[f64],
     d: Direction,
+    on_point: &(dyn Fn() + Sync),
 ) -> Result<Vec<ResponsePoint>, SimError> {
     let el = load_netlist(&s.netlist, &s.include)
         .map_err(|e| SimError::Analysis(format!("{}: {e}", s.netlist.display())))?;
@@ -113,13 +114,24 @@ fn circuit_sweep(
         steps: s.steps,
         tol: s.tol,
     };
-    let mut pts = sweep_direction(&mut sys, &probes, &o, d, &mut |_| Ok(()))?;
+    let mut pts = sweep_direction(&mut sys, &probes, &o, d, &mut |_| {
+        on_point();
+        Ok(())
+    })?;
     pts.sort_by(|a, b| a.omega.total_cmp(&b.omega));
     Ok(pts)
 }
 
 /// Runs the circuit frequency response and the equations' sweep on the same dimensionless grid.
 pub fn compare(s: &CompareSetup) -> Result<Comparison, SimError> {
+    compare_with_progress(s, &|| {})
+}
+
+/// [`compare`], calling `on_point` after each circuit point (from the sweep threads).
+pub fn compare_with_progress(
+    s: &CompareSetup,
+    on_point: &(dyn Fn() + Sync),
+) -> Result<Comparison, SimError> {
     if s.probes.len() != s.model.n {
         return Err(SimError::Analysis(format!(
             "{} probes for {} oscillators",
@@ -154,7 +166,7 @@ pub fn compare(s: &CompareSetup) -> Result<Comparison, SimError> {
     let (circ, ode): (Result<Vec<Vec<ResponsePoint>>, SimError>, Vec<SweepPoint>) = rayon::join(
         || {
             dirs.par_iter()
-                .map(|&d| circuit_sweep(s, &rad, d))
+                .map(|&d| circuit_sweep(s, &rad, d, on_point))
                 .collect()
         },
         || sweep(&model, &omegas, s.direction),

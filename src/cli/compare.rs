@@ -3,10 +3,13 @@
 
 use super::duffing::{DirectionArg, OmegaRange, parse_range};
 use super::run::include_dirs;
-use resona::compare::{CompareSetup, Comparison, compare, extrema, max_deviation, near_jumps};
+use resona::compare::{
+    CompareSetup, Comparison, compare_with_progress, extrema, max_deviation, near_jumps,
+};
 use resona::duffing::{DuffingChain, SweepDirection};
 use resona::fresp::Direction;
 use resona::plot::{CurveStyle, OverlayCurve, PlotOptions, overlay};
+use resona::progress::Progress;
 use resona::response::{Extremum, ExtremumKind};
 use std::io::Write;
 use std::path::PathBuf;
@@ -64,6 +67,9 @@ pub struct CompareArgs {
     /// Plot Q_i of the circuit (lines) and the equations (markers) to this PNG/SVG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Print nothing but errors (no progress bar, no summary).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 fn num(v: f64) -> String {
@@ -138,17 +144,33 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
         steps: a.steps,
         tol: a.tol,
     };
-    let c = compare(&setup)?;
+    let progress = Progress::new(
+        (a.omega.values().len()
+            * if matches!(a.direction, DirectionArg::Both) {
+                2
+            } else {
+                1
+            }) as u64,
+        "compare",
+        a.quiet,
+    );
+    let c = compare_with_progress(&setup, &|| progress.inc(1))?;
+    progress.finish();
     match &a.output {
         Some(p) => write_csv(&mut std::fs::File::create(p)?, &c, a.n)?,
         None => write_csv(&mut std::io::stdout().lock(), &c, a.n)?,
     }
-    eprintln!(
+    let say = |line: String| {
+        if !a.quiet {
+            eprintln!("{line}");
+        }
+    };
+    say(format!(
         "compare: RC = {:.6e} s, {} points in {:.2} s (ω below is ω·RC)",
         c.rc,
         c.points.len(),
         t0.elapsed().as_secs_f64()
-    );
+    ));
     let mut curves = Vec::new();
     for d in [Direction::Up, Direction::Down] {
         let pts = c.sweep(d);
@@ -162,20 +184,20 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
                 Some((v, w)) => format!("{v:.3e} at ω = {w:.4}"),
                 None => "n/a".into(),
             };
-            eprintln!(
+            say(format!(
                 "  {} Q{}: max rel. deviation {}; away from jumps {}",
                 d.as_str(),
                 i + 1,
                 dev(&all),
                 dev(&skip)
-            );
+            ));
             let (ec, eo) = extrema(&pts, i);
             for (who, ex) in [("circuit", &ec), ("ode    ", &eo)] {
-                eprintln!(
+                say(format!(
                     "    {who}: resonances {}; anti-resonances {}",
                     list(ex, ExtremumKind::Max),
                     list(ex, ExtremumKind::Min)
-                );
+                ));
             }
             let x: Vec<f64> = pts.iter().map(|p| p.omega).collect();
             curves.push(OverlayCurve {
