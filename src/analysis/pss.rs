@@ -136,6 +136,50 @@ struct PeriodResult {
 }
 
 /// Integrates one period from (x, state).
+/// The outcome of [`damped_step`]: the accepted (start charges, period,
+/// residual), if any, and the periods integrated to find it.
+struct DampedStep {
+    accepted: Option<(Vec<f64>, PeriodResult, f64)>,
+    periods: usize,
+}
+
+/// Damped Newton update of the charges: tries `s0 + λ·delta` (delta per
+/// entry of `charges`) for λ = 1, ½, … (6 tries), each started from the
+/// end of `base`, and accepts the first whose periodicity residual is below
+/// `res` or meets the tolerance.
+#[allow(clippy::too_many_arguments)]
+fn damped_step(
+    sys: &mut System,
+    o: &PssOptions,
+    base: &PeriodResult,
+    s0: &[f64],
+    charges: &[usize],
+    delta: &[f64],
+    res: f64,
+    residual: &dyn Fn(&[f64], &[f64]) -> f64,
+) -> Result<DampedStep, SimError> {
+    let mut lambda = 1.0;
+    for tries in 1..=6 {
+        let mut sn = s0.to_vec();
+        for (i, &k) in charges.iter().enumerate() {
+            sn[k] += lambda * delta[i];
+        }
+        let pr = one_period(sys, o, &base.x_end, &sn, true)?;
+        let rn = residual(&pr.state_end, &sn);
+        if rn < res || rn <= o.tol {
+            return Ok(DampedStep {
+                accepted: Some((sn, pr, rn)),
+                periods: tries,
+            });
+        }
+        lambda *= 0.5;
+    }
+    Ok(DampedStep {
+        accepted: None,
+        periods: 6,
+    })
+}
+
 fn one_period(
     sys: &mut System,
     o: &PssOptions,
@@ -343,25 +387,14 @@ fn solve(
             model.update(&pairs);
             let dz = precondition(&sol.x);
             let delta: Vec<f64> = dz.iter().zip(&weights).map(|(y, w)| y * w).collect();
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..6 {
-                let mut sn = s0.clone();
-                for (i, &k) in charges.iter().enumerate() {
-                    sn[k] += lambda * delta[i];
-                }
-                let pr = one_period(sys, o, &base.x_end, &sn, true)?;
-                periods += 1;
-                let rn = residual(&pr.state_end, &sn);
-                if rn < res || rn <= o.tol {
-                    x0 = base.x_end.clone();
-                    s0 = sn;
-                    base = pr;
-                    res = rn;
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
+            let step = damped_step(sys, o, &base, &s0, &charges, &delta, res, &residual)?;
+            periods += step.periods;
+            let accepted = step.accepted.is_some();
+            if let Some((sn, pr, rn)) = step.accepted {
+                x0 = base.x_end.clone();
+                s0 = sn;
+                base = pr;
+                res = rn;
             }
             if !accepted {
                 failed = true;
@@ -443,26 +476,16 @@ fn solve(
             let Some(delta) = a.lu().solve(&(-r)) else {
                 break;
             };
+            let delta: Vec<f64> = delta.iter().copied().collect();
             // Damped update: halve the step while the residual grows.
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..6 {
-                let mut sn = s0.clone();
-                for (i, &k) in charges.iter().enumerate() {
-                    sn[k] += lambda * delta[i];
-                }
-                let pr = one_period(sys, o, &base.x_end, &sn, true)?;
-                periods += 1;
-                let rn = residual(&pr.state_end, &sn);
-                if rn < res || rn <= o.tol {
-                    x0 = base.x_end.clone();
-                    s0 = sn;
-                    base = pr;
-                    res = rn;
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
+            let step = damped_step(sys, o, &base, &s0, &charges, &delta, res, &residual)?;
+            periods += step.periods;
+            let accepted = step.accepted.is_some();
+            if let Some((sn, pr, rn)) = step.accepted {
+                x0 = base.x_end.clone();
+                s0 = sn;
+                base = pr;
+                res = rn;
             }
             if !accepted {
                 break;
