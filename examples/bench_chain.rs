@@ -56,6 +56,16 @@ fn run_child(mut cmd: Command) -> Result<(f64, f64, String), String> {
         .stderr(Stdio::null())
         .spawn()
         .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+    // Drain stdout while the child runs: a child that writes more than a
+    // pipe holds (ngspice's warnings) would otherwise block forever.
+    let reader = child.stdout.take().map(|mut o| {
+        std::thread::spawn(move || {
+            use std::io::Read;
+            let mut out = String::new();
+            let _ = o.read_to_string(&mut out);
+            out
+        })
+    });
     let status_path = format!("/proc/{}/status", child.id());
     let mut peak_kib = 0u64;
     let status = loop {
@@ -74,11 +84,7 @@ fn run_child(mut cmd: Command) -> Result<(f64, f64, String), String> {
         }
     };
     let wall = start.elapsed().as_secs_f64();
-    let mut out = String::new();
-    if let Some(mut o) = child.stdout.take() {
-        use std::io::Read;
-        let _ = o.read_to_string(&mut out);
-    }
+    let out = reader.and_then(|r| r.join().ok()).unwrap_or_default();
     if !status.success() && out.is_empty() {
         return Err(format!("{cmd:?} failed ({status})"));
     }

@@ -1375,6 +1375,24 @@ fn apply_options(
                                 }
                             };
                         }
+                        "newton" => {
+                            let w = match v {
+                                OptionValue::Word(w) => w.as_str(),
+                                _ => "",
+                            };
+                            o.modified_newton = match w {
+                                "modified" => true,
+                                "full" => false,
+                                other => {
+                                    return Err(NetlistError::new(
+                                        loc.clone(),
+                                        format!(
+                                            "unknown newton mode '{other}' (use modified or full)"
+                                        ),
+                                    ));
+                                }
+                            };
+                        }
                         "solver" => {
                             let w = match v {
                                 OptionValue::Word(w) => w.as_str(),
@@ -1412,6 +1430,7 @@ fn apply_options(
                                 "maxmem",
                                 "maxpoints",
                                 "solver",
+                                "newton",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

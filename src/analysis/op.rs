@@ -32,6 +32,7 @@ fn params(
         gshunt,
         max_iter,
         init_junctions: init,
+        modified: false,
     }
 }
 

@@ -58,7 +58,26 @@ pub struct SimOptions {
     pub max_memory: u64,
     /// Sparse LU used for the MNA matrix (default [`SolverKind::Refactor`]).
     pub solver: SolverKind,
+    /// Transient Newton iterations after the first of a time point reuse
+    /// that iteration's factorisation (modified Newton, `.options
+    /// newton=modified`, the default) while they contract by at least
+    /// [`MODIFIED_NEWTON_CONTRACTION`] per iteration; `false` (`newton=full`)
+    /// refactors at every iteration, as SPICE does.
+    pub modified_newton: bool,
 }
+
+/// Largest per-iteration contraction of the update that modified Newton
+/// accepts before the next iteration refactors: the error left after a
+/// converged update is then at most 0.3/0.7 ≈ 0.43 of the tolerance.
+pub const MODIFIED_NEWTON_CONTRACTION: f64 = 0.3;
+
+/// Modified Newton counts as converged when its estimated remaining error,
+/// θ/(1 − θ) times the last update (θ the contraction), is below this
+/// fraction of the tolerance: a full Newton step's remaining error is
+/// quadratically small, and the truncation-error estimate (divided
+/// differences of the solutions) needs the modified one to be nearly as
+/// small.
+pub const MODIFIED_NEWTON_RESIDUAL: f64 = 0.01;
 
 /// Default of [`SimOptions::max_memory`]: 2 GiB.
 pub const DEFAULT_MAX_MEMORY: u64 = 2 << 30;
@@ -102,6 +121,7 @@ impl Default for SimOptions {
             max_points: 0,
             max_memory: DEFAULT_MAX_MEMORY,
             solver: SolverKind::Refactor,
+            modified_newton: true,
         }
     }
 }

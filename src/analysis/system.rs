@@ -2,6 +2,7 @@
 //! (analysed once), value and state arrays (allocated once), and the
 //! Newton–Raphson iteration shared by every analysis.
 
+use super::options::{MODIFIED_NEWTON_CONTRACTION, MODIFIED_NEWTON_RESIDUAL};
 use super::{SimOptions, SolverKind};
 use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
@@ -31,6 +32,9 @@ pub struct NewtonParams {
     pub max_iter: usize,
     /// Start nonlinear junctions from their initial guesses.
     pub init_junctions: bool,
+    /// Iterations after the first reuse the first one's factorisation
+    /// while they contract (modified Newton, see [`SimOptions::modified_newton`]).
+    pub modified: bool,
 }
 
 /// Why a Newton solve stopped without converging.
@@ -64,6 +68,8 @@ pub struct Stats {
     pub accepted_steps: usize,
     /// Rejected time steps (truncation error or Newton failure).
     pub rejected_steps: usize,
+    /// LU factorisations (fewer than Newton iterations under modified Newton).
+    pub factorisations: usize,
 }
 
 /// A circuit bound to its MNA system.
@@ -316,6 +322,11 @@ impl System {
         let (reltol, vntol, abstol) = (opts.reltol, opts.vntol, opts.abstol);
         let mut first = p.init_junctions;
         let mut worst = 1;
+        // Modified Newton: whether a factorisation from this solve may be
+        // reused, and the previous iteration's largest update ratio.
+        let mut have_factor = false;
+        let mut allow_modified = p.modified;
+        let mut last_ratio = f64::INFINITY;
         for iter in 0..p.max_iter.max(1) {
             let params = NewtonParams {
                 init_junctions: first,
@@ -327,13 +338,35 @@ impl System {
             }
             first = false;
             self.stats.newton_iterations += 1;
-            if let Err(e) = self.solver.factor(&self.values) {
-                let SolverError::Singular { unknown } = e else {
-                    return Err(NewtonFailure::Singular { unknown: None });
-                };
-                return Err(NewtonFailure::Singular { unknown });
-            }
-            if let Err(SolverError::Singular { unknown }) = self.solver.solve(&mut self.rhs) {
+            let modified_step = have_factor && !limited && self.nonlinear;
+            let solved = if modified_step {
+                // Modified Newton: x + J₀⁻¹ (b − A·x) with the factorisation
+                // J₀ of an earlier iteration; equals A⁻¹·b when A = J₀.
+                self.residual_into_rhs(x);
+                let r = self.solver.solve_unrefined(&mut self.rhs);
+                for i in 1..=n {
+                    self.rhs[i] += x[i];
+                }
+                r
+            } else {
+                if let Err(e) = self.solver.factor(&self.values) {
+                    let SolverError::Singular { unknown } = e else {
+                        return Err(NewtonFailure::Singular { unknown: None });
+                    };
+                    return Err(NewtonFailure::Singular { unknown });
+                }
+                self.stats.factorisations += 1;
+                have_factor = allow_modified;
+                last_ratio = f64::INFINITY;
+                if allow_modified && self.nonlinear {
+                    // The next iteration's residual corrects this solve's
+                    // round-off as iterative refinement would.
+                    self.solver.solve_unrefined(&mut self.rhs)
+                } else {
+                    self.solver.solve(&mut self.rhs)
+                }
+            };
+            if let Err(SolverError::Singular { unknown }) = solved {
                 return Err(match unknown {
                     Some(u) if self.values.iter().any(|v| !v.is_finite()) => {
                         NewtonFailure::NonFinite {
@@ -365,6 +398,21 @@ impl System {
                     worst = i;
                 }
             }
+            // A slowly contracting modified iteration is not trusted to have
+            // converged (its remaining error may exceed its update); the next
+            // iteration refactors.
+            if modified_step {
+                let theta = worst_ratio / last_ratio;
+                if theta > MODIFIED_NEWTON_CONTRACTION {
+                    // Full Newton for the rest of this solve.
+                    allow_modified = false;
+                    have_factor = false;
+                    converged = false;
+                } else if worst_ratio * theta / (1.0 - theta) > MODIFIED_NEWTON_RESIDUAL {
+                    converged = false;
+                }
+            }
+            last_ratio = worst_ratio;
             x[1..=n].copy_from_slice(&self.rhs[1..=n]);
             x[0] = 0.0;
             if !self.nonlinear || (converged && iter > 0) {
@@ -380,6 +428,20 @@ impl System {
             }
         }
         Err(NewtonFailure::NoConvergence { worst })
+    }
+
+    /// Replaces the loaded right-hand side b by the residual b − A·x of the
+    /// loaded matrix A at `x`.
+    fn residual_into_rhs(&mut self, x: &[f64]) {
+        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        for c in 0..self.size() {
+            let xc = x[c + 1];
+            if xc != 0.0 {
+                for k in cp[c]..cp[c + 1] {
+                    self.rhs[ri[k] + 1] -= self.values[k] * xc;
+                }
+            }
+        }
     }
 
     /// A readable description of unknown `i` and the elements touching it.

@@ -285,9 +285,21 @@ pub fn transient_from(
             (_, Method::Trapezoidal) => Integration::trapezoidal(h),
             (_, Method::Gear2) => Integration::gear2(h, h_prev),
         };
-        // Predictor: linear extrapolation through the last two accepted points.
+        // Predictor: extrapolation through the last three accepted points
+        // (quadratic, error O(h³), as the order-2 methods need) or the last
+        // two (linear) right after the start or a corner.
         let xp = &hist_x[0];
-        if hist_x.len() >= 2 {
+        if order >= 2 && hist_x.len() >= 3 {
+            // Lagrange weights at t + h for the nodes t₀ > t₁ > t₂.
+            let (t0, t1, t2, tn) = (hist_t[0], hist_t[1], hist_t[2], t + h);
+            let w0 = (tn - t1) * (tn - t2) / ((t0 - t1) * (t0 - t2));
+            let w1 = (tn - t0) * (tn - t2) / ((t1 - t0) * (t1 - t2));
+            let w2 = (tn - t0) * (tn - t1) / ((t2 - t0) * (t2 - t1));
+            let (x1, x2) = (&hist_x[1], &hist_x[2]);
+            for i in 1..=n {
+                x[i] = w0 * xp[i] + w1 * x1[i] + w2 * x2[i];
+            }
+        } else if hist_x.len() >= 2 {
             let r = h / (hist_t[0] - hist_t[1]);
             for i in 1..=n {
                 x[i] = xp[i] + (xp[i] - hist_x[1][i]) * r;
@@ -303,6 +315,7 @@ pub fn transient_from(
             gshunt: 0.0,
             max_iter,
             init_junctions: false,
+            modified: sys.options.modified_newton,
         };
         if let Err(f) = sys.newton(&mut x, &params) {
             sys.stats.rejected_steps += 1;

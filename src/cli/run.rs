@@ -171,10 +171,11 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 let stats = sys.stats;
                 if !a.quiet {
                     eprintln!(
-                        "transient: {n} unknowns, {} accepted / {} rejected steps, {} Newton iterations, {:.3} s",
+                        "transient: {n} unknowns, {} accepted / {} rejected steps, {} Newton iterations, {} LU factorisations, {:.3} s",
                         stats.accepted_steps,
                         stats.rejected_steps,
                         stats.newton_iterations,
+                        stats.factorisations,
                         started.elapsed().as_secs_f64()
                     );
                 }

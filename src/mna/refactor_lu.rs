@@ -372,6 +372,20 @@ impl LinearSolver for RefactorLu {
         Ok(())
     }
 
+    fn solve_unrefined(&mut self, rhs: &mut [f64]) -> Result<(), SolverError> {
+        if !self.factored {
+            return Err(SolverError::Singular { unknown: None });
+        }
+        let n = self.n;
+        self.solve_once(&mut rhs[1..=n]);
+        if let Some(k) = rhs[1..=n].iter().position(|v| !v.is_finite()) {
+            return Err(SolverError::Singular {
+                unknown: Some(k + 1),
+            });
+        }
+        Ok(())
+    }
+
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolverError> {
         if !self.factored {
             return Err(SolverError::Singular { unknown: None });

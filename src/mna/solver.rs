@@ -29,6 +29,12 @@ pub trait LinearSolver: Send {
     /// Solves in place: on entry `rhs[1..=n]` is the right-hand side, on exit the
     /// solution; `rhs[0]` (ground) is left untouched.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolverError>;
+    /// [`LinearSolver::solve`] without iterative refinement: one forward and
+    /// one backward substitution. For corrections inside an iteration that
+    /// itself removes the solve's error (a Newton step from a residual).
+    fn solve_unrefined(&mut self, rhs: &mut [f64]) -> Result<(), SolverError> {
+        self.solve(rhs)
+    }
     /// Forgets any pivot sequence kept from earlier factorisations, so the
     /// next factorisation (and every result after it) depends only on the
     /// matrices from then on. No-op for solvers that keep none.
