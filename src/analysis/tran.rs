@@ -189,6 +189,10 @@ pub fn transient_from(
         let x = op.x.clone();
         (Some(op), x)
     };
+    // The pivot sequence chosen for the operating point's matrices (junctions
+    // at their initial guesses, no capacitances) is a poor one for the
+    // transient's: choose it afresh at the first step.
+    sys.forget_pivots();
     let method = sys.options.method;
     let (reltol, vntol, abstol, trtol) = (
         sys.options.reltol,

@@ -30,8 +30,13 @@ use faer::sparse::linalg::amd;
 /// cost (waveforms agree to 3e-12 V with either threshold).
 pub const PIVOT_THRESHOLD: f64 = 1e-9;
 /// A refactorisation pivot below this fraction of its column's largest
-/// sub-diagonal magnitude triggers a new pivot search.
-pub const REFACTOR_THRESHOLD: f64 = 1e-8;
+/// sub-diagonal magnitude triggers a new pivot search. Set near the round-off
+/// floor (ngspice's absolute `pivtol` is 1e-13): a new search picks a new
+/// structure, and on the vendor-model chain pivot sequences chosen on other
+/// matrices fill L·U with 3–30× the entries of a good one (n = 60: 80,000
+/// against 0.3–2.3 million); iterative refinement and the Newton iteration
+/// absorb the growth a small pivot costs.
+pub const REFACTOR_THRESHOLD: f64 = 1e-13;
 
 const NONE: usize = usize::MAX;
 
