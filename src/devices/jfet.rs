@@ -39,6 +39,11 @@ pub struct JfetModel {
     pub fc: f64,
     /// Doping-tail parameter B (1 = plain Shichman–Hodges).
     pub b: f64,
+    /// Activation energy EG of the gate saturation current, eV (1.11).
+    pub eg: f64,
+    /// Saturation-current temperature exponent XTI; as in ngspice 39 the
+    /// (T/TNOM)^XTI factor is applied only when XTI is given.
+    pub xti: Option<f64>,
     /// Nominal temperature TNOM, °C.
     pub tnom: f64,
 }
@@ -60,6 +65,8 @@ impl JfetModel {
             pb: p.or(&["pb"], 1.0),
             fc: p.or(&["fc"], 0.5),
             b: p.or(&["b"], 1.0),
+            eg: p.or(&["eg"], 1.11),
+            xti: p.get(&["xti"]),
             tnom: p.or(&["tnom"], tnom),
         };
         if !positive(m.is)
@@ -68,8 +75,13 @@ impl JfetModel {
             || m.rs < 0.0
             || !positive(m.pb)
             || !(0.0..1.0).contains(&m.fc)
+            || !m.eg.is_finite()
+            || m.xti.is_some_and(|x| !x.is_finite())
         {
-            return Err("JFET model needs IS > 0, N > 0, RD, RS ≥ 0, PB > 0 and 0 ≤ FC < 1".into());
+            return Err(
+                "JFET model needs IS > 0, N > 0, RD, RS ≥ 0, PB > 0, 0 ≤ FC < 1 and finite EG, XTI"
+                    .into(),
+            );
         }
         Ok(m)
     }
@@ -203,7 +215,11 @@ impl Jfet {
         let md = &self.model;
         let (t, tnom) = (tc + CTOK, md.tnom + CTOK);
         let vt = thermal_voltage(t);
-        let is_t = md.is * ((t / tnom - 1.0) * 1.11 / vt).exp();
+        // IS(T) = IS·exp((T/TNOM − 1)·EG/(N·vt))·(T/TNOM)^(XTI/N): ngspice 39's
+        // law for N = 1 (it has no N), the diode's form otherwise.
+        let nvt = md.n * vt;
+        let xti = md.xti.unwrap_or(0.0);
+        let is_t = md.is * ((t / tnom - 1.0) * md.eg / nvt + xti / md.n * (t / tnom).ln()).exp();
         let (pb, cfac) = junction_temp(md.pb, 0.5, tnom, t);
         let csat = is_t * self.area;
         self.scaled = Scaled {
