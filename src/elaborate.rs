@@ -1357,6 +1357,7 @@ fn apply_options(
                         "tnom" => o.tnom = num(v)?,
                         "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
                         "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
+                        "currentcheck" => o.current_check = num(v)? != 0.0,
                         "method" => {
                             let w = match v {
                                 OptionValue::Word(w) => w.as_str(),
@@ -1431,6 +1432,7 @@ fn apply_options(
                                 "maxpoints",
                                 "solver",
                                 "newton",
+                                "currentcheck",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

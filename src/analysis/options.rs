@@ -64,6 +64,11 @@ pub struct SimOptions {
     /// [`MODIFIED_NEWTON_CONTRACTION`] per iteration; `false` (`newton=full`)
     /// refactors at every iteration, as SPICE does.
     pub modified_newton: bool,
+    /// A Newton solve converges only when, besides the node voltages, every
+    /// junction device's currents agree with those its previous
+    /// linearisation predicts (SPICE's device test; `.options currentcheck=0`
+    /// turns it off; default on).
+    pub current_check: bool,
 }
 
 /// Largest per-iteration contraction of the update that modified Newton
@@ -122,6 +127,7 @@ impl Default for SimOptions {
             max_memory: DEFAULT_MAX_MEMORY,
             solver: SolverKind::Refactor,
             modified_newton: true,
+            current_check: true,
         }
     }
 }

@@ -83,6 +83,8 @@ pub struct System {
     states: [Vec<f64>; 3],
     kinds: Vec<UnknownKind>,
     nonlinear: bool,
+    /// Indices of the nonlinear devices (asked for current convergence).
+    nonlinear_devices: Vec<usize>,
     /// Node voltages held during DC solutions (`.ic` without UIC), as
     /// (unknown, volts).
     forced: Vec<(usize, f64)>,
@@ -113,7 +115,11 @@ impl System {
         };
         let mut kinds = vec![UnknownKind::Voltage];
         kinds.extend(circuit.unknowns().iter().map(|u| u.kind));
-        let nonlinear = circuit.devices().iter().any(|d| d.is_nonlinear());
+        let nonlinear_devices: Vec<usize> = (circuit.devices().iter().enumerate())
+            .filter(|(_, d)| d.is_nonlinear())
+            .map(|(k, _)| k)
+            .collect();
+        let nonlinear = !nonlinear_devices.is_empty();
         Ok(System {
             values: pattern.new_values(),
             rhs: vec![0.0; n + 1],
@@ -123,6 +129,7 @@ impl System {
             circuit,
             kinds,
             nonlinear,
+            nonlinear_devices,
             forced: Vec::new(),
             options,
             stats: Stats::default(),
@@ -413,6 +420,17 @@ impl System {
                 }
             }
             last_ratio = worst_ratio;
+            // SPICE's device current test, once the node voltages agree: the
+            // currents this load computed must match those the previous
+            // load's linearisation predicts (a tiny junction-voltage change
+            // can still be a large current change).
+            if converged && iter > 0 && self.options.current_check {
+                let devices = self.circuit.devices();
+                converged = self
+                    .nonlinear_devices
+                    .iter()
+                    .all(|&k| devices[k].currents_converged(reltol, abstol));
+            }
             x[1..=n].copy_from_slice(&self.rhs[1..=n]);
             x[0] = 0.0;
             if !self.nonlinear || (converged && iter > 0) {

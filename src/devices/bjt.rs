@@ -5,8 +5,8 @@
 //! charges (FC linearised) and diffusion charges TF·I/qb and TR·I.
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, positive,
-    stamp_vccs, thermal_voltage, vcrit,
+    CTOK, Depletion, Linearisation, ModelParams, bind_vccs, junction_current, junction_temp,
+    pnjlim, positive, stamp_vccs, thermal_voltage, vcrit,
 };
 use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
@@ -234,6 +234,9 @@ pub struct Bjt {
     vbe_old: f64,
     vbc_old: f64,
     last_time: f64,
+    /// Collector and base currents linearised in (vbe, vbc), at the
+    /// previous load and at the last one.
+    lin: [Linearisation; 2],
 }
 
 impl Bjt {
@@ -274,6 +277,7 @@ impl Bjt {
             vbe_old: 0.0,
             vbc_old: 0.0,
             last_time: f64::NAN,
+            lin: [Linearisation::default(); 2],
         };
         q.scale(circuit_temp);
         q
@@ -449,6 +453,16 @@ impl Device for Bjt {
             ibc += i;
             gmu += c0 * ev.cbc;
         }
+        // Collector current it − ibc (into c′) and base current ibe + ibc,
+        // as ngspice checks them.
+        self.lin = [
+            self.lin[1],
+            Linearisation {
+                v: [vbe, vbc],
+                i: [ev.it - ibc, ibe + ibc],
+                g: [[ev.dit[0], ev.dit[1] - gmu], [gpi, gbe_c + gmu]],
+            },
+        ];
         let md = &self.model;
         let rs = [md.rc, md.rb, md.re];
         let pairs = [(self.c, self.cp), (self.b, self.bp), (self.e, self.ep)];
@@ -473,6 +487,9 @@ impl Device for Bjt {
     }
     fn is_nonlinear(&self) -> bool {
         true
+    }
+    fn currents_converged(&self, reltol: f64, abstol: f64) -> bool {
+        self.lin[0].predicts(&self.lin[1], reltol, abstol)
     }
     fn initial_state(&self, x: &[f64], state: &mut [f64]) {
         let pol = self.model.polarity;

@@ -4,8 +4,8 @@
 //! linearised) and diffusion charge TT·I.
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, junction_current, junction_temp, pnjlim, positive,
-    stamp_vccs, thermal_voltage, vcrit,
+    CTOK, Depletion, Linearisation, ModelParams, bind_vccs, junction_current, junction_temp,
+    pnjlim, positive, stamp_vccs, thermal_voltage, vcrit,
 };
 use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
@@ -116,6 +116,8 @@ pub struct Diode {
     state: usize,
     vd_old: f64,
     last_time: f64,
+    /// The junction's linearisation at the previous load and at the last one.
+    lin: [Linearisation; 2],
 }
 
 impl Diode {
@@ -153,6 +155,7 @@ impl Diode {
             state: 0,
             vd_old: 0.0,
             last_time: f64::NAN,
+            lin: [Linearisation::default(); 2],
         };
         d.scale(circuit_temp);
         d
@@ -267,6 +270,14 @@ impl Device for Diode {
             i += iq;
             g += c0 * e.c;
         }
+        self.lin = [
+            self.lin[1],
+            Linearisation {
+                v: [vd, 0.0],
+                i: [i, 0.0],
+                g: [[g, 0.0], [0.0, 0.0]],
+            },
+        ];
         if self.ap != self.a {
             out.conductance(&self.rs_slots, self.area / self.model.rs);
         }
@@ -275,6 +286,9 @@ impl Device for Diode {
     }
     fn is_nonlinear(&self) -> bool {
         true
+    }
+    fn currents_converged(&self, reltol: f64, abstol: f64) -> bool {
+        self.lin[0].predicts(&self.lin[1], reltol, abstol)
     }
     fn initial_state(&self, x: &[f64], state: &mut [f64]) {
         let mut d = self.clone();

@@ -4,8 +4,8 @@
 //! FC linearisation (grading 0.5).
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, fetlim, junction_current, junction_temp, pnjlim,
-    positive, stamp_vccs, thermal_voltage, vcrit,
+    CTOK, Depletion, Linearisation, ModelParams, bind_vccs, fetlim, junction_current,
+    junction_temp, pnjlim, positive, stamp_vccs, thermal_voltage, vcrit,
 };
 use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
@@ -165,6 +165,9 @@ pub struct Jfet {
     vgs_old: f64,
     vgd_old: f64,
     last_time: f64,
+    /// Gate and drain currents linearised in (vgs, vgd), at the previous
+    /// load and at the last one.
+    lin: [Linearisation; 2],
 }
 
 impl Jfet {
@@ -202,6 +205,7 @@ impl Jfet {
             vgs_old: 0.0,
             vgd_old: 0.0,
             last_time: f64::NAN,
+            lin: [Linearisation::default(); 2],
         };
         j.scale(circuit_temp);
         j
@@ -318,6 +322,17 @@ impl Device for Jfet {
             ggd += c0 * capgd;
         }
 
+        // Gate current cgs + cgd and drain current id − cgd (into d′), as
+        // ngspice checks them, by vgs and vgd (vds = vgs − vgd).
+        self.lin = [
+            self.lin[1],
+            Linearisation {
+                v: [vgs, vgd],
+                i: [cgs + cgd, id - cgd],
+                g: [[ggs, ggd], [gm + gds, -gds - ggd]],
+            },
+        ];
+        let md = &self.model;
         if self.dp != self.d {
             out.conductance(&self.rd_slots, self.area / md.rd);
         }
@@ -335,6 +350,9 @@ impl Device for Jfet {
     }
     fn is_nonlinear(&self) -> bool {
         true
+    }
+    fn currents_converged(&self, reltol: f64, abstol: f64) -> bool {
+        self.lin[0].predicts(&self.lin[1], reltol, abstol)
     }
     fn initial_state(&self, x: &[f64], state: &mut [f64]) {
         let pol = self.model.polarity;

@@ -231,6 +231,14 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     fn is_nonlinear(&self) -> bool {
         false
     }
+    /// SPICE's device current convergence test, asked by the Newton loop
+    /// after a load whose node voltages converged: whether the currents the
+    /// previous load's linearisation predicts at this load's voltages agree
+    /// with the currents this load computed, to `reltol`·max(|predicted|,
+    /// |computed|) + `abstol` (A). Devices without such currents always agree.
+    fn currents_converged(&self, _reltol: f64, _abstol: f64) -> bool {
+        true
+    }
     /// Time points in (t_from, t_to] where the device's sources have corners.
     fn breakpoints(&self, _t_from: f64, _t_to: f64, _out: &mut Vec<f64>) {}
     /// Sets the initial state for a transient that skips the operating point

@@ -129,6 +129,34 @@ pub fn junction_current(v: f64, is: f64, nvt: f64) -> (f64, f64) {
     }
 }
 
+/// A device's (up to) two branch currents and their derivatives by its (up
+/// to) two controlling junction voltages, as one load evaluated and stamped
+/// them: the input of SPICE's current convergence test. Unused entries stay 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Linearisation {
+    /// The controlling voltages used, V (after limiting).
+    pub v: [f64; 2],
+    /// The currents at `v`, A.
+    pub i: [f64; 2],
+    /// `g[k][j]` = ∂i[k]/∂v[j], S.
+    pub g: [[f64; 2]; 2],
+}
+
+impl Linearisation {
+    /// SPICE's "cdhat" test between the previous load's linearisation
+    /// (`self`) and the present one (`now`): each current predicted at the
+    /// new voltages by the previous linearisation, î = i + g·(v_now − v), must
+    /// agree with the current computed there to reltol·max(|î|, |i_now|) +
+    /// abstol (A).
+    pub fn predicts(&self, now: &Linearisation, reltol: f64, abstol: f64) -> bool {
+        let dv = [now.v[0] - self.v[0], now.v[1] - self.v[1]];
+        (0..2).all(|k| {
+            let hat = self.i[k] + self.g[k][0] * dv[0] + self.g[k][1] * dv[1];
+            (hat - now.i[k]).abs() <= reltol * hat.abs().max(now.i[k].abs()) + abstol
+        })
+    }
+}
+
 /// Depletion charge of a junction (SPICE's form): zero-bias capacitance
 /// `cj0` (F), potential `pb` (V), grading `m`, FC·pb as `fcpb`, and the
 /// linearisation constants `f1 = pb(1 − (1−FC)^(1−m))/(1−m)`,
