@@ -6,9 +6,9 @@
 //! - `jfet_temp`: gate leakage (reverse-biased gate), forward gate current
 //!   and drain current of N- and P-channel devices, with EG and XTI given
 //!   and with their defaults. Every node voltage and branch current to 1e-6
-//!   relative (the bound; both runs use reltol = 1e-9, so each
-//!   simulator's own answer is far more accurate than that) plus 1e-18 A or
-//!   1 pV absolute for the exact zeros.
+//!   relative (both runs use reltol = 1e-9, so each simulator's own answer
+//!   is far more accurate than that) plus 1e-18 A or 1 pV absolute for the
+//!   exact zeros.
 //! - `jfet_temp_tran`: the gate charged through 100 kΩ, which the
 //!   temperature-scaled CGS, CGD and PB set; the waveform to 1e-3 of its
 //!   peak (both runs use reltol = 1e-6; what remains is the two step

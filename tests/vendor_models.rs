@@ -8,9 +8,11 @@
 //! Tolerances: operating-point node voltages to 1e-6 relative (plus 2 nV
 //! absolute for nodes at 0 V: both runs use reltol = 1e-6, vntol = 1e-9, so
 //! each simulator's own answer is only that accurate); waveforms to 1e-3 of
-//! the waveform's peak (the bound; both runs use reltol = 1e-6 and a
-//! step far below the signal's time scale, so what remains is the two step
-//! controls' different time points and interpolation between them).
+//! the waveform's peak (both runs use reltol = 1e-6 and a step far below the
+//! signal's time scale, so what remains is the two step controls' different
+//! time points and interpolation between them). The AD633 squarer runs
+//! twice: trapezoidal at reltol = 1e-4 (ad633_squarer) and Gear-2 at
+//! reltol = 1e-6, vntol = 1e-9 (ad633_squarer_tight).
 
 use resona::analysis::{System, operating_point, transient};
 use resona::circuit::Circuit;
@@ -200,6 +202,30 @@ fn ad633_squarer_transient_matches_ngspice() {
     assert_eq!(names, ["time", "v(in)", "v(w)"]);
     let rel = compare_wave(&w, 1, &rows, 2);
     eprintln!("AD633 v(w): worst deviation {rel:.2e} of the peak");
+    assert!(rel <= 1e-3, "v(w) deviates by {rel:.2e} of its peak");
+}
+
+/// The squarer at reltol = 1e-6, vntol = 1e-9 with Gear-2 in both simulators
+/// (tests/data/ngspice/ad633_squarer_tight.cir explains why not the
+/// trapezoidal rule: the model's common-mode network has a right-half-plane
+/// pole whose trapezoidal ripple collapses Resona's step at this vntol).
+#[test]
+fn ad633_squarer_at_reltol_1e6_matches_ngspice() {
+    let el = load_case("ad633_squarer_tight");
+    assert_eq!((el.options.reltol, el.options.vntol), (1e-6, 1e-9));
+    let mut sys = System::new(el.circuit, el.options).unwrap();
+    let op = operating_point(&mut sys, None).unwrap_or_else(|e| panic!("{e}"));
+    let n = compare_op(
+        sys.circuit(),
+        &op.x,
+        &read_op(&data("ad633_squarer_tight.op.txt")),
+    );
+    assert!(n >= 40);
+    let (_, w) = run_tran(load_case("ad633_squarer_tight"), &["in", "w"]);
+    let (names, rows) = read_table(&data("ad633_squarer_tight.tran.txt"));
+    assert_eq!(names, ["time", "v(in)", "v(w)"]);
+    let rel = compare_wave(&w, 1, &rows, 2);
+    eprintln!("AD633 v(w) at reltol 1e-6: worst deviation {rel:.2e} of the peak");
     assert!(rel <= 1e-3, "v(w) deviates by {rel:.2e} of its peak");
 }
 

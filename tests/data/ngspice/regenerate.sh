@@ -48,8 +48,8 @@ print all > chain10_vendor.op.txt
 CTRL
 fi
 
-for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor chain10_vendor \
-    jfet_temp jfet_temp_tran; do
+for case in tl082_inverting ad633_squarer ad633_squarer_tight ad633_dc duffing_pair_vendor \
+    chain10_vendor jfet_temp jfet_temp_tran; do
     cp "$here/$case.cir" "$work/"
     # ngspice -b exits with 1 after a .control run ("no simulations run"); the
     # data files are checked for below instead.
@@ -57,6 +57,7 @@ for case in tl082_inverting ad633_squarer ad633_dc duffing_pair_vendor chain10_v
 done
 cp "$work"/tl082_inverting.op.txt "$work"/tl082_inverting.tran.txt "$here/"
 cp "$work"/ad633_squarer.op.txt "$work"/ad633_squarer.tran.txt "$work"/ad633_dc.txt "$here/"
+cp "$work"/ad633_squarer_tight.op.txt "$work"/ad633_squarer_tight.tran.txt "$here/"
 cp "$work"/chain10_vendor.op.txt "$here/"
 cp "$work"/jfet_temp.op.txt "$work"/jfet_temp_tran.tran.txt "$here/"
 # T = 2 pi R C / 1.08 with R = 10k, C = 96.4n
