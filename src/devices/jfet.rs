@@ -4,8 +4,8 @@
 //! FC linearisation (grading 0.5).
 
 use super::semiconductor::{
-    CTOK, Depletion, ModelParams, bind_vccs, fetlim, junction_current, junction_temp, pnjlim,
-    positive, stamp_vccs, thermal_voltage, vcrit,
+    CTOK, Depletion, Linearisation, ModelParams, bind_vccs, fetlim, junction_current,
+    junction_temp, pnjlim, positive, stamp_vccs, thermal_voltage, vcrit,
 };
 use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{ConductanceSlots, Slot, Stamp};
@@ -39,6 +39,11 @@ pub struct JfetModel {
     pub fc: f64,
     /// Doping-tail parameter B (1 = plain Shichman–Hodges).
     pub b: f64,
+    /// Activation energy EG of the gate saturation current, eV (1.11).
+    pub eg: f64,
+    /// Saturation-current temperature exponent XTI; as in ngspice 39 the
+    /// (T/TNOM)^XTI factor is applied only when XTI is given.
+    pub xti: Option<f64>,
     /// Nominal temperature TNOM, °C.
     pub tnom: f64,
 }
@@ -60,6 +65,8 @@ impl JfetModel {
             pb: p.or(&["pb"], 1.0),
             fc: p.or(&["fc"], 0.5),
             b: p.or(&["b"], 1.0),
+            eg: p.or(&["eg"], 1.11),
+            xti: p.get(&["xti"]),
             tnom: p.or(&["tnom"], tnom),
         };
         if !positive(m.is)
@@ -68,8 +75,13 @@ impl JfetModel {
             || m.rs < 0.0
             || !positive(m.pb)
             || !(0.0..1.0).contains(&m.fc)
+            || !m.eg.is_finite()
+            || m.xti.is_some_and(|x| !x.is_finite())
         {
-            return Err("JFET model needs IS > 0, N > 0, RD, RS ≥ 0, PB > 0 and 0 ≤ FC < 1".into());
+            return Err(
+                "JFET model needs IS > 0, N > 0, RD, RS ≥ 0, PB > 0, 0 ≤ FC < 1 and finite EG, XTI"
+                    .into(),
+            );
         }
         Ok(m)
     }
@@ -153,6 +165,9 @@ pub struct Jfet {
     vgs_old: f64,
     vgd_old: f64,
     last_time: f64,
+    /// Gate and drain currents linearised in (vgs, vgd), at the previous
+    /// load and at the last one.
+    lin: [Linearisation; 2],
 }
 
 impl Jfet {
@@ -190,6 +205,7 @@ impl Jfet {
             vgs_old: 0.0,
             vgd_old: 0.0,
             last_time: f64::NAN,
+            lin: [Linearisation::default(); 2],
         };
         j.scale(circuit_temp);
         j
@@ -203,7 +219,11 @@ impl Jfet {
         let md = &self.model;
         let (t, tnom) = (tc + CTOK, md.tnom + CTOK);
         let vt = thermal_voltage(t);
-        let is_t = md.is * ((t / tnom - 1.0) * 1.11 / vt).exp();
+        // IS(T) = IS·exp((T/TNOM − 1)·EG/(N·vt))·(T/TNOM)^(XTI/N): ngspice 39's
+        // law for N = 1 (it has no N), the diode's form otherwise.
+        let nvt = md.n * vt;
+        let xti = md.xti.unwrap_or(0.0);
+        let is_t = md.is * ((t / tnom - 1.0) * md.eg / nvt + xti / md.n * (t / tnom).ln()).exp();
         let (pb, cfac) = junction_temp(md.pb, 0.5, tnom, t);
         let csat = is_t * self.area;
         self.scaled = Scaled {
@@ -302,6 +322,17 @@ impl Device for Jfet {
             ggd += c0 * capgd;
         }
 
+        // Gate current cgs + cgd and drain current id − cgd (into d′), as
+        // ngspice checks them, by vgs and vgd (vds = vgs − vgd).
+        self.lin = [
+            self.lin[1],
+            Linearisation {
+                v: [vgs, vgd],
+                i: [cgs + cgd, id - cgd],
+                g: [[ggs, ggd], [gm + gds, -gds - ggd]],
+            },
+        ];
+        let md = &self.model;
         if self.dp != self.d {
             out.conductance(&self.rd_slots, self.area / md.rd);
         }
@@ -319,6 +350,9 @@ impl Device for Jfet {
     }
     fn is_nonlinear(&self) -> bool {
         true
+    }
+    fn currents_converged(&self, reltol: f64, abstol: f64) -> bool {
+        self.lin[0].predicts(&self.lin[1], reltol, abstol)
     }
     fn initial_state(&self, x: &[f64], state: &mut [f64]) {
         let pol = self.model.polarity;
