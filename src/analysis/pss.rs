@@ -164,7 +164,16 @@ fn damped_step(
         for (i, &k) in charges.iter().enumerate() {
             sn[k] += lambda * delta[i];
         }
-        let pr = one_period(sys, o, &base.x_end, &sn, true)?;
+        // A trial state the integration cannot follow (Newton fails at
+        // some time point) is rejected like one that raises the residual.
+        let pr = match one_period(sys, o, &base.x_end, &sn, true) {
+            Ok(pr) => pr,
+            Err(e) if integration_failed(&e) => {
+                lambda *= 0.5;
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         let rn = residual(&pr.state_end, &sn);
         if rn < res || rn <= o.tol {
             return Ok(DampedStep {
@@ -248,6 +257,26 @@ fn monodromy(
     Ok(phi)
 }
 
+/// A period that could not be integrated from a trial or perturbed state:
+/// Newton failed at a time point, or the solution left the finite numbers.
+/// Shooting treats it as a rejected trial, not as the end of the analysis.
+fn integration_failed(e: &SimError) -> bool {
+    matches!(
+        e,
+        SimError::TimestepTooSmall { .. } | SimError::NonFinite { .. } | SimError::Singular { .. }
+    )
+}
+
+/// The current tolerance of the inner Newton iterations: 1e-14 A for the
+/// default ABSTOL (1e-12), and 1/100 of a netlist's larger ABSTOL. A netlist
+/// raises ABSTOL when its currents cannot be resolved more finely: in the
+/// AD633 macromodel, branch currents of tens of kA (its negative-zero
+/// network) share nodes with currents of nA, and round-off then leaves
+/// Newton updates near 1e-10 A, so a fixed 1e-14 A never converges.
+fn pss_abstol(netlist_abstol: f64) -> f64 {
+    netlist_abstol.min((1e-2 * netlist_abstol).max(1e-14))
+}
+
 /// Finds the periodic steady state starting from `guess` = (x, state) or,
 /// without a guess, from the DC operating point.
 pub fn periodic_steady_state(
@@ -267,7 +296,7 @@ pub fn periodic_steady_state(
     sys.options.trtol = 1e12;
     sys.options.reltol = saved.reltol.min(1e-6);
     sys.options.vntol = saved.vntol.min(1e-9);
-    sys.options.abstol = saved.abstol.min(1e-14);
+    sys.options.abstol = pss_abstol(saved.abstol);
     let r = solve(sys, o, guess);
     sys.options = saved;
     r
@@ -319,9 +348,10 @@ fn solve(
             .fold(0.0, f64::max)
             .max(1e-30)
     };
-    for k in (1..s0.len()).step_by(2) {
-        s0[k] = 0.0;
-    }
+    // The odd slots of a charge pair (its time derivative) need no reset: the
+    // first step of every period is backward Euler, which does not read them.
+    // Not every odd slot is a derivative (a junction's limiting reference,
+    // which zeroing would move away from the operating point).
 
     // Shooting-Newton.
     let mut newton_iterations = 0;
@@ -377,7 +407,19 @@ fn solve(
                     pairs.push((z, y.clone()));
                     Ok(y)
                 };
-                gmres(&mut apply, &b, rtol, restart, 3 * restart)?
+                gmres(&mut apply, &b, rtol, restart, 3 * restart)
+            };
+            let sol = match sol {
+                Ok(sol) => sol,
+                Err(e) if integration_failed(&e) => {
+                    // A perturbed period could not be integrated: give up
+                    // Newton and integrate period by period from the last
+                    // accepted iterate.
+                    periods += pairs.len() + 1;
+                    failed = true;
+                    break;
+                }
+                Err(e) => return Err(e),
             };
             periods += sol.matvecs;
             if sol.rel_residual > rtol.max(1e-3) {
@@ -402,6 +444,7 @@ fn solve(
             }
         }
         let mut floquet = Vec::new();
+        let mut have_floquet = false;
         if res <= o.tol {
             // The dominant multipliers: a short Arnoldi run on M at the
             // converged orbit. (Ritz values from the Newton steps' GMRES
@@ -420,16 +463,27 @@ fn solve(
             let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
                 one_minus_monodromy_times(sys, o, x_ref, s_ref, end_ref, &charges, &weights, v)
             };
-            let h = arnoldi(&mut apply, &start_vector(m), k)?;
-            periods += h.ncols();
-            floquet = ritz_multipliers(&h);
+            match arnoldi(&mut apply, &start_vector(m), k) {
+                Ok(h) => {
+                    periods += h.ncols();
+                    floquet = ritz_multipliers(&h);
+                    have_floquet = true;
+                }
+                // No estimate (as after the fallback integration).
+                Err(e) if integration_failed(&e) => periods += k,
+                Err(e) => return Err(e),
+            }
         }
         if failed {
             model = SecantModel::identity(m);
         }
         SECANT_MODEL.with(|c| *c.borrow_mut() = Some(model));
         if res <= o.tol {
-            let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let max_mu = if have_floquet {
+                floquet.iter().map(|z| z.norm()).fold(0.0, f64::max)
+            } else {
+                f64::NAN
+            };
             return Ok(PeriodicOrbit {
                 x0: base.x_end.clone(),
                 state0: s0,
@@ -438,7 +492,7 @@ fn solve(
                 floquet,
                 max_multiplier: max_mu,
                 periodic: true,
-                stable: max_mu < 1.0,
+                stable: if have_floquet { max_mu < 1.0 } else { true },
                 newton_iterations,
                 periods,
                 method: "matrix-free shooting",
@@ -457,7 +511,7 @@ fn solve(
                 break;
             }
             newton_iterations += 1;
-            let jac = monodromy(
+            let jac = match monodromy(
                 sys,
                 o,
                 &x0,
@@ -465,7 +519,11 @@ fn solve(
                 &base.state_end,
                 &charges,
                 qmax(&s0).max(qmax(&base.state_end)),
-            )?;
+            ) {
+                Ok(jac) => jac,
+                Err(e) if integration_failed(&e) => break,
+                Err(e) => return Err(e),
+            };
             periods += m;
             let mut a = jac.clone();
             for i in 0..m {
@@ -902,4 +960,21 @@ fn gmres(
         matvecs,
         rel_residual,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pss_abstol;
+
+    #[test]
+    fn inner_current_tolerance_follows_the_netlist() {
+        // The default ABSTOL (1e-12 A) is tightened to 1e-14 A as before; a
+        // tighter netlist value is kept; a looser one (the vendor pair's
+        // 1e-6 A) is tightened by 100 only, to 1e-8 A, above the ≈ 1e-10 A
+        // round-off floor of the AD633 macromodel's currents.
+        let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+        assert!(close(pss_abstol(1e-12), 1e-14));
+        assert!(close(pss_abstol(1e-15), 1e-15));
+        assert!(close(pss_abstol(1e-6), 1e-8));
+    }
 }
