@@ -39,7 +39,6 @@ fn vendor_dir() -> PathBuf {
 /// runs solve the same discrete orbit and differ only by the inner Newton
 /// tolerances (RELTOL 1e-6): the measured difference is ≈ 1e-6.
 #[test]
-#[ignore = "the diode's three state slots (charge, current, junction voltage) shift the charge/derivative pairs the shooting relies on; passes with an even slot count"]
 fn vendor_pair_pss_matches_long_transient() {
     let mut eo = ElaborateOptions::default();
     eo.param_overrides.insert("wn".into(), 0.8);
