@@ -16,7 +16,7 @@ export RESONA_VENDOR_MODELS
 STEPS=200
 RC=9.64e-4 # R·C = 10 kΩ · 96.4 nF, s
 # ω·RC = 0.8 … 2.4 in rad/s
-W=$(awk -v rc=$RC 'BEGIN { printf "%.15g:%.15g:81", 0.8 / rc, 2.4 / rc }')
+W=$(awk -v rc=$RC 'BEGIN { printf "%.17g:%.17g:81", 0.8 / rc, 2.4 / rc }')
 TIME="/usr/bin/time -v"
 command -v /usr/bin/time >/dev/null || TIME=
 mkdir -p "$OUT" docs/img
