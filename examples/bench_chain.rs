@@ -311,7 +311,7 @@ fn main() {
         };
         let f = |m: &Option<Measured>, g: fn(&Measured) -> f64| {
             m.as_ref()
-                .map_or("-".to_string(), |m| format!("{:.4}", g(m)))
+                .map_or("-".to_string(), |m| format!("{:.6}", g(m)))
         };
         let ratio = match (&r, &g) {
             (Some(r), Some(g)) => format!("{:.2}", r.wall / g.wall),

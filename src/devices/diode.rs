@@ -235,9 +235,11 @@ impl Device for Diode {
             self.rs_slots = b.conductance(self.a, self.ap);
         }
         self.j_slots = bind_vccs(b, self.ap, self.k, self.ap, self.k);
-        // Charge, its current, and the junction voltage used (the limiting
-        // reference at the next time point, as SPICE keeps it in its state).
-        self.state = b.states(3);
+        // Charge, its current, the junction voltage used (the limiting
+        // reference at the next time point, as SPICE keeps it in its state)
+        // and an unused slot that keeps the (charge, derivative) pairs of
+        // every device bound after this one at even indices.
+        self.state = b.states(4);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
