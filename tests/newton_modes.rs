@@ -76,10 +76,10 @@ fn modified_newton_matches_full_newton_with_fewer_factorisations() {
 #[test]
 fn unknown_newton_mode_is_an_error() {
     let text = "t\nv1 1 0 1\nr1 1 0 1k\n.options newton=fast\n.op\n.end\n";
-    let e = resona::load::load_str(text, "bad.cir", &[])
-        .err()
-        .expect("must fail")
-        .to_string();
+    let Err(e) = resona::load::load_str(text, "bad.cir", &[]) else {
+        panic!("newton=fast must be refused");
+    };
+    let e = e.to_string();
     assert!(
         e.contains("bad.cir:4") && e.contains("newton mode 'fast'"),
         "{e}"
