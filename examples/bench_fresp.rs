@@ -16,10 +16,17 @@
 //!   measured at a few frequencies against a solve with 100× tighter
 //!   tolerances.
 //!
+//! With `--hb` the circuit's points are solved by harmonic balance
+//! (`fresp --hb`, stability from `--stability-steps` time steps per period)
+//! and the amplitude error is measured against trapezoidal shooting at 2000
+//! and 4000 steps per period started from the harmonic-balance orbit,
+//! extrapolated to h → 0 (Richardson; the two differ by 4× the error left in
+//! the finer one, which is printed).
+//!
 //! Usage: `cargo run --release --example bench_fresp -- [ode|circuit|all]
-//! [--points N] [--steps S] [--tol T] [--no-ngspice]`.
+//! [--points N] [--steps S] [--tol T] [--hb [--stability-steps N]] [--no-ngspice]`.
 
-use resona::analysis::{PssOptions, System, periodic_steady_state};
+use resona::analysis::{HbSettings, PssOptions, System, periodic_steady_state};
 use resona::duffing::{DuffingChain, Shooter, ShootingOptions, SweepDirection, sweep};
 use resona::fresp::{Direction, ResponsePoint, SweepOptions, measure, sweep_direction};
 use resona::generate::{ChainSpec, chain_netlist};
@@ -37,6 +44,8 @@ struct Args {
     steps: usize,
     tol: f64,
     ngspice: bool,
+    hb: bool,
+    stability_steps: usize,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -46,6 +55,8 @@ fn parse_args() -> Result<Args, String> {
         steps: 1000,
         tol: 1e-7,
         ngspice: true,
+        hb: false,
+        stability_steps: 200,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -56,6 +67,12 @@ fn parse_args() -> Result<Args, String> {
             "--steps" => a.steps = val("--steps")?.parse().map_err(|e| format!("{e}"))?,
             "--tol" => a.tol = val("--tol")?.parse().map_err(|e| format!("{e}"))?,
             "--no-ngspice" => a.ngspice = false,
+            "--hb" => a.hb = true,
+            "--stability-steps" => {
+                a.stability_steps = val("--stability-steps")?
+                    .parse()
+                    .map_err(|e| format!("{e}"))?
+            }
             _ => return Err(format!("unknown argument '{s}'")),
         }
     }
@@ -156,6 +173,10 @@ fn bench_circuit(a: &Args) {
         omegas: omegas.clone(),
         steps: a.steps,
         tol: a.tol,
+        harmonic_balance: a.hb.then_some(HbSettings {
+            stability_steps: a.stability_steps,
+            ..HbSettings::default()
+        }),
     };
     let t0 = Instant::now();
     let run = |d: Direction| -> Result<Vec<ResponsePoint>, String> {
@@ -211,6 +232,13 @@ fn bench_circuit(a: &Args) {
         dev.set_frequency(omega / (2.0 * std::f64::consts::PI))
             .expect("frequency");
         let period = 2.0 * std::f64::consts::PI / omega;
+        if a.hb {
+            match hb_check(&mut sys, &probes, omega, p) {
+                Some((e1, e60)) => worst = worst.max(e1).max(e60),
+                None => println!("  check at ω·RC = {wrc}: reference failed"),
+            }
+            continue;
+        }
         let mut po = PssOptions::new(period);
         po.steps = a.steps;
         po.tol = a.tol;
@@ -266,6 +294,58 @@ fn bench_circuit(a: &Args) {
             None => println!("ngspice: not run (not on the PATH or failed)"),
         }
     }
+}
+
+/// The amplitude errors of a harmonic-balance point `p` against shooting at
+/// 2000 and 4000 steps per period from its orbit, extrapolated to h → 0.
+fn hb_check(
+    sys: &mut System,
+    probes: &[OutputVector],
+    omega: f64,
+    p: &ResponsePoint,
+) -> Option<(f64, f64)> {
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let mut po = PssOptions::new(period);
+    po.harmonic_balance = Some(HbSettings {
+        stability_steps: 0,
+        ..HbSettings::default()
+    });
+    let orbit = periodic_steady_state(sys, &po, None).ok()?;
+    let (again, _) = measure(&orbit, probes, omega).ok()?;
+    let mut refs = Vec::new();
+    for steps in [2000, 4000] {
+        let mut ps = PssOptions::new(period);
+        ps.steps = steps;
+        ps.tol = 1e-10;
+        let o = periodic_steady_state(
+            sys,
+            &ps,
+            Some((orbit.x0.as_slice(), orbit.state0.as_slice())),
+        )
+        .ok()?;
+        refs.push(measure(&o, probes, omega).ok()?.0);
+    }
+    let exact: Vec<f64> = (0..2)
+        .map(|i| (4.0 * refs[1][i] - refs[0][i]) / 3.0)
+        .collect();
+    let e: Vec<f64> = (0..2)
+        .map(|i| (p.amplitudes[i] / exact[i] - 1.0).abs())
+        .collect();
+    println!(
+        "  check ω·RC = {:.4}: A(v1) {:.9} (re-solved {:.9}) vs reference {:.9} (rel. error {:.2e}; \
+         S4000 {:.9}, left in it {:.1e}), A(v60) {:.6e} vs {:.6e} ({:.2e})",
+        omega * 10e3 * 96.4e-9,
+        p.amplitudes[0],
+        again[0],
+        exact[0],
+        e[0],
+        refs[1][0],
+        (refs[1][0] - exact[0]).abs() / exact[0],
+        p.amplitudes[1],
+        exact[1],
+        e[1]
+    );
+    Some((e[0], e[1]))
 }
 
 /// Wall time of one ngspice batch run of `c` (None if ngspice is missing).

@@ -113,6 +113,7 @@ fn circuit_sweep(
         omegas: omegas_rad.to_vec(),
         steps: s.steps,
         tol: s.tol,
+        harmonic_balance: None,
     };
     let mut pts = sweep_direction(&mut sys, &probes, &o, d, &mut |_| {
         on_point();

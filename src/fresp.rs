@@ -8,7 +8,9 @@
 //! degrees relative to t = 0 of the drive's period (the drive `SIN` starts
 //! at phase 0 there). Frequencies are ω in rad/s (and f = ω/2π in Hz).
 
-use crate::analysis::{PeriodicOrbit, PssOptions, System, periodic_steady_state};
+use crate::analysis::{
+    HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, periodic_steady_state_from,
+};
 use crate::error::SimError;
 use crate::fourier::fourier_coefficients;
 use crate::output::OutputVector;
@@ -71,6 +73,9 @@ pub struct SweepOptions {
     pub steps: usize,
     /// Periodicity tolerance (see [`PssOptions::tol`]).
     pub tol: f64,
+    /// Solve each point by harmonic balance (see [`HbSettings`]) instead of
+    /// shooting; `steps` then applies to the fallback only.
+    pub harmonic_balance: Option<HbSettings>,
 }
 
 /// Measures the probes on an orbit at angular frequency `omega`.
@@ -125,6 +130,9 @@ pub struct OrbitStart {
     pub x0: Vec<f64>,
     /// Device state at t = 0 (as [`PeriodicOrbit::state0`]).
     pub state0: Vec<f64>,
+    /// The orbit's Fourier coefficients (harmonic balance; as
+    /// [`PeriodicOrbit::spectrum`]).
+    pub spectrum: Option<Spectrum>,
 }
 
 /// One continuation run of [`sweep_segment`].
@@ -191,12 +199,14 @@ pub fn sweep_segment(
         let mut po = PssOptions::new(period);
         po.steps = o.steps;
         po.tol = o.tol;
-        let orbit = periodic_steady_state(
+        po.harmonic_balance = o.harmonic_balance.clone();
+        let orbit = periodic_steady_state_from(
             sys,
             &po,
             guess
                 .as_ref()
                 .map(|g| (g.x0.as_slice(), g.state0.as_slice())),
+            guess.as_ref().and_then(|g| g.spectrum.as_ref()),
         )
         .map_err(|e| SimError::Analysis(format!("at ω = {omega:.6e} rad/s: {e}")))?;
         let (amplitudes, phases) = measure(&orbit, probes, omega)?;
@@ -213,6 +223,7 @@ pub fn sweep_segment(
         let next = OrbitStart {
             x0: orbit.x0,
             state0: orbit.state0,
+            spectrum: orbit.spectrum,
         };
         if k >= run.deliver_from {
             on_point(k, &p, &next)?;

@@ -39,6 +39,8 @@
 //! amplitude.
 
 use super::System;
+use super::hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
+use super::krylov::{arnoldi, gmres, ritz_multipliers, start_vector};
 use super::tran::{TransientOptions, TransientStart, transient_from};
 use crate::error::SimError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -68,6 +70,46 @@ pub struct PssOptions {
     pub gmres_restart: usize,
     /// Period limit of the fallback integration (default 3000).
     pub max_periods: usize,
+    /// Solve by harmonic balance instead of shooting (default `None`:
+    /// shooting).
+    pub harmonic_balance: Option<HbSettings>,
+}
+
+/// Harmonic-balance settings of a periodic-steady-state solve
+/// ([`PssOptions::harmonic_balance`], method in [`super::harmonic_balance`]).
+///
+/// The orbit is found in the frequency domain; its stability comes from the
+/// time domain: the dominant Floquet multipliers of the period map through
+/// the orbit's t = 0 point, integrated with `stability_steps` fixed steps
+/// (12 Arnoldi steps, as the matrix-free shooting reports them). When
+/// harmonic balance does not converge (past the end of a resonance branch,
+/// say) the solve falls back to shooting or integration from the time-domain
+/// guess and restarts harmonic balance from that orbit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HbSettings {
+    /// Harmonics K to start from (default 8); a guess with more keeps its own.
+    pub harmonics: usize,
+    /// Largest K (default 64).
+    pub max_harmonics: usize,
+    /// K is doubled while the solution's truncation (the largest magnitude
+    /// of harmonic K relative to the largest AC amplitude, node voltages)
+    /// exceeds this (default 1e-8).
+    pub truncation: f64,
+    /// Fixed steps per period of the periods integrated for the Floquet
+    /// estimate (default 200); 0 skips it (`floquet_max` NaN, `stable` then
+    /// only means periodic).
+    pub stability_steps: usize,
+}
+
+impl Default for HbSettings {
+    fn default() -> Self {
+        HbSettings {
+            harmonics: 8,
+            max_harmonics: 64,
+            truncation: 1e-8,
+            stability_steps: 200,
+        }
+    }
 }
 
 impl PssOptions {
@@ -82,6 +124,7 @@ impl PssOptions {
             dense_shooting_states: 16,
             gmres_restart: 100,
             max_periods: 3000,
+            harmonic_balance: None,
         }
     }
 }
@@ -111,11 +154,16 @@ pub struct PeriodicOrbit {
     pub newton_iterations: usize,
     /// Drive periods integrated in total.
     pub periods: usize,
-    /// "shooting" (dense monodromy), "matrix-free shooting" (GMRES) or
-    /// "integration".
+    /// "shooting" (dense monodromy), "matrix-free shooting" (GMRES),
+    /// "integration" or "harmonic balance".
     pub method: &'static str,
-    /// Final periodicity residual: max over charges of |q(T) − q(0)| / amplitude.
+    /// Final periodicity residual: max over charges of |q(T) − q(0)| /
+    /// amplitude (harmonic balance: its last Newton update relative to the
+    /// amplitude).
     pub residual: f64,
+    /// The orbit's Fourier coefficients, when it was found by harmonic
+    /// balance (or is to seed it: the fallback's orbit projected).
+    pub spectrum: Option<Spectrum>,
 }
 
 impl PeriodicOrbit {
@@ -257,6 +305,64 @@ fn monodromy(
     Ok(phi)
 }
 
+/// Arnoldi steps of the dominant-multiplier estimate.
+const FLOQUET_ARNOLDI_STEPS: usize = 12;
+
+/// The dominant Floquet multipliers of a period map, and the periods their
+/// estimate integrated.
+pub(super) struct Multipliers {
+    pub(super) multipliers: Vec<Complex<f64>>,
+    pub(super) periods: usize,
+}
+
+/// The dominant Floquet multipliers at the orbit through (`x0`, `s0`),
+/// whose period ends in the state `end`: the Ritz values of a 12-step
+/// Arnoldi run on the monodromy matrix over the charges (one period per
+/// step, M·v by a directional difference). `None` when a perturbed period
+/// cannot be integrated.
+///
+/// In uniform weights: eigenvalues do not depend on the scaling, but Ritz
+/// values do, and amplitude weights spanning orders of magnitude (far cells
+/// of a chain) make M so non-normal that Ritz values land far outside its
+/// spectrum. (Ritz values from the Newton steps' GMRES products mix
+/// linearisations about different iterates, in different weights, and can
+/// be far off: 4.4 for a true 0.93.)
+pub(super) fn dominant_multipliers(
+    sys: &mut System,
+    o: &PssOptions,
+    x0: &[f64],
+    s0: &[f64],
+    end: &[f64],
+) -> Result<Option<Multipliers>, SimError> {
+    let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
+    let m = charges.len();
+    if m == 0 {
+        return Ok(Some(Multipliers {
+            multipliers: Vec::new(),
+            periods: 0,
+        }));
+    }
+    let w = 2.0 * std::f64::consts::PI / o.period;
+    let big = charges
+        .iter()
+        .map(|&k| end[k].hypot(end[k + 1] / w))
+        .fold(0.0, f64::max)
+        .max(1e-30);
+    let weights = vec![big; m];
+    let k = m.min(FLOQUET_ARNOLDI_STEPS);
+    let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
+        one_minus_monodromy_times(sys, o, x0, s0, end, &charges, &weights, v)
+    };
+    match arnoldi(&mut apply, &start_vector(m), k) {
+        Ok(h) => Ok(Some(Multipliers {
+            multipliers: ritz_multipliers(&h),
+            periods: h.ncols(),
+        })),
+        Err(e) if integration_failed(&e) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
 /// A period that could not be integrated from a trial or perturbed state:
 /// Newton failed at a time point, or the solution left the finite numbers.
 /// Shooting treats it as a rejected trial, not as the end of the analysis.
@@ -284,6 +390,18 @@ pub fn periodic_steady_state(
     o: &PssOptions,
     guess: Option<(&[f64], &[f64])>,
 ) -> Result<PeriodicOrbit, SimError> {
+    periodic_steady_state_from(sys, o, guess, None)
+}
+
+/// [`periodic_steady_state`] with, for harmonic balance, the Fourier
+/// coefficients of a neighbouring orbit as its start (`spectrum`, used
+/// before the time-domain `guess`).
+pub fn periodic_steady_state_from(
+    sys: &mut System,
+    o: &PssOptions,
+    guess: Option<(&[f64], &[f64])>,
+    spectrum: Option<&Spectrum>,
+) -> Result<PeriodicOrbit, SimError> {
     if !(o.period > 0.0 && o.period.is_finite()) || o.steps < 10 {
         return Err(SimError::Analysis(format!(
             "periodic steady state needs a positive period and at least 10 steps (got T = {}, {} steps)",
@@ -297,7 +415,10 @@ pub fn periodic_steady_state(
     sys.options.reltol = saved.reltol.min(1e-6);
     sys.options.vntol = saved.vntol.min(1e-9);
     sys.options.abstol = pss_abstol(saved.abstol);
-    let r = solve(sys, o, guess);
+    let r = match &o.harmonic_balance {
+        None => solve(sys, o, guess),
+        Some(h) => solve_hb(sys, o, h, guess, spectrum),
+    };
     sys.options = saved;
     r
 }
@@ -447,31 +568,15 @@ fn solve(
         let mut have_floquet = false;
         if res <= o.tol {
             // The dominant multipliers: a short Arnoldi run on M at the
-            // converged orbit. (Ritz values from the Newton steps' GMRES
-            // products mix linearisations about different iterates, in
-            // different weights, and can be far off: 4.4 for a true 0.93.)
-            // In uniform weights: eigenvalues do not depend on the scaling,
-            // but Ritz values do, and amplitude weights spanning orders of
-            // magnitude (far cells of a chain) make M so non-normal that
-            // Ritz values land far outside its spectrum.
-            let big = charge_weights(&base.state_end, &charges, &amplitude)
-                .into_iter()
-                .fold(0.0, f64::max);
-            let weights = vec![big; m];
-            let k = m.min(12);
-            let (x_ref, s_ref, end_ref) = (&x0, &s0, &base.state_end);
-            let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
-                one_minus_monodromy_times(sys, o, x_ref, s_ref, end_ref, &charges, &weights, v)
-            };
-            match arnoldi(&mut apply, &start_vector(m), k) {
-                Ok(h) => {
-                    periods += h.ncols();
-                    floquet = ritz_multipliers(&h);
+            // converged orbit.
+            match dominant_multipliers(sys, o, &x0, &s0, &base.state_end)? {
+                Some(mu) => {
+                    periods += mu.periods;
+                    floquet = mu.multipliers;
                     have_floquet = true;
                 }
                 // No estimate (as after the fallback integration).
-                Err(e) if integration_failed(&e) => periods += k,
-                Err(e) => return Err(e),
+                None => periods += m.min(FLOQUET_ARNOLDI_STEPS),
             }
         }
         if failed {
@@ -497,6 +602,7 @@ fn solve(
                 periods,
                 method: "matrix-free shooting",
                 residual: res,
+                spectrum: None,
             });
         }
     } else if m > 0 && m <= o.max_shooting_states {
@@ -582,6 +688,7 @@ fn solve(
                 periods,
                 method: "shooting",
                 residual: res,
+                spectrum: None,
             });
         }
     }
@@ -613,6 +720,141 @@ fn solve(
         periods,
         method: "integration",
         residual: res,
+        spectrum: None,
+    })
+}
+
+/// Harmonic balance at `k` harmonics from `start`, doubling K (up to
+/// `h.max_harmonics`) while the truncation exceeds `h.truncation`; `None`
+/// when Newton does not converge or an iterate cannot be evaluated.
+fn harmonic_balance_adaptive(
+    sys: &mut System,
+    o: &PssOptions,
+    h: &HbSettings,
+    k: usize,
+    start: Option<&Spectrum>,
+    newton_iterations: &mut usize,
+) -> Result<Option<HbSolution>, SimError> {
+    let mut k = k.max(1);
+    let mut guess = start.cloned();
+    loop {
+        let mut ho = HbOptions::new(o.period, k);
+        ho.tol = o.tol;
+        let sol = match harmonic_balance(sys, &ho, guess.as_ref()) {
+            Ok(sol) => sol,
+            Err(e) if integration_failed(&e) => return Ok(None),
+            Err(e) => return Err(e),
+        };
+        *newton_iterations += sol.newton_iterations;
+        if !sol.converged {
+            return Ok(None);
+        }
+        if sol.truncation <= h.truncation || k >= h.max_harmonics {
+            return Ok(Some(sol));
+        }
+        k = (2 * k).min(h.max_harmonics);
+        guess = Some(sol.spectrum);
+    }
+}
+
+/// The orbit's first `k` harmonics (from its recorded period).
+fn spectrum_of(orbit: &PeriodicOrbit, k: usize) -> Spectrum {
+    let m = orbit.samples.len().saturating_sub(1).max(1);
+    Spectrum::from_samples(&orbit.samples[..m], k)
+}
+
+/// Periodic steady state by harmonic balance (see [`HbSettings`]).
+fn solve_hb(
+    sys: &mut System,
+    o: &PssOptions,
+    h: &HbSettings,
+    guess: Option<(&[f64], &[f64])>,
+    spectrum: Option<&Spectrum>,
+) -> Result<PeriodicOrbit, SimError> {
+    sys.forget_pivots();
+    let k0 = spectrum
+        .map_or(h.harmonics, |s| s.harmonics().max(h.harmonics))
+        .min(h.max_harmonics.max(h.harmonics));
+    let mut newton_iterations = 0;
+    let mut periods = 0;
+    let sol = match harmonic_balance_adaptive(sys, o, h, k0, spectrum, &mut newton_iterations)? {
+        Some(sol) => sol,
+        None => {
+            // No orbit near the start (a jump): find one in the time domain
+            // and restart harmonic balance from it.
+            let orbit = solve(sys, o, guess)?;
+            periods += orbit.periods;
+            newton_iterations += orbit.newton_iterations;
+            let seed = spectrum_of(&orbit, k0);
+            let again = if orbit.periodic {
+                harmonic_balance_adaptive(sys, o, h, k0, Some(&seed), &mut newton_iterations)?
+            } else {
+                None
+            };
+            match again {
+                Some(sol) => sol,
+                None => {
+                    return Ok(PeriodicOrbit {
+                        periods,
+                        newton_iterations,
+                        spectrum: Some(seed),
+                        ..orbit
+                    });
+                }
+            }
+        }
+    };
+    let k = sol.spectrum.harmonics();
+    // One period sampled finely enough that the trapezoidal Fourier sums of
+    // the waveform give its coefficients exactly.
+    let m = (8 * k).max(64);
+    let times: Vec<f64> = (0..=m).map(|j| o.period * j as f64 / m as f64).collect();
+    let n = sys.size();
+    let samples: Vec<Vec<f64>> = (0..=m)
+        .map(|j| {
+            let mut x = vec![0.0; n + 1];
+            sol.spectrum
+                .value_at(2.0 * std::f64::consts::PI * j as f64 / m as f64, &mut x);
+            x
+        })
+        .collect();
+    let x0 = samples[0].clone();
+    let s0 = sys.state_from(&x0);
+    let mut floquet = Vec::new();
+    let mut max_mu = f64::NAN;
+    if h.stability_steps >= 10 {
+        let ps = PssOptions {
+            steps: h.stability_steps,
+            harmonic_balance: None,
+            ..o.clone()
+        };
+        match one_period(sys, &ps, &x0, &s0, false) {
+            Ok(base) => {
+                periods += 1;
+                if let Some(mu) = dominant_multipliers(sys, &ps, &x0, &s0, &base.state_end)? {
+                    periods += mu.periods;
+                    max_mu = mu.multipliers.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    floquet = mu.multipliers;
+                }
+            }
+            Err(e) if integration_failed(&e) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(PeriodicOrbit {
+        x0,
+        state0: s0,
+        times,
+        samples,
+        floquet,
+        max_multiplier: max_mu,
+        periodic: true,
+        stable: max_mu.is_nan() || max_mu < 1.0,
+        newton_iterations,
+        periods,
+        method: "harmonic balance",
+        residual: sol.update * o.tol,
+        spectrum: Some(sol.spectrum),
     })
 }
 
@@ -739,227 +981,6 @@ fn one_minus_monodromy_times(
         .enumerate()
         .map(|(i, &k)| v[i] - (pr.state_end[k] - base_end[k]) / (eps * weights[i]))
         .collect())
-}
-
-/// A fixed start vector for Arnoldi runs (deterministic, exciting every
-/// component): unit norm, entries of alternating sign and varying size.
-fn start_vector(m: usize) -> Vec<f64> {
-    let mut v: Vec<f64> = (0..m)
-        .map(|i| {
-            let s = if i % 2 == 0 { 1.0 } else { -1.0 };
-            s * (1.0 + 0.5 * ((i as f64) * 0.7548776662).fract())
-        })
-        .collect();
-    let n = norm(&v);
-    v.iter_mut().for_each(|z| *z /= n);
-    v
-}
-
-/// Multipliers μ = 1 − θ from the Ritz values θ of I − M (the eigenvalues
-/// of the Arnoldi Hessenberg matrix `h`).
-fn ritz_multipliers(h: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    if h.nrows() == 0 {
-        return Vec::new();
-    }
-    h.complex_eigenvalues()
-        .iter()
-        .map(|th| Complex::new(1.0 - th.re, -th.im))
-        .collect()
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-fn norm(a: &[f64]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// The Linear operator of a Krylov method: v ↦ A·v.
-type Operator<'a> = dyn FnMut(&[f64]) -> Result<Vec<f64>, SimError> + 'a;
-
-/// Orthogonalises `w` against `basis` (modified Gram–Schmidt, two passes),
-/// returning the projections.
-fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>]) -> Vec<f64> {
-    let mut h = vec![0.0; basis.len()];
-    for _ in 0..2 {
-        for (i, b) in basis.iter().enumerate() {
-            let c = dot(w, b);
-            h[i] += c;
-            for (x, y) in w.iter_mut().zip(b) {
-                *x -= c * y;
-            }
-        }
-    }
-    h
-}
-
-/// `k` steps of Arnoldi on A from `v0` (unit norm): the square k×k
-/// Hessenberg matrix (smaller on breakdown), whose eigenvalues are the Ritz
-/// values of A.
-fn arnoldi(apply: &mut Operator, v0: &[f64], k: usize) -> Result<DMatrix<f64>, SimError> {
-    let mut basis = vec![v0.to_vec()];
-    let mut h = DMatrix::<f64>::zeros(k + 1, k);
-    let mut done = 0;
-    for j in 0..k {
-        let mut w = apply(&basis[j])?;
-        let proj = orthogonalise(&mut w, &basis);
-        for (i, c) in proj.iter().enumerate() {
-            h[(i, j)] = *c;
-        }
-        let hn = norm(&w);
-        h[(j + 1, j)] = hn;
-        done = j + 1;
-        if hn <= 1e-14 * proj.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1e-300) {
-            break;
-        }
-        w.iter_mut().for_each(|z| *z /= hn);
-        basis.push(w);
-    }
-    Ok(h.view((0, 0), (done, done)).into_owned())
-}
-
-/// What one GMRES solve produced.
-struct GmresOutcome {
-    /// The approximate solution.
-    x: Vec<f64>,
-    /// Operator applications used.
-    matvecs: usize,
-    /// ‖b − A·x‖/‖b‖ reached (from the GMRES recurrence).
-    rel_residual: f64,
-}
-
-/// Restarted GMRES for A·x = b from x = 0 (Arnoldi with two-pass modified
-/// Gram–Schmidt, Givens rotations): stops when ‖b − A·x‖ ≤ rtol·‖b‖, on
-/// breakdown (exact solution in the Krylov space), or after `max_matvec`
-/// applications, returning the best iterate in every case.
-fn gmres(
-    apply: &mut Operator,
-    b: &[f64],
-    rtol: f64,
-    restart: usize,
-    max_matvec: usize,
-) -> Result<GmresOutcome, SimError> {
-    let n = b.len();
-    let bnorm = norm(b);
-    let mut x = vec![0.0; n];
-    let mut matvecs = 0;
-    if bnorm == 0.0 || n == 0 {
-        return Ok(GmresOutcome {
-            x,
-            matvecs,
-            rel_residual: 0.0,
-        });
-    }
-    let mut r = b.to_vec();
-    let mut beta = bnorm;
-    let kmax = restart.clamp(1, n);
-    let mut rel_residual = 1.0;
-    loop {
-        let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|z| z / beta).collect()];
-        let mut h = DMatrix::<f64>::zeros(kmax + 1, kmax);
-        // The triangular factor after the rotations, and the rotated βe1.
-        let mut rr = DMatrix::<f64>::zeros(kmax, kmax);
-        let (mut cs, mut sn) = (vec![0.0; kmax], vec![0.0; kmax]);
-        let mut g = vec![0.0; kmax + 1];
-        g[0] = beta;
-        let mut k = 0;
-        let mut breakdown = false;
-        let mut res = beta;
-        while k < kmax && matvecs < max_matvec {
-            let mut w = apply(&basis[k])?;
-            matvecs += 1;
-            let proj = orthogonalise(&mut w, &basis);
-            let hn = norm(&w);
-            let mut col = vec![0.0; k + 2];
-            for (i, c) in proj.iter().enumerate() {
-                h[(i, k)] = *c;
-                col[i] = *c;
-            }
-            h[(k + 1, k)] = hn;
-            col[k + 1] = hn;
-            for i in 0..k {
-                let t = cs[i] * col[i] + sn[i] * col[i + 1];
-                col[i + 1] = -sn[i] * col[i] + cs[i] * col[i + 1];
-                col[i] = t;
-            }
-            let d = col[k].hypot(col[k + 1]);
-            if d == 0.0 {
-                cs[k] = 1.0;
-                sn[k] = 0.0;
-            } else {
-                cs[k] = col[k] / d;
-                sn[k] = col[k + 1] / d;
-            }
-            col[k] = d;
-            for i in 0..=k {
-                rr[(i, k)] = col[i];
-            }
-            g[k + 1] = -sn[k] * g[k];
-            g[k] *= cs[k];
-            res = g[k + 1].abs();
-            k += 1;
-            let scale = proj.iter().map(|c| c.abs()).fold(hn, f64::max).max(1e-300);
-            if hn <= 1e-14 * scale {
-                breakdown = true;
-                break;
-            }
-            w.iter_mut().for_each(|z| *z /= hn);
-            basis.push(w);
-            if res <= rtol * bnorm {
-                break;
-            }
-        }
-        if k == 0 {
-            break;
-        }
-        rel_residual = res / bnorm;
-        // y from the triangular system; skip directions with a zero pivot.
-        let mut y = vec![0.0; k];
-        for i in (0..k).rev() {
-            let mut s = g[i];
-            for j in i + 1..k {
-                s -= rr[(i, j)] * y[j];
-            }
-            y[i] = if rr[(i, i)] != 0.0 {
-                s / rr[(i, i)]
-            } else {
-                0.0
-            };
-        }
-        for (j, yj) in y.iter().enumerate() {
-            for (xi, vi) in x.iter_mut().zip(&basis[j]) {
-                *xi += yj * vi;
-            }
-        }
-        if breakdown || res <= rtol * bnorm || matvecs >= max_matvec {
-            break;
-        }
-        // Residual for the restart from the Arnoldi relation:
-        // r = V_{k+1}(βe1 − H̄y).
-        let mut coef = vec![0.0; k + 1];
-        coef[0] = beta;
-        for i in 0..=k {
-            for j in 0..k {
-                coef[i] -= h[(i, j)] * y[j];
-            }
-        }
-        r = vec![0.0; n];
-        for (i, c) in coef.iter().enumerate() {
-            for (ri, vi) in r.iter_mut().zip(&basis[i]) {
-                *ri += c * vi;
-            }
-        }
-        beta = norm(&r);
-        if beta == 0.0 {
-            break;
-        }
-    }
-    Ok(GmresOutcome {
-        x,
-        matvecs,
-        rel_residual,
-    })
 }
 
 #[cfg(test)]

@@ -72,6 +72,21 @@ pub struct Stats {
     pub factorisations: usize,
 }
 
+/// The circuit's equations F(x) = f(x, t) + dq(x)/dt at one point, split
+/// into their static and charge parts ([`System::evaluate_split`]).
+#[derive(Clone, Debug)]
+pub struct SplitEvaluation {
+    /// Static part f, per equation (index 0 = ground, zero): A for a node's
+    /// current balance, V for a branch equation.
+    pub f: Vec<f64>,
+    /// Charge part q, per equation (C for a node, V·s for a branch).
+    pub q: Vec<f64>,
+    /// ∂f/∂x on the system's pattern (values, trash slot last).
+    pub g: Vec<f64>,
+    /// ∂q/∂x on the system's pattern.
+    pub c: Vec<f64>,
+}
+
 /// A circuit bound to its MNA system.
 pub struct System {
     circuit: Circuit,
@@ -88,6 +103,9 @@ pub struct System {
     /// Node voltages held during DC solutions (`.ic` without UIC), as
     /// (unknown, volts).
     forced: Vec<(usize, f64)>,
+    /// Whether devices limit their junction voltages (off only inside
+    /// [`System::evaluate_split`]).
+    junction_limiting: bool,
     /// Options in force.
     pub options: SimOptions,
     /// Work counters.
@@ -131,6 +149,7 @@ impl System {
             nonlinear,
             nonlinear_devices,
             forced: Vec::new(),
+            junction_limiting: true,
             options,
             stats: Stats::default(),
         })
@@ -255,6 +274,7 @@ impl System {
             gmin: self.options.gmin,
             temp: self.options.temp,
             init_junctions: p.init_junctions,
+            limiting: self.junction_limiting,
         };
         let mut stamp = Stamp::new(
             self.pattern.slot_map(),
@@ -451,15 +471,96 @@ impl System {
     /// Replaces the loaded right-hand side b by the residual b − A·x of the
     /// loaded matrix A at `x`.
     fn residual_into_rhs(&mut self, x: &[f64]) {
-        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
-        for c in 0..self.size() {
-            let xc = x[c + 1];
-            if xc != 0.0 {
-                for k in cp[c]..cp[c + 1] {
-                    self.rhs[ri[k] + 1] -= self.values[k] * xc;
-                }
-            }
+        self.pattern
+            .multiply_add(&self.values, x, &mut self.rhs, -1.0);
+    }
+
+    /// Evaluates the circuit at `x` and time `time` the way a frequency-domain
+    /// method needs it, splitting every equation F(x) = f(x, t) + dq(x)/dt:
+    /// `out.f` gets the static part f (currents leaving each node, branch
+    /// equations; sources at `time`) and `out.g` its Jacobian G; `out.q` gets
+    /// the charges and fluxes q in the same equations and `out.c` their
+    /// Jacobian C. `state` is the evaluation point's own device state (the
+    /// junctions' limiting references), read and updated. Returns whether a
+    /// device limited its junction voltages (the evaluation is then at a
+    /// nearby point, as in a Newton iteration that has not converged).
+    pub fn evaluate_split(
+        &mut self,
+        x: &[f64],
+        time: f64,
+        state: &mut [f64],
+        out: &mut SplitEvaluation,
+    ) -> Result<bool, NewtonFailure> {
+        let n = self.size();
+        self.states[1].copy_from_slice(state);
+        self.states[2].copy_from_slice(state);
+        let mut p = NewtonParams {
+            mode: AnalysisMode::Transient,
+            time,
+            integration: Integration::default(),
+            source_factor: 1.0,
+            gshunt: 0.0,
+            max_iter: 1,
+            init_junctions: false,
+            modified: false,
+        };
+        // No integration: the charges contribute nothing, the rest is f.
+        // Devices are evaluated exactly at x: no junction limiting.
+        self.junction_limiting = false;
+        let limited_static = self.load(x, &p);
+        if let Some(f) = self.non_finite_load(x, &p) {
+            self.junction_limiting = true;
+            return Err(f);
         }
+        out.g.copy_from_slice(&self.values);
+        for i in 0..=n {
+            out.f[i] = -self.rhs[i];
+        }
+        self.pattern.multiply_add(&self.values, x, &mut out.f, 1.0);
+        out.f[0] = 0.0;
+        // dq/dt replaced by q itself (c0 = 1, no history): the difference
+        // from the static load is q and its Jacobian C.
+        p.integration = Integration {
+            c0: 1.0,
+            ..Integration::default()
+        };
+        let limited_charge = self.load(x, &p);
+        let bad = self.non_finite_load(x, &p);
+        self.junction_limiting = true;
+        if let Some(f) = bad {
+            return Err(f);
+        }
+        for ((c, v), g) in out.c.iter_mut().zip(&self.values).zip(&out.g) {
+            *c = v - g;
+        }
+        for i in 0..=n {
+            out.q[i] = -self.rhs[i] - out.f[i];
+        }
+        self.pattern.multiply_add(&self.values, x, &mut out.q, 1.0);
+        out.q[0] = 0.0;
+        state.copy_from_slice(&self.states[0]);
+        Ok(limited_static || limited_charge)
+    }
+
+    /// A zeroed [`SplitEvaluation`] for this system.
+    pub fn new_split_evaluation(&self) -> SplitEvaluation {
+        let n = self.size();
+        SplitEvaluation {
+            f: vec![0.0; n + 1],
+            q: vec![0.0; n + 1],
+            g: self.pattern.new_values(),
+            c: self.pattern.new_values(),
+        }
+    }
+
+    /// The matrix pattern every Jacobian of this system lives on.
+    pub fn pattern(&self) -> &MatrixPattern {
+        &self.pattern
+    }
+
+    /// Number of device state slots.
+    pub fn state_len(&self) -> usize {
+        self.states[0].len()
     }
 
     /// A readable description of unknown `i` and the elements touching it.

@@ -2,7 +2,7 @@
 
 use super::run::include_dirs;
 use rayon::prelude::*;
-use resona::analysis::System;
+use resona::analysis::{HbSettings, System};
 use resona::error::SimError;
 use resona::fresp::{
     Direction, ResponsePoint, SegmentRun, SweepOptions, SweepUnit, parse_range, sweep_segment,
@@ -59,6 +59,25 @@ pub struct FrespArgs {
     /// Periodicity tolerance of each steady state (relative).
     #[arg(long, default_value_t = 1e-9)]
     pub tol: f64,
+    /// Solve each point by harmonic balance (frequency domain) instead of
+    /// shooting; stability still comes from --stability-steps time steps.
+    #[arg(long)]
+    pub hb: bool,
+    /// Harmonic balance: harmonics K to start from (doubled while the top
+    /// harmonic exceeds --truncation of the largest amplitude).
+    #[arg(long, default_value_t = 8)]
+    pub harmonics: usize,
+    /// Harmonic balance: the largest K.
+    #[arg(long, default_value_t = 64)]
+    pub max_harmonics: usize,
+    /// Harmonic balance: the largest magnitude of harmonic K allowed,
+    /// relative to the largest AC amplitude of a node voltage.
+    #[arg(long, default_value_t = 1e-8)]
+    pub truncation: f64,
+    /// Harmonic balance: fixed steps per period of the periods integrated
+    /// for the Floquet multipliers (0: none, floquet_max NaN).
+    #[arg(long, default_value_t = 200)]
+    pub stability_steps: usize,
     /// Directories searched for .include/.lib files.
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
@@ -174,7 +193,27 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         omegas,
         steps: a.steps,
         tol: a.tol,
+        harmonic_balance: a.hb.then_some(HbSettings {
+            harmonics: a.harmonics,
+            max_harmonics: a.max_harmonics,
+            truncation: a.truncation,
+            stability_steps: a.stability_steps,
+        }),
     };
+    if a.hb && (a.harmonics == 0 || a.max_harmonics < a.harmonics) {
+        return Err(format!(
+            "--harmonics must be at least 1 and at most --max-harmonics (got {} and {})",
+            a.harmonics, a.max_harmonics
+        )
+        .into());
+    }
+    if a.hb && a.stability_steps != 0 && a.stability_steps < 10 {
+        return Err(format!(
+            "--stability-steps must be 0 or at least 10 (got {})",
+            a.stability_steps
+        )
+        .into());
+    }
     let dirs: Vec<Direction> = match a.direction {
         Directions::Up => vec![Direction::Up],
         Directions::Down => vec![Direction::Down],
@@ -424,7 +463,7 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
         .map(|w| format!("{:016x}", w.to_bits()))
         .collect();
     let names: Vec<&str> = probes.iter().map(|p| p.name.as_str()).collect();
-    format!(
+    let line = format!(
         "source={} omega={} points={} grid={} direction={} steps={} tol={:?} probes={} segments={} overlap={} shard={}",
         o.source,
         a.omega.trim(),
@@ -441,7 +480,14 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
         a.segments,
         a.overlap,
         a.shard
-    )
+    );
+    match &o.harmonic_balance {
+        None => line,
+        Some(h) => format!(
+            "{line} hb harmonics={} max_harmonics={} truncation={:?} stability_steps={}",
+            h.harmonics, h.max_harmonics, h.truncation, h.stability_steps
+        ),
+    }
 }
 
 /// Reads a CSV row written by [`row`] back into a point.

@@ -429,6 +429,11 @@ impl Device for Bjt {
         out.conductance(&self.sub_slots, ctx.gmin);
         let (vbe, vbc) = if ctx.init_junctions {
             if self.off { (0.0, 0.0) } else { (s.vcrit, 0.0) }
+        } else if !ctx.limiting {
+            (
+                pol * ctx.vd(self.bp, self.ep),
+                pol * ctx.vd(self.bp, self.cp),
+            )
         } else {
             let vbe = pol * ctx.vd(self.bp, self.ep);
             let vbc = pol * ctx.vd(self.bp, self.cp);

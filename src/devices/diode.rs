@@ -251,6 +251,8 @@ impl Device for Diode {
         }
         let vd = if ctx.init_junctions {
             if self.off { 0.0 } else { s.vcrit }
+        } else if !ctx.limiting {
+            ctx.vd(self.ap, self.k)
         } else {
             let v = ctx.vd(self.ap, self.k);
             let (v, lim) = match s.bv {

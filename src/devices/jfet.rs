@@ -288,6 +288,8 @@ impl Device for Jfet {
         let pol = md.polarity;
         let (vgs, vgd) = if ctx.init_junctions {
             if self.off { (0.0, 0.0) } else { (-1.0, -1.0) }
+        } else if !ctx.limiting {
+            (pol * ctx.vd(self.g, self.sp), pol * ctx.vd(self.g, self.dp))
         } else {
             let vgs = pol * ctx.vd(self.g, self.sp);
             let vgd = pol * ctx.vd(self.g, self.dp);

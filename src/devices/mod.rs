@@ -115,6 +115,10 @@ pub struct LoadContext<'a> {
     /// The first iteration of a DC solution: nonlinear devices start from
     /// their initial junction voltages instead of `x`.
     pub init_junctions: bool,
+    /// Junction-voltage limiting (SPICE's pnjlim/fetlim) against the last
+    /// iterate; off where the caller damps its own iteration (harmonic
+    /// balance), so that devices are evaluated exactly at `x`.
+    pub limiting: bool,
 }
 
 impl LoadContext<'_> {

@@ -251,6 +251,7 @@ impl Campaign {
                     omegas: f.omegas.clone(),
                     steps: f.steps,
                     tol: f.pss_tol,
+                    harmonic_balance: None,
                 };
                 let mut pts = sweep_direction(&mut sys, &probes, &o, f.direction, &mut |_| Ok(()))
                     .map_err(|e| e.to_string())?;

@@ -134,6 +134,18 @@ impl MatrixPattern {
     pub fn new_values(&self) -> Vec<f64> {
         vec![0.0; self.nnz + 1]
     }
+    /// y += α·A·x for the matrix with `values` on this pattern; `x` and `y`
+    /// are indexed by unknown (1-based, index 0 = ground, not read or written).
+    pub fn multiply_add(&self, values: &[f64], x: &[f64], y: &mut [f64], alpha: f64) {
+        for c in 0..self.size {
+            let xc = alpha * x[c + 1];
+            if xc != 0.0 {
+                for k in self.col_ptr[c]..self.col_ptr[c + 1] {
+                    y[self.row_idx[k] + 1] += values[k] * xc;
+                }
+            }
+        }
+    }
     /// Value at (row, col), 1-based, for diagnostics and tests.
     pub fn get(&self, values: &[f64], row: usize, col: usize) -> f64 {
         let (r, c) = (row - 1, col - 1);

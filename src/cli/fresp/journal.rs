@@ -18,6 +18,7 @@
 //! checksum is a torn write: resuming drops it and continues from the record
 //! before.
 
+use resona::analysis::Spectrum;
 use resona::fresp::OrbitStart;
 use std::hash::Hasher;
 use std::io::Write;
@@ -80,7 +81,7 @@ fn parse_hex_list(s: &str) -> Option<Vec<f64>> {
 
 impl Entry {
     fn line(&self) -> String {
-        let body = format!(
+        let mut body = format!(
             "p\t{}\t{}\t{}\t{}\t{}",
             self.unit,
             self.index,
@@ -88,6 +89,15 @@ impl Entry {
             hex_list(&self.start.x0),
             hex_list(&self.start.state0)
         );
+        // Harmonic balance: the spectrum as "K n coefficients…".
+        if let Some(sp) = &self.start.spectrum {
+            body.push_str(&format!(
+                "\t{} {} {}",
+                sp.harmonics(),
+                sp.unknowns(),
+                hex_list(sp.coefficients())
+            ));
+        }
         let sum = hash_hex(body.as_bytes());
         format!("{body}\t{sum}\n")
     }
@@ -100,9 +110,19 @@ impl Entry {
             return None;
         }
         let f: Vec<&str> = body.split('\t').collect();
-        if f.len() != 6 || f[0] != "p" {
+        if !(f.len() == 6 || f.len() == 7) || f[0] != "p" {
             return None;
         }
+        let spectrum = match f.get(6) {
+            None => None,
+            Some(t) => {
+                let mut it = t.splitn(3, ' ');
+                let k: usize = it.next()?.parse().ok()?;
+                let n: usize = it.next()?.parse().ok()?;
+                let coef = parse_hex_list(it.next().unwrap_or(""))?;
+                Some(Spectrum::from_coefficients(k, n, coef)?)
+            }
+        };
         Some(Entry {
             unit: f[1].parse().ok()?,
             index: f[2].parse().ok()?,
@@ -110,6 +130,7 @@ impl Entry {
             start: OrbitStart {
                 x0: parse_hex_list(f[4])?,
                 state0: parse_hex_list(f[5])?,
+                spectrum,
             },
         })
     }
@@ -238,6 +259,9 @@ mod tests {
             start: OrbitStart {
                 x0: vec![0.0, -1.0 / 3.0, 1e-300, f64::MIN_POSITIVE],
                 state0: vec![std::f64::consts::PI, -0.0],
+                // Harmonic balance's spectrum on one unit, none on the other.
+                spectrum: (unit == 1)
+                    .then(|| Spectrum::from_coefficients(1, 1, vec![0.5, -1e-300, 3.0]).unwrap()),
             },
         }
     }
