@@ -21,7 +21,8 @@
 //! and the amplitude error is measured against trapezoidal shooting at 2000
 //! and 4000 steps per period started from the harmonic-balance orbit,
 //! extrapolated to h → 0 (Richardson; the two differ by 4× the error left in
-//! the finer one, which is printed).
+//! the finer one, which is printed). The error of an amplitude below 1e-6 of
+//! A(v1) (v60 outside the pass band) is taken relative to A(v1).
 //!
 //! Usage: `cargo run --release --example bench_fresp -- [ode|circuit|all]
 //! [--points N] [--steps S] [--tol T] [--hb [--stability-steps N]] [--no-ngspice]`.
@@ -328,8 +329,18 @@ fn hb_check(
     let exact: Vec<f64> = (0..2)
         .map(|i| (4.0 * refs[1][i] - refs[0][i]) / 3.0)
         .collect();
+    // An amplitude below 1e-6 of A(v1) (the far cell outside the chain's
+    // pass band, 1e-11 … 1e-25 V) has no relative accuracy in any
+    // simulator: its error is measured relative to A(v1).
     let e: Vec<f64> = (0..2)
-        .map(|i| (p.amplitudes[i] / exact[i] - 1.0).abs())
+        .map(|i| {
+            let scale = if exact[i].abs() < 1e-6 * exact[0].abs() {
+                exact[0].abs()
+            } else {
+                exact[i].abs()
+            };
+            (p.amplitudes[i] - exact[i]).abs() / scale
+        })
         .collect();
     println!(
         "  check ω·RC = {:.4}: A(v1) {:.9} (re-solved {:.9}) vs reference {:.9} (rel. error {:.2e}; \

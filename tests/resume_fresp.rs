@@ -23,9 +23,30 @@ const ARGS: &[&str] = &[
     "2",
 ];
 
+/// Harmonic balance on the 60-cell chain: slow enough per point (≈ 0.2 s)
+/// to be killed mid-run; the spectrum carried from point to point is
+/// journaled with each point.
+const HB_ARGS: &[&str] = &[
+    "fresp",
+    "netlists/chain60.cir",
+    "--source",
+    "VDRV",
+    "--omega",
+    "1000:1200:8",
+    "--probe",
+    "v(v1),v(v60)",
+    "--hb",
+    "--stability-steps",
+    "0",
+];
+
 fn resona(out: &Path, extra: &[&str]) -> Command {
+    resona_with(ARGS, out, extra)
+}
+
+fn resona_with(args: &[&str], out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_resona"));
-    c.args(ARGS).arg("-o").arg(out).args(extra);
+    c.args(args).arg("-o").arg(out).args(extra);
     c
 }
 
@@ -114,6 +135,52 @@ fn kill_9_then_resume_equals_an_uninterrupted_run() {
         String::from_utf8_lossy(&got),
         String::from_utf8_lossy(&want)
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The same for a harmonic-balance sweep: killed after a few points and
+/// resumed from the journaled spectra, the CSV equals the uninterrupted
+/// run's byte for byte.
+#[test]
+fn kill_9_then_resume_of_harmonic_balance_equals_an_uninterrupted_run() {
+    let dir = scratch("kill-hb");
+    let whole = dir.join("whole.csv");
+    ok(resona_with(HB_ARGS, &whole, &["-q"]).output().unwrap());
+    let want = std::fs::read(&whole).unwrap();
+    let total = 16;
+    let out = dir.join("killed.csv");
+    let journal = dir.join("killed.csv.partial");
+    let mut child = resona_with(HB_ARGS, &out, &["-q"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while point_lines(&journal) < 4 {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no journal rows");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before the kill"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let finished = point_lines(&journal);
+    assert!((4..total).contains(&finished), "{finished} of {total}");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    assert!(
+        text.lines()
+            .filter(|l| l.starts_with("p\t"))
+            .all(|l| l.split('\t').count() == 8),
+        "every record carries its spectrum"
+    );
+    let err = ok(resona_with(HB_ARGS, &out, &["--resume"]).output().unwrap());
+    assert!(
+        err.contains(&format!("resuming with {finished} finished point(s)")),
+        "{err}"
+    );
+    assert!(std::fs::read(&out).unwrap() == want, "resumed CSV differs");
     std::fs::remove_dir_all(&dir).ok();
 }
 
