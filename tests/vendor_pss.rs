@@ -63,6 +63,14 @@ fn vendor_pair_pss_matches_long_transient() {
         "{} after {} periods",
         orbit.method, orbit.periods
     );
+    // Shooting itself converged (30 Newton iterations allowed: its
+    // difference products make it converge linearly here), not the
+    // period-by-period fallback.
+    assert_eq!(
+        orbit.method, "matrix-free shooting",
+        "{} periods",
+        orbit.periods
+    );
     let omega = 2.0 * PI / period;
     let amp = |t: &[f64], y: &[f64], from: f64| {
         fourier_coefficients(t, y, omega, from, 1, 1).unwrap()[1].amplitude

@@ -55,7 +55,8 @@ pub struct PssOptions {
     /// Periodicity tolerance: |q(T) − q(0)| ≤ tol·(amplitude of q) for every
     /// charge (default 1e-9).
     pub tol: f64,
-    /// Shooting-Newton iteration limit (default 12).
+    /// Shooting-Newton iteration limit (default 30: matrix-free Newton on
+    /// stiff macromodels converges linearly, its products being differences).
     pub max_newton: usize,
     /// Largest state dimension solved by shooting (dense or matrix-free);
     /// larger circuits go straight to period-by-period integration (default
@@ -119,7 +120,7 @@ impl PssOptions {
             period,
             steps: 1000,
             tol: 1e-9,
-            max_newton: 12,
+            max_newton: 30,
             max_shooting_states: 1_000_000,
             dense_shooting_states: 16,
             gmres_restart: 100,
@@ -311,7 +312,8 @@ const FLOQUET_ARNOLDI_STEPS: usize = 12;
 /// The dominant Floquet multipliers of a period map, and the periods their
 /// estimate integrated.
 pub(super) struct Multipliers {
-    pub(super) multipliers: Vec<Complex<f64>>,
+    /// `None` when no estimate could be integrated.
+    pub(super) multipliers: Option<Vec<Complex<f64>>>,
     pub(super) periods: usize,
 }
 
@@ -333,14 +335,14 @@ pub(super) fn dominant_multipliers(
     x0: &[f64],
     s0: &[f64],
     end: &[f64],
-) -> Result<Option<Multipliers>, SimError> {
+) -> Result<Multipliers, SimError> {
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
     if m == 0 {
-        return Ok(Some(Multipliers {
-            multipliers: Vec::new(),
+        return Ok(Multipliers {
+            multipliers: Some(Vec::new()),
             periods: 0,
-        }));
+        });
     }
     let w = 2.0 * std::f64::consts::PI / o.period;
     let big = charges
@@ -353,12 +355,20 @@ pub(super) fn dominant_multipliers(
     let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
         one_minus_monodromy_times(sys, o, x0, s0, end, &charges, &weights, v)
     };
+    // A perturbation of this size can be more than a small charge takes
+    // (femtofarad junctions beside the 96 nF integrator capacitors of the
+    // vendor macromodels): the perturbed period fails and no estimate is
+    // made. (Perturbing each charge by its own amplitude instead gives
+    // Ritz values outside the spectrum there: 1.57 for a stable orbit.)
     match arnoldi(&mut apply, &start_vector(m), k) {
-        Ok(h) => Ok(Some(Multipliers {
-            multipliers: ritz_multipliers(&h),
+        Ok(h) => Ok(Multipliers {
+            multipliers: Some(ritz_multipliers(&h)),
             periods: h.ncols(),
-        })),
-        Err(e) if integration_failed(&e) => Ok(None),
+        }),
+        Err(e) if integration_failed(&e) => Ok(Multipliers {
+            multipliers: None,
+            periods: k,
+        }),
         Err(e) => Err(e),
     }
 }
@@ -569,14 +579,12 @@ fn solve(
         if res <= o.tol {
             // The dominant multipliers: a short Arnoldi run on M at the
             // converged orbit.
-            match dominant_multipliers(sys, o, &x0, &s0, &base.state_end)? {
-                Some(mu) => {
-                    periods += mu.periods;
-                    floquet = mu.multipliers;
-                    have_floquet = true;
-                }
-                // No estimate (as after the fallback integration).
-                None => periods += m.min(FLOQUET_ARNOLDI_STEPS),
+            let mu = dominant_multipliers(sys, o, &x0, &s0, &base.state_end)?;
+            periods += mu.periods;
+            // No estimate: as after the fallback integration.
+            if let Some(f) = mu.multipliers {
+                floquet = f;
+                have_floquet = true;
             }
         }
         if failed {
@@ -831,10 +839,11 @@ fn solve_hb(
         match one_period(sys, &ps, &x0, &s0, false) {
             Ok(base) => {
                 periods += 1;
-                if let Some(mu) = dominant_multipliers(sys, &ps, &x0, &s0, &base.state_end)? {
-                    periods += mu.periods;
-                    max_mu = mu.multipliers.iter().map(|z| z.norm()).fold(0.0, f64::max);
-                    floquet = mu.multipliers;
+                let mu = dominant_multipliers(sys, &ps, &x0, &s0, &base.state_end)?;
+                periods += mu.periods;
+                if let Some(f) = mu.multipliers {
+                    max_mu = f.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    floquet = f;
                 }
             }
             Err(e) if integration_failed(&e) => {}
