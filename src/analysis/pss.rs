@@ -306,6 +306,15 @@ fn monodromy(
     Ok(phi)
 }
 
+/// The largest |μ| of a set of multipliers; NaN when any is not finite
+/// (`f64::max` alone would skip a NaN and report a smaller modulus).
+fn largest_modulus(mu: &[Complex<f64>]) -> f64 {
+    if mu.iter().any(|z| !z.norm().is_finite()) {
+        return f64::NAN;
+    }
+    mu.iter().map(|z| z.norm()).fold(0.0, f64::max)
+}
+
 /// Arnoldi steps of the dominant-multiplier estimate.
 const FLOQUET_ARNOLDI_STEPS: usize = 12;
 
@@ -593,7 +602,7 @@ fn solve(
         SECANT_MODEL.with(|c| *c.borrow_mut() = Some(model));
         if res <= o.tol {
             let max_mu = if have_floquet {
-                floquet.iter().map(|z| z.norm()).fold(0.0, f64::max)
+                largest_modulus(&floquet)
             } else {
                 f64::NAN
             };
@@ -605,7 +614,7 @@ fn solve(
                 floquet,
                 max_multiplier: max_mu,
                 periodic: true,
-                stable: if have_floquet { max_mu < 1.0 } else { true },
+                stable: max_mu.is_nan() || max_mu < 1.0,
                 newton_iterations,
                 periods,
                 method: "matrix-free shooting",
@@ -682,7 +691,7 @@ fn solve(
                 }
             };
             let floquet: Vec<Complex<f64>> = phi.complex_eigenvalues().iter().copied().collect();
-            let max_mu = floquet.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let max_mu = largest_modulus(&floquet);
             return Ok(PeriodicOrbit {
                 x0: base.x_end.clone(),
                 state0: s0,
@@ -691,7 +700,7 @@ fn solve(
                 floquet,
                 max_multiplier: max_mu,
                 periodic: true,
-                stable: max_mu < 1.0,
+                stable: max_mu.is_nan() || max_mu < 1.0,
                 newton_iterations,
                 periods,
                 method: "shooting",
@@ -842,7 +851,7 @@ fn solve_hb(
                 let mu = dominant_multipliers(sys, &ps, &x0, &s0, &base.state_end)?;
                 periods += mu.periods;
                 if let Some(f) = mu.multipliers {
-                    max_mu = f.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    max_mu = largest_modulus(&f);
                     floquet = f;
                 }
             }
@@ -994,7 +1003,17 @@ fn one_minus_monodromy_times(
 
 #[cfg(test)]
 mod tests {
-    use super::pss_abstol;
+    use super::{largest_modulus, pss_abstol};
+    use nalgebra::Complex;
+
+    #[test]
+    fn largest_modulus_does_not_skip_nan() {
+        let mu = [Complex::new(0.6, 0.8), Complex::new(-0.5, 0.0)];
+        assert!((largest_modulus(&mu) - 1.0).abs() < 1e-15);
+        let bad = [Complex::new(0.5, 0.0), Complex::new(f64::NAN, 0.0)];
+        assert!(largest_modulus(&bad).is_nan());
+        assert_eq!(largest_modulus(&[]), 0.0);
+    }
 
     #[test]
     fn inner_current_tolerance_follows_the_netlist() {
