@@ -19,21 +19,8 @@ use resona::generate::{ChainModel, ChainSpec, chain_netlist};
 use resona::load::{load_netlist, load_str};
 use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vendor_dir() -> PathBuf {
-    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("../shared/vendor-models"));
-    assert!(
-        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
-        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS",
-        dir.display()
-    );
-    dir
-}
+mod common;
+use common::{root, vendor_dir};
 
 fn includes() -> Vec<PathBuf> {
     vec![root().join("netlists"), vendor_dir()]

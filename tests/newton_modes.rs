@@ -13,11 +13,9 @@
 
 use resona::analysis::{Stats, System, TransientOptions, operating_point, transient};
 use resona::load::load_netlist;
-use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::root;
 
 fn run(modified: bool) -> (Vec<(f64, f64, f64)>, Stats) {
     let el = load_netlist(&root().join("netlists/duffing_pair.cir"), &[])

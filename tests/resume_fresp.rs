@@ -62,6 +62,27 @@ fn point_lines(journal: &Path) -> usize {
         .unwrap_or(0)
 }
 
+/// Starts `cmd` and kills it (SIGKILL) once 4 points are in `journal`,
+/// well before the end.
+fn kill_after_4_points(mut cmd: Command, journal: &Path) {
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while point_lines(journal) < 4 {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no journal rows");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before the kill"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("resona-resume-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -78,23 +99,7 @@ fn kill_9_then_resume_equals_an_uninterrupted_run() {
 
     let out = dir.join("killed.csv");
     let journal = dir.join("killed.csv.partial");
-    let mut child = resona(&out, &["-q"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // Kill (SIGKILL) once a few points are journaled, well before the end.
-    let t0 = Instant::now();
-    while point_lines(&journal) < 4 {
-        assert!(t0.elapsed() < Duration::from_secs(120), "no journal rows");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "finished before the kill"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_after_4_points(resona(&out, &["-q"]), &journal);
     assert!(!out.exists(), "killed before writing the CSV");
     let finished = point_lines(&journal);
     assert!(
@@ -150,22 +155,7 @@ fn kill_9_then_resume_of_harmonic_balance_equals_an_uninterrupted_run() {
     let total = 16;
     let out = dir.join("killed.csv");
     let journal = dir.join("killed.csv.partial");
-    let mut child = resona_with(HB_ARGS, &out, &["-q"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while point_lines(&journal) < 4 {
-        assert!(t0.elapsed() < Duration::from_secs(120), "no journal rows");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "finished before the kill"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_after_4_points(resona_with(HB_ARGS, &out, &["-q"]), &journal);
     let finished = point_lines(&journal);
     assert!((4..total).contains(&finished), "{finished} of {total}");
     let text = std::fs::read_to_string(&journal).unwrap();

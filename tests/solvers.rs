@@ -11,23 +11,9 @@
 
 use resona::analysis::{SolverKind, System, TransientOptions, operating_point, transient};
 use resona::load::load_netlist;
-use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vendor_dir() -> PathBuf {
-    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("../shared/vendor-models"));
-    assert!(
-        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
-        "the vendor models are not in {}; set RESONA_VENDOR_MODELS",
-        dir.display()
-    );
-    dir
-}
+mod common;
+use common::{root, vendor_dir};
 
 /// Operating point (all unknowns) and samples of v(v1), v(v2) over `periods`
 /// drive periods at TMAX = T/100, with the given solver.

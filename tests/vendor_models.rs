@@ -21,19 +21,8 @@ use resona::load::{load_netlist, load_netlist_with};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-fn vendor_dir() -> PathBuf {
-    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/vendor-models")
-        });
-    assert!(
-        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
-        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS",
-        dir.display()
-    );
-    dir
-}
+mod common;
+use common::vendor_dir;
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

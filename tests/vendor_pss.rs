@@ -12,23 +12,9 @@ use resona::elaborate::ElaborateOptions;
 use resona::fourier::fourier_coefficients;
 use resona::load::load_netlist_with;
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vendor_dir() -> PathBuf {
-    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("../shared/vendor-models"));
-    assert!(
-        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
-        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS",
-        dir.display()
-    );
-    dir
-}
+mod common;
+use common::{root, vendor_dir};
 
 /// ω·RC = 0.8, below the first resonance (no fold there): the shooting
 /// solution (200 fixed steps per period, from the operating point) against

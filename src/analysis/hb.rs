@@ -124,7 +124,7 @@ impl Spectrum {
         out[0] = 0.0;
         out[1..=n].copy_from_slice(&self.coef[..n]);
         for k in 1..=self.harmonics {
-            let (c, s) = ((k as f64) * theta).cos_sin();
+            let (s, c) = ((k as f64) * theta).sin_cos();
             let a = &self.coef[(2 * k - 1) * n..2 * k * n];
             let b = &self.coef[2 * k * n..(2 * k + 1) * n];
             for i in 0..n {
@@ -155,7 +155,7 @@ impl Spectrum {
                 coef[i] += x[i + 1] / m as f64;
             }
             for k in 1..=harmonics {
-                let (c, sn) = ((k as f64) * theta).cos_sin();
+                let (sn, c) = ((k as f64) * theta).sin_cos();
                 for i in 0..n {
                     coef[(2 * k - 1) * n + i] += 2.0 * c * x[i + 1] / m as f64;
                     coef[2 * k * n + i] += 2.0 * sn * x[i + 1] / m as f64;
@@ -188,18 +188,6 @@ impl Spectrum {
             }
         }
         if big > 0.0 { top / big } else { 0.0 }
-    }
-}
-
-trait CosSin {
-    fn cos_sin(self) -> (f64, f64);
-}
-
-impl CosSin for f64 {
-    #[inline]
-    fn cos_sin(self) -> (f64, f64) {
-        let (s, c) = self.sin_cos();
-        (c, s)
     }
 }
 
