@@ -23,12 +23,12 @@ fn amplitude(orbit: &PeriodicOrbit, node: usize, omega: f64) -> f64 {
 /// amplitude, so the charges at t = 0 agree to a few 1e-9 of the amplitude
 /// (bound 1e-7: the orbit is contracting with |μ| ≈ 0.75, so an error ε in
 /// periodicity moves the orbit by ≲ ε/(1 − |μ|) = 4ε) and V1's amplitude to
-/// 1e-7 relative. The matrix-free multipliers come from the secant model of
-/// M, assembled from the Krylov directions of the Newton steps, i.e. at the
-/// Newton iterates before the last; the dense ones from the monodromy at the
-/// last-but-one iterate. They differ by the change of M between those
-/// iterates (measured 4.5e-4 on the largest modulus); the bound is 3e-3, and
-/// both must call the orbit stable.
+/// 1e-7 relative. The matrix-free multipliers are the Ritz values of the
+/// linearised period map at the converged orbit, with as many Arnoldi steps
+/// as charges: all of them. They are checked against the forward-difference
+/// monodromy at that same orbit (a dense solve started on it), whose
+/// differences are good to about 1e-6: measured agreement 1e-9 on the
+/// largest modulus, bound 1e-5; both must call the orbit stable.
 #[test]
 fn gmres_shooting_matches_dense_on_the_pair() {
     let deck =
@@ -65,7 +65,17 @@ fn gmres_shooting_matches_dense_on_the_pair() {
     }
     assert_eq!(free.floquet.len(), dense.floquet.len());
     assert!(dense.stable);
-    assert!((free.max_multiplier - dense.max_multiplier).abs() < 3e-3);
+    po.dense_shooting_states = 16;
+    let at_orbit = periodic_steady_state(&mut sys, &po, Some((&free.x0, &free.state0))).unwrap();
+    assert_eq!(
+        (at_orbit.method, at_orbit.newton_iterations),
+        ("shooting", 0)
+    );
+    eprintln!(
+        "largest |μ|: linearised {:.9}, differences at the orbit {:.9}",
+        free.max_multiplier, at_orbit.max_multiplier
+    );
+    assert!((free.max_multiplier - at_orbit.max_multiplier).abs() < 1e-5);
 }
 
 /// A chain of ten cells (d = 0.2, β = 1, δ = 1, f = 0.1, ω·RC = 1.08, 20
@@ -128,10 +138,11 @@ fn gmres_shooting_matches_long_transient_on_a_chain() {
         dense.periods, dense.max_multiplier
     );
     assert!((p1 / d1 - 1.0).abs() < 1e-7, "V1 {p1} vs dense {d1}");
-    // The Ritz estimate mixes products from the Newton iterates, the first of
-    // which starts from rest, far from the orbit: measured 0.63 against the
-    // dense 0.559. Bound 0.1, and both inside the unit circle.
-    assert!((orbit.max_multiplier - dense.max_multiplier).abs() < 0.1);
+    // The Ritz values of 12 Arnoldi steps on the linearised period, for 20
+    // multipliers of nearly equal modulus (ten identical cells): the largest
+    // is not resolved exactly. Measured 0.5578 against the dense 0.5590;
+    // bound 5e-3, and both inside the unit circle.
+    assert!((orbit.max_multiplier - dense.max_multiplier).abs() < 5e-3);
     assert!((p10 / d10 - 1.0).abs() < 1e-7, "V10 {p10} vs dense {d10}");
 
     sys.options.trtol = 1e12;

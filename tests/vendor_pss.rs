@@ -7,6 +7,7 @@
 //! 3 fF to 96 nF; the netlist sets ABSTOL = 1e-6 A because the AD633's
 //! negative-zero network carries branch currents of tens of kA.
 
+use nalgebra::{DMatrix, DVector};
 use resona::analysis::{PssOptions, System, TransientOptions, periodic_steady_state, transient};
 use resona::elaborate::ElaborateOptions;
 use resona::fourier::fourier_coefficients;
@@ -23,7 +24,9 @@ use common::{root, vendor_dir};
 /// 1e-5 relative. The start-up transient decays like exp(−d t'/2) with
 /// d = 0.1, t' = ω·RC·t: after 149 periods of 2π/0.8 that is e^−58, so both
 /// runs solve the same discrete orbit and differ only by the inner Newton
-/// tolerances (RELTOL 1e-6): the measured difference is ≈ 1e-6.
+/// tolerances (RELTOL 1e-6): the measured difference is ≈ 1e-6. The
+/// largest Floquet multiplier of the shooting orbit against the rate at which
+/// that transient approaches it.
 #[test]
 fn vendor_pair_pss_matches_long_transient() {
     let mut eo = ElaborateOptions::default();
@@ -80,8 +83,21 @@ fn vendor_pair_pss_matches_long_transient() {
         uic: false,
         ic: Vec::new(),
     };
+    // The four slow coordinates (each cell's two integrator outputs) once
+    // per period, for the decay towards the orbit.
+    let slow = ["v1", "x1.u", "v2", "x2.u"].map(|name| {
+        sys.circuit()
+            .node(name)
+            .unwrap_or_else(|| panic!("no node {name}"))
+    });
+    let mut at_period: Vec<[f64; 4]> = Vec::new();
     let (mut tt, mut a, mut b) = (Vec::new(), Vec::new(), Vec::new());
     transient(&mut sys, &tr, &mut |time, x| {
+        // The first step at or after each t = kT: after the start-up
+        // steps the grid is uniform, so these lie at a fixed phase.
+        if time >= at_period.len() as f64 * period * (1.0 - 1e-12) {
+            at_period.push(slow.map(|i| x[i]));
+        }
         if time >= (periods - 2.0) * period {
             tt.push(time);
             a.push(x[v1]);
@@ -96,6 +112,42 @@ fn vendor_pair_pss_matches_long_transient() {
         "PSS A1 = {:.7} V, A2 = {:.7} V ({}, {} periods); transient {:.7} V, {:.7} V",
         pss[0], pss[1], orbit.method, orbit.periods, tran[0], tran[1]
     );
+    // The dominant multipliers as the transient shows them: the deviations
+    // e_k from the settled state once per period, k = 16…34, obey
+    // e_{k+1} = A·e_k for the 4×4 matrix A of the two slow complex pairs
+    // (the macromodels' own poles have died out by then); A by least squares.
+    // The linearised period map must give the same largest modulus. Earlier
+    // windows are still nonlinear (k = 4…20: 0.67956); this one has
+    // deviations from 2e-4 to 2e-7 V and agrees to 1e-6 (measured
+    // 0.677299 against 0.677300); bound 1e-5. The ideal cell's linear
+    // estimate exp(−π·d/(ω·RC)) = 0.675 is close, as it should be.
+    // (Period 140: the last sample, at t = 150 T exactly, is off the grid.)
+    let last = at_period[140];
+    let dev: Vec<DVector<f64>> = at_period
+        .iter()
+        .map(|z| DVector::from_fn(4, |i, _| z[i] - last[i]))
+        .collect();
+    let (k1, k2) = (16, 34);
+    let e0 = DMatrix::from_columns(&dev[k1..k2]);
+    let e1 = DMatrix::from_columns(&dev[k1 + 1..k2 + 1]);
+    let gram = &e0 * e0.transpose();
+    let fit = &e1 * e0.transpose() * gram.try_inverse().expect("deviations span 4 dimensions");
+    let decay = fit
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest multiplier: linearised period {:.6}, transient decay {decay:.6} ({} estimates)",
+        orbit.max_multiplier,
+        orbit.floquet.len()
+    );
+    assert!(
+        (orbit.max_multiplier - decay).abs() < 1e-5,
+        "{} vs {decay}",
+        orbit.max_multiplier
+    );
+    assert!(orbit.stable);
     for i in 0..2 {
         assert!(
             (pss[i] / tran[i] - 1.0).abs() < 1e-5,

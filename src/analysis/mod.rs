@@ -1,6 +1,7 @@
 //! Analyses: DC operating point, transient and periodic steady state, over a
 //! shared [`System`].
 
+mod floquet;
 mod hb;
 mod krylov;
 mod op;

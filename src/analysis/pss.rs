@@ -28,9 +28,10 @@
 //!   little between neighbouring points) later solves need a few iterations
 //!   instead of tens. The model only affects the iteration count: GMRES
 //!   always applies the true I − M. The Floquet multipliers reported are the
-//!   Ritz values of a 12-step Arnoldi run on M at the converged orbit, in
-//!   uniformly weighted charges (12 extra periods per point): estimates of
-//!   the dominant multipliers, not all m.
+//!   Ritz values of a 12-step Arnoldi run on the linearised period map at the
+//!   converged orbit (its exact derivative, one LU solve per step and
+//!   product, no period integrated: `floquet.rs`): estimates of the dominant
+//!   multipliers, not all m.
 //!
 //! When Newton does not converge the
 //! analysis falls back to integrating period after period until every
@@ -39,8 +40,9 @@
 //! amplitude.
 
 use super::System;
+use super::floquet::{FLOQUET_ARNOLDI_STEPS, linearised_multipliers};
 use super::hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
-use super::krylov::{arnoldi, gmres, ritz_multipliers, start_vector};
+use super::krylov::gmres;
 use super::tran::{TransientOptions, TransientStart, transient_from};
 use crate::error::SimError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -80,9 +82,10 @@ pub struct PssOptions {
 /// ([`PssOptions::harmonic_balance`], method in [`super::harmonic_balance`]).
 ///
 /// The orbit is found in the frequency domain; its stability comes from the
-/// time domain: the dominant Floquet multipliers of the period map through
-/// the orbit's t = 0 point, integrated with `stability_steps` fixed steps
-/// (12 Arnoldi steps, as the matrix-free shooting reports them). When
+/// time domain: the dominant Floquet multipliers of the trapezoidal period
+/// map with `stability_steps` fixed steps, linearised about the orbit sampled
+/// at those steps (12 Arnoldi steps, as the matrix-free shooting reports
+/// them). When
 /// harmonic balance does not converge (past the end of a resonance branch,
 /// say) the solve falls back to shooting or integration from the time-domain
 /// guess and restarts harmonic balance from that orbit.
@@ -96,7 +99,7 @@ pub struct HbSettings {
     /// of harmonic K relative to the largest AC amplitude, node voltages)
     /// exceeds this (default 1e-8).
     pub truncation: f64,
-    /// Fixed steps per period of the periods integrated for the Floquet
+    /// Fixed steps per period of the linearised period map of the Floquet
     /// estimate (default 200); 0 skips it (`floquet_max` NaN, `stable` then
     /// only means periodic).
     pub stability_steps: usize,
@@ -315,69 +318,20 @@ fn largest_modulus(mu: &[Complex<f64>]) -> f64 {
     mu.iter().map(|z| z.norm()).fold(0.0, f64::max)
 }
 
-/// Arnoldi steps of the dominant-multiplier estimate.
-const FLOQUET_ARNOLDI_STEPS: usize = 12;
-
-/// The dominant Floquet multipliers of a period map, and the periods their
-/// estimate integrated.
-pub(super) struct Multipliers {
-    /// `None` when no estimate could be integrated.
-    pub(super) multipliers: Option<Vec<Complex<f64>>>,
-    pub(super) periods: usize,
-}
-
-/// The dominant Floquet multipliers at the orbit through (`x0`, `s0`),
-/// whose period ends in the state `end`: the Ritz values of a 12-step
-/// Arnoldi run on the monodromy matrix over the charges (one period per
-/// step, M·v by a directional difference). `None` when a perturbed period
-/// cannot be integrated.
-///
-/// In uniform weights: eigenvalues do not depend on the scaling, but Ritz
-/// values do, and amplitude weights spanning orders of magnitude (far cells
-/// of a chain) make M so non-normal that Ritz values land far outside its
-/// spectrum. (Ritz values from the Newton steps' GMRES products mix
-/// linearisations about different iterates, in different weights, and can
-/// be far off: 4.4 for a true 0.93.)
-pub(super) fn dominant_multipliers(
+/// The dominant Floquet multipliers of the orbit recorded at `times` with
+/// solutions `samples` ([`linearised_multipliers`]), at most 12 and no more
+/// than `charges`; `None` when the linearised period cannot be solved (a
+/// singular step matrix, or an evaluation that is not finite).
+fn dominant_multipliers(
     sys: &mut System,
-    o: &PssOptions,
-    x0: &[f64],
-    s0: &[f64],
-    end: &[f64],
-) -> Result<Multipliers, SimError> {
-    let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
-    let m = charges.len();
-    if m == 0 {
-        return Ok(Multipliers {
-            multipliers: Some(Vec::new()),
-            periods: 0,
-        });
-    }
-    let w = 2.0 * std::f64::consts::PI / o.period;
-    let big = charges
-        .iter()
-        .map(|&k| end[k].hypot(end[k + 1] / w))
-        .fold(0.0, f64::max)
-        .max(1e-30);
-    let weights = vec![big; m];
-    let k = m.min(FLOQUET_ARNOLDI_STEPS);
-    let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
-        one_minus_monodromy_times(sys, o, x0, s0, end, &charges, &weights, v)
-    };
-    // A perturbation of this size can be more than a small charge takes
-    // (femtofarad junctions beside the 96 nF integrator capacitors of the
-    // vendor macromodels): the perturbed period fails and no estimate is
-    // made. (Perturbing each charge by its own amplitude instead gives
-    // Ritz values outside the spectrum there: 1.57 for a stable orbit.)
-    match arnoldi(&mut apply, &start_vector(m), k) {
-        Ok(h) => Ok(Multipliers {
-            multipliers: Some(ritz_multipliers(&h)),
-            periods: h.ncols(),
-        }),
-        Err(e) if integration_failed(&e) => Ok(Multipliers {
-            multipliers: None,
-            periods: k,
-        }),
+    times: &[f64],
+    samples: &[Vec<f64>],
+    charges: usize,
+) -> Result<Option<Vec<Complex<f64>>>, SimError> {
+    let k = charges.min(FLOQUET_ARNOLDI_STEPS);
+    match linearised_multipliers(sys, times, samples, k) {
+        Ok(mu) => Ok(Some(mu)),
+        Err(e) if integration_failed(&e) => Ok(None),
         Err(e) => Err(e),
     }
 }
@@ -586,12 +540,11 @@ fn solve(
         let mut floquet = Vec::new();
         let mut have_floquet = false;
         if res <= o.tol {
-            // The dominant multipliers: a short Arnoldi run on M at the
-            // converged orbit.
-            let mu = dominant_multipliers(sys, o, &x0, &s0, &base.state_end)?;
-            periods += mu.periods;
+            // The dominant multipliers: a short Arnoldi run on the
+            // linearised period map at the converged orbit.
+            let mu = dominant_multipliers(sys, &base.times, &base.samples, m)?;
             // No estimate: as after the fallback integration.
-            if let Some(f) = mu.multipliers {
+            if let Some(f) = mu {
                 floquet = f;
                 have_floquet = true;
             }
@@ -840,23 +793,21 @@ fn solve_hb(
     let mut floquet = Vec::new();
     let mut max_mu = f64::NAN;
     if h.stability_steps >= 10 {
-        let ps = PssOptions {
-            steps: h.stability_steps,
-            harmonic_balance: None,
-            ..o.clone()
-        };
-        match one_period(sys, &ps, &x0, &s0, false) {
-            Ok(base) => {
-                periods += 1;
-                let mu = dominant_multipliers(sys, &ps, &x0, &s0, &base.state_end)?;
-                periods += mu.periods;
-                if let Some(f) = mu.multipliers {
-                    max_mu = largest_modulus(&f);
-                    floquet = f;
-                }
-            }
-            Err(e) if integration_failed(&e) => {}
-            Err(e) => return Err(e),
+        let steps = h.stability_steps;
+        let st: Vec<f64> = (0..=steps)
+            .map(|j| o.period * j as f64 / steps as f64)
+            .collect();
+        let ss: Vec<Vec<f64>> = (0..=steps)
+            .map(|j| {
+                let mut x = vec![0.0; n + 1];
+                sol.spectrum
+                    .value_at(2.0 * std::f64::consts::PI * j as f64 / steps as f64, &mut x);
+                x
+            })
+            .collect();
+        if let Some(f) = dominant_multipliers(sys, &st, &ss, s0.len() / 2)? {
+            max_mu = largest_modulus(&f);
+            floquet = f;
         }
     }
     Ok(PeriodicOrbit {

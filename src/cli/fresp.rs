@@ -60,7 +60,8 @@ pub struct FrespArgs {
     #[arg(long, default_value_t = 1e-9)]
     pub tol: f64,
     /// Solve each point by harmonic balance (frequency domain) instead of
-    /// shooting; stability still comes from --stability-steps time steps.
+    /// shooting; stability still comes from a time-domain period map with
+    /// --stability-steps steps.
     #[arg(long)]
     pub hb: bool,
     /// Harmonic balance: harmonics K to start from (doubled while the top
@@ -74,8 +75,8 @@ pub struct FrespArgs {
     /// relative to the largest AC amplitude of a node voltage.
     #[arg(long, default_value_t = 1e-8)]
     pub truncation: f64,
-    /// Harmonic balance: fixed steps per period of the periods integrated
-    /// for the Floquet multipliers (0: none, floquet_max NaN).
+    /// Harmonic balance: fixed steps per period of the linearised period map
+    /// that gives the Floquet multipliers (0: none, floquet_max NaN).
     #[arg(long, default_value_t = 200)]
     pub stability_steps: usize,
     /// Directories searched for .include/.lib files.

@@ -41,6 +41,7 @@ pub const REFACTOR_THRESHOLD: f64 = 1e-13;
 const NONE: usize = usize::MAX;
 
 /// The pivot-reusing sparse LU.
+#[derive(Clone)]
 pub struct RefactorLu {
     n: usize,
     nnz: usize,

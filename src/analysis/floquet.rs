@@ -1,0 +1,371 @@
+//! Floquet multipliers of a periodic orbit from its variational equation.
+//!
+//! Near an orbit x(t) of the circuit's equations f(x, t) + dq(x)/dt = 0 a
+//! small perturbation obeys d/dt(C(t)·δx) + G(t)·δx = 0, with G = ∂f/∂x and
+//! C = ∂q/∂x at the orbit ([`System::evaluate_split`]). Discretised on the
+//! orbit's own time points with the transient's rules (backward Euler for
+//! the first step and the step after a source corner, then the trapezoidal
+//! rule or Gear-2), this is the derivative of the period map that shooting
+//! solves, taken exactly instead of by differences of perturbed periods. Its
+//! dominant eigenvalues, over the node charges δq = C(0)·δx, are the
+//! multipliers.
+//!
+//! The step matrices G + c·C are factored once per orbit (on one pivot
+//! sequence) and kept, so each operator product costs one forward and back
+//! substitution per step; above a memory budget they are rebuilt on every
+//! product instead. No perturbation size is chosen, so the estimate cannot
+//! fail the way a difference does when a perturbation sized for 96 nF
+//! integrator capacitors is more than a femtofarad junction takes.
+
+use super::System;
+use super::krylov::{arnoldi, norm, ritz_multipliers, start_vector};
+use super::options::Method;
+use crate::error::SimError;
+use crate::mna::{LinearSolver, MatrixPattern, RefactorLu};
+use nalgebra::Complex;
+
+/// Arnoldi steps of the dominant-multiplier estimate.
+pub(super) const FLOQUET_ARNOLDI_STEPS: usize = 12;
+
+/// Largest memory, bytes, for the kept step factorisations and Jacobians;
+/// above it every operator product rebuilds them.
+const KEPT_STEPS_BUDGET: usize = 256 << 20;
+
+/// One step's linearised equation: (G_j + c0·C_j)·δx_j = −Σ c_i·C_{j−i}·δx_{j−i}
+/// (+ the trapezoidal rule's −G_{j−1}·δx_{j−1}).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum StepRule {
+    /// Backward Euler: c0 = 1/h, c1 = −1/h.
+    BackwardEuler { h: f64 },
+    /// Trapezoidal: c0 = 2/h, c1 = −2/h, and the previous point's static part.
+    Trapezoidal { h: f64 },
+    /// Variable-step BDF2 with the previous step `h_prev`.
+    Gear2 { h: f64, h_prev: f64 },
+}
+
+impl StepRule {
+    /// (c0, c1, c2): the coefficients of q_j, q_{j−1}, q_{j−2}.
+    fn coefficients(self) -> (f64, f64, f64) {
+        match self {
+            StepRule::BackwardEuler { h } => (1.0 / h, -1.0 / h, 0.0),
+            StepRule::Trapezoidal { h } => (2.0 / h, -2.0 / h, 0.0),
+            StepRule::Gear2 { h, h_prev } => {
+                let r = h / h_prev;
+                (
+                    (1.0 + 2.0 * r) / ((1.0 + r) * h),
+                    -(1.0 + r) / h,
+                    r * r / ((1.0 + r) * h),
+                )
+            }
+        }
+    }
+}
+
+/// The rules of the steps ending at `times[1..]`, as the transient takes them.
+fn step_rules(times: &[f64], corners: &[f64], method: Method) -> Vec<StepRule> {
+    let mut rules = Vec::with_capacity(times.len().saturating_sub(1));
+    for j in 1..times.len() {
+        let h = times[j] - times[j - 1];
+        let tol = 1e-9 * h.abs();
+        let after_corner = corners.iter().any(|c| (c - times[j - 1]).abs() <= tol);
+        let rule = if j == 1 || after_corner {
+            StepRule::BackwardEuler { h }
+        } else {
+            match method {
+                Method::Trapezoidal => StepRule::Trapezoidal { h },
+                Method::Gear2 => StepRule::Gear2 {
+                    h,
+                    h_prev: times[j - 1] - times[j - 2],
+                },
+            }
+        };
+        rules.push(rule);
+    }
+    rules
+}
+
+/// G and C at one point of the orbit, on the system's pattern.
+struct PointJacobians {
+    g: Vec<f64>,
+    c: Vec<f64>,
+}
+
+/// The linearised period map over node charges, v = δq(0) ↦ δq(T).
+struct VariationalPeriod<'a> {
+    times: &'a [f64],
+    samples: &'a [Vec<f64>],
+    rules: Vec<StepRule>,
+    pattern: MatrixPattern,
+    /// Jacobians at samples 1..=N and the factorised step matrices of steps
+    /// 1..=N, when within [`KEPT_STEPS_BUDGET`].
+    kept: Option<(Vec<PointJacobians>, Vec<RefactorLu>)>,
+    /// The factorisation reused step after step otherwise.
+    lu: RefactorLu,
+    values: Vec<f64>,
+}
+
+fn singular_step(time: f64) -> SimError {
+    SimError::Singular {
+        time: Some(time),
+        detail: "Floquet multipliers: the linearised step matrix is singular".into(),
+    }
+}
+
+/// G and C at the orbit point (`x`, `t`).
+fn point_jacobians(sys: &mut System, x: &[f64], t: f64) -> Result<PointJacobians, SimError> {
+    let mut state = sys.state_from(x);
+    let mut e = sys.new_split_evaluation();
+    sys.evaluate_split(x, t, &mut state, &mut e)
+        .map_err(|f| SimError::NonFinite {
+            time: Some(t),
+            detail: format!("Floquet multipliers: {}", sys.describe_failure(&f)),
+        })?;
+    Ok(PointJacobians { g: e.g, c: e.c })
+}
+
+/// Factors G + c0·C (assembled in `values`) into `lu`.
+fn factor_step(
+    values: &mut [f64],
+    c0: f64,
+    at: &PointJacobians,
+    lu: &mut RefactorLu,
+    time: f64,
+) -> Result<(), SimError> {
+    for ((v, g), c) in values.iter_mut().zip(&at.g).zip(&at.c) {
+        *v = g + c0 * c;
+    }
+    lu.factor(values).map_err(|_| singular_step(time))
+}
+
+impl<'a> VariationalPeriod<'a> {
+    fn new(sys: &mut System, times: &'a [f64], samples: &'a [Vec<f64>]) -> Result<Self, SimError> {
+        let mut corners = Vec::new();
+        sys.breakpoints(times[0], times[times.len() - 1], &mut corners);
+        let rules = step_rules(times, &corners, sys.options.method);
+        let pattern = sys.pattern().clone();
+        let mut lu = RefactorLu::new(&pattern).map_err(|e| SimError::Singular {
+            time: None,
+            detail: format!("Floquet multipliers: {e}"),
+        })?;
+        let mut values = pattern.new_values();
+        // The first step's factorisation chooses the pivots every later one
+        // reuses, and tells how much memory keeping them all takes.
+        let steps = rules.len();
+        let c0 = |j: usize| rules[j - 1].coefficients().0;
+        let first = point_jacobians(sys, &samples[1], times[1])?;
+        factor_step(&mut values, c0(1), &first, &mut lu, times[1])?;
+        let per_step = 16 * (pattern.nnz() + 1) + 16 * lu.factor_nnz() + 64 * sys.size();
+        let mut kept = None;
+        if per_step.saturating_mul(steps) <= KEPT_STEPS_BUDGET {
+            let mut jacs = Vec::with_capacity(steps);
+            let mut lus = Vec::with_capacity(steps);
+            jacs.push(first);
+            lus.push(lu.clone());
+            for j in 2..=steps {
+                let jac = point_jacobians(sys, &samples[j], times[j])?;
+                factor_step(&mut values, c0(j), &jac, &mut lu, times[j])?;
+                jacs.push(jac);
+                lus.push(lu.clone());
+            }
+            kept = Some((jacs, lus));
+        }
+        Ok(VariationalPeriod {
+            times,
+            samples,
+            rules,
+            pattern,
+            kept,
+            lu,
+            values,
+        })
+    }
+
+    /// δq(T) for δq(0) = `v` (length n, unknown i at index i − 1).
+    fn apply(&mut self, sys: &mut System, v: &[f64]) -> Result<Vec<f64>, SimError> {
+        let n = self.pattern.size();
+        // δq = C·δx at the last two points, and G·δx at the last one.
+        let mut q1 = vec![0.0; n + 1];
+        q1[1..].copy_from_slice(v);
+        let mut q2 = vec![0.0; n + 1];
+        let mut g1 = vec![0.0; n + 1];
+        let mut dx = vec![0.0; n + 1];
+        for j in 1..=self.rules.len() {
+            let rule = self.rules[j - 1];
+            let (c0, c1, c2) = rule.coefficients();
+            for i in 1..=n {
+                dx[i] = -c1 * q1[i] - c2 * q2[i];
+            }
+            if matches!(rule, StepRule::Trapezoidal { .. }) {
+                for i in 1..=n {
+                    dx[i] -= g1[i];
+                }
+            }
+            let t = self.times[j];
+            let fresh;
+            let at = match &mut self.kept {
+                Some((jacs, lus)) => {
+                    lus[j - 1].solve(&mut dx).map_err(|_| singular_step(t))?;
+                    &jacs[j - 1]
+                }
+                None => {
+                    fresh = point_jacobians(sys, &self.samples[j], t)?;
+                    factor_step(&mut self.values, c0, &fresh, &mut self.lu, t)?;
+                    self.lu.solve(&mut dx).map_err(|_| singular_step(t))?;
+                    &fresh
+                }
+            };
+            std::mem::swap(&mut q1, &mut q2);
+            q1.iter_mut().for_each(|z| *z = 0.0);
+            self.pattern.multiply_add(&at.c, &dx, &mut q1, 1.0);
+            g1.iter_mut().for_each(|z| *z = 0.0);
+            self.pattern.multiply_add(&at.g, &dx, &mut g1, 1.0);
+        }
+        if q1.iter().any(|z| !z.is_finite()) {
+            return Err(SimError::NonFinite {
+                time: self.times.last().copied(),
+                detail: "Floquet multipliers: the linearised period left the finite numbers".into(),
+            });
+        }
+        Ok(q1[1..].to_vec())
+    }
+
+    /// C at t = T (= t = 0).
+    fn final_charge_jacobian(&self, sys: &mut System) -> Result<Vec<f64>, SimError> {
+        let last = self.rules.len();
+        match &self.kept {
+            Some((jacs, _)) => Ok(jacs[last - 1].c.clone()),
+            None => Ok(point_jacobians(sys, &self.samples[last], self.times[last])?.c),
+        }
+    }
+}
+
+/// The dominant Floquet multipliers (at most `k` of them, the Ritz values of
+/// a `k`-step Arnoldi run) of the periodic orbit recorded at `times` (from
+/// t = 0 to t = T, the last point being the first again) with solutions
+/// `samples`.
+pub(super) fn linearised_multipliers(
+    sys: &mut System,
+    times: &[f64],
+    samples: &[Vec<f64>],
+    k: usize,
+) -> Result<Vec<Complex<f64>>, SimError> {
+    let n = sys.size();
+    if times.len() < 2 || times.len() != samples.len() || n == 0 || k == 0 {
+        return Ok(Vec::new());
+    }
+    let mut vp = VariationalPeriod::new(sys, times, samples)?;
+    // Start in the charge space: C(0) times a vector exciting every unknown.
+    let s = start_vector(n);
+    let mut x = vec![0.0; n + 1];
+    x[1..].copy_from_slice(&s);
+    let mut q = vec![0.0; n + 1];
+    let c0 = vp.final_charge_jacobian(sys)?;
+    vp.pattern.multiply_add(&c0, &x, &mut q, 1.0);
+    let mut v0 = q[1..].to_vec();
+    let nv = norm(&v0);
+    if nv == 0.0 {
+        return Ok(Vec::new());
+    }
+    v0.iter_mut().for_each(|z| *z /= nv);
+    let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
+        let mv = vp.apply(sys, v)?;
+        Ok(v.iter().zip(&mv).map(|(a, b)| a - b).collect())
+    };
+    let h = arnoldi(&mut apply, &v0, k.min(n))?;
+    Ok(ritz_multipliers(&h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::linearised_multipliers;
+    use crate::analysis::{Method, System};
+    use crate::load::load_str;
+    use nalgebra::Complex;
+
+    fn system(text: &str) -> System {
+        let el = load_str(text, "floquet.cir", &[]).unwrap();
+        System::new(el.circuit, el.options.clone()).unwrap()
+    }
+
+    /// A uniform grid of `steps` steps over `period`, with zero solutions
+    /// (the circuits below are linear: their Jacobians do not depend on x).
+    fn grid(sys: &System, period: f64, steps: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let times = (0..=steps)
+            .map(|j| period * j as f64 / steps as f64)
+            .collect();
+        (times, vec![vec![0.0; sys.size() + 1]; steps + 1])
+    }
+
+    /// A driven RC low-pass (τ = 1 ms, T = 1 ms, 50 steps): one charge, so
+    /// the period map is the scalar recurrence of q' = −q/τ under the
+    /// transient's rules — one backward-Euler step, then 49 trapezoidal or
+    /// Gear-2 steps — which the sparse linearisation must reproduce to
+    /// round-off.
+    #[test]
+    fn rc_multiplier_is_the_scalar_recurrence() {
+        let deck = "rc\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 1u\n.end\n";
+        let (period, steps, tau) = (1e-3, 50, 1e-3);
+        let h = period / steps as f64;
+        let lambda = -1.0 / tau;
+        // BE start.
+        let q1 = 1.0 / (1.0 - h * lambda);
+        let trap =
+            q1 * ((1.0 + 0.5 * h * lambda) / (1.0 - 0.5 * h * lambda)).powi(steps as i32 - 1);
+        let (mut a, mut b) = (1.0, q1);
+        for _ in 2..=steps {
+            let c = (2.0 * b - 0.5 * a) / (1.5 - h * lambda);
+            (a, b) = (b, c);
+        }
+        let gear = b;
+        for (method, expected) in [(Method::Trapezoidal, trap), (Method::Gear2, gear)] {
+            let mut sys = system(deck);
+            sys.options.method = method;
+            let (times, samples) = grid(&sys, period, steps);
+            let mu = linearised_multipliers(&mut sys, &times, &samples, 4).unwrap();
+            let top = mu.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            assert!(
+                (top - expected).abs() < 1e-12,
+                "{method:?}: {top} vs {expected}"
+            );
+        }
+    }
+
+    /// A driven series RLC (ω0 = 1e4 rad/s, ζ = 0.05) with the drive period
+    /// 2π/ω0 in 100 steps: the map's eigenvalues are R_BE(hλ)·R_TR(hλ)⁹⁹ for
+    /// the two poles λ (the algebraic unknowns map to zero), to round-off.
+    #[test]
+    fn rlc_multipliers_are_the_poles_through_the_rules() {
+        let deck = "rlc\nV1 in 0 SIN(0 1 1591.55)\nR1 in a 10\nL1 a b 10m\nC1 b 0 1u\n.end\n";
+        let mut sys = system(deck);
+        let period = 2.0 * std::f64::consts::PI / 1e4;
+        let steps = 100;
+        let h = period / steps as f64;
+        let (r, l, c) = (10.0, 10e-3, 1e-6);
+        let disc = Complex::new(r * r / (4.0 * l * l) - 1.0 / (l * c), 0.0).sqrt();
+        let expected: Vec<Complex<f64>> = [1.0, -1.0]
+            .iter()
+            .map(|s| {
+                let lam = Complex::new(-r / (2.0 * l), 0.0) + disc * *s;
+                let z = lam * h;
+                let be = Complex::new(1.0, 0.0) / (Complex::new(1.0, 0.0) - z);
+                let tr = (Complex::new(1.0, 0.0) + z * 0.5) / (Complex::new(1.0, 0.0) - z * 0.5);
+                be * tr.powu(steps as u32 - 1)
+            })
+            .collect();
+        let (times, samples) = grid(&sys, period, steps);
+        let mu = linearised_multipliers(&mut sys, &times, &samples, 2).unwrap();
+        assert_eq!(mu.len(), 2, "{mu:?}");
+        for e in &expected {
+            let near = mu
+                .iter()
+                .map(|m| (m - e).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(near < 1e-10 * e.norm().max(1e-3), "{e} not in {mu:?}");
+        }
+        // Sanity: the pair's modulus is near exp(−ζ·ω0·T) = exp(−0.1π), the
+        // backward-Euler start damping it by (1 + (ω0·h)²)^(−1/2) ≈ 0.998
+        // more (and the trapezoidal steps by nothing).
+        let ratio = expected[0].norm() / (-0.1 * std::f64::consts::PI).exp();
+        assert!((ratio - 0.998).abs() < 1e-3, "{ratio}");
+    }
+}
