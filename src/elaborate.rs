@@ -225,6 +225,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
                     tmax,
                     uic: *uic,
                     ic: ic.clone(),
+                    grid: Vec::new(),
                 }));
             }
             // Directives Resona does not run were reported by the reader.

@@ -69,8 +69,12 @@ pub struct SweepOptions {
     pub source: String,
     /// Angular frequencies, rad/s, in increasing order.
     pub omegas: Vec<f64>,
-    /// Fixed trapezoidal steps per drive period.
+    /// Trapezoidal steps per drive period (the largest step is T/steps; see
+    /// [`PssOptions::error_controlled_grid`]).
     pub steps: usize,
+    /// Uniform steps T/steps, without the truncation-error-controlled grid
+    /// (see [`PssOptions::error_controlled_grid`]).
+    pub uniform_steps: bool,
     /// Periodicity tolerance (see [`PssOptions::tol`]).
     pub tol: f64,
     /// Solve each point by harmonic balance (see [`HbSettings`]) instead of
@@ -198,6 +202,7 @@ pub fn sweep_segment(
         let period = 2.0 * std::f64::consts::PI / omega;
         let mut po = PssOptions::new(period);
         po.steps = o.steps;
+        po.error_controlled_grid = !o.uniform_steps;
         po.tol = o.tol;
         po.harmonic_balance = o.harmonic_balance.clone();
         let orbit = periodic_steady_state_from(

@@ -79,6 +79,7 @@ fn pss_of_duffing_pair_matches_long_transient() {
         tmax: Some(h),
         uic: false,
         ic: Vec::new(),
+        grid: Vec::new(),
     };
     let (mut tt, mut yy) = (Vec::new(), Vec::new());
     transient(&mut sys, &tr, &mut |time, x| {

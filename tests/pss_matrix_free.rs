@@ -138,11 +138,17 @@ fn gmres_shooting_matches_long_transient_on_a_chain() {
         dense.periods, dense.max_multiplier
     );
     assert!((p1 / d1 - 1.0).abs() < 1e-7, "V1 {p1} vs dense {d1}");
-    // The Ritz values of 12 Arnoldi steps on the linearised period, for 20
-    // multipliers of nearly equal modulus (ten identical cells): the largest
-    // is not resolved exactly. Measured 0.5578 against the dense 0.5590;
-    // bound 5e-3, and both inside the unit circle.
-    assert!((orbit.max_multiplier - dense.max_multiplier).abs() < 5e-3);
+    // The Ritz values of the linearised period, for 20 multipliers of nearly
+    // equal modulus (ten identical cells): the largest is not resolved
+    // exactly, and the estimate stops once it settles within 2e-2 well
+    // inside the unit circle (18 steps). Measured 0.5673 against the dense
+    // 0.5590; bound 2e-2, the stopping rule's, and both inside the circle.
+    assert!(
+        (orbit.max_multiplier - dense.max_multiplier).abs() < 2e-2,
+        "{} vs {}",
+        orbit.max_multiplier,
+        dense.max_multiplier
+    );
     assert!((p10 / d10 - 1.0).abs() < 1e-7, "V10 {p10} vs dense {d10}");
 
     sys.options.trtol = 1e12;
@@ -157,6 +163,7 @@ fn gmres_shooting_matches_long_transient_on_a_chain() {
         tmax: Some(h),
         uic: false,
         ic: Vec::new(),
+        grid: Vec::new(),
     };
     let (mut tt, mut y1, mut y10) = (Vec::new(), Vec::new(), Vec::new());
     transient(&mut sys, &tr, &mut |time, x| {

@@ -22,7 +22,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::vendor_dir;
+use common::{read_table, vendor_dir};
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -44,24 +44,6 @@ fn read_op(path: &Path) -> Vec<(String, f64)> {
             Some((k.trim().to_string(), v.trim().parse().ok()?))
         })
         .collect()
-}
-
-/// ngspice `wrdata` output with `wr_singlescale` and `wr_vecnames`: a header
-/// line of names, then rows of numbers.
-fn read_table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split_whitespace()
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
 }
 
 /// Every node voltage ngspice printed, against Resona's operating point.

@@ -11,11 +11,12 @@ use nalgebra::{DMatrix, DVector};
 use resona::analysis::{PssOptions, System, TransientOptions, periodic_steady_state, transient};
 use resona::elaborate::ElaborateOptions;
 use resona::fourier::fourier_coefficients;
-use resona::load::load_netlist_with;
+use resona::generate::{ChainModel, ChainSpec, chain_netlist};
+use resona::load::{load_netlist_with, load_str};
 use std::f64::consts::PI;
 
 mod common;
-use common::{root, vendor_dir};
+use common::{read_table, root, vendor_dir};
 
 /// ω·RC = 0.8, below the first resonance (no fold there): the shooting
 /// solution (200 fixed steps per period, from the operating point) against
@@ -82,6 +83,7 @@ fn vendor_pair_pss_matches_long_transient() {
         tmax: Some(h),
         uic: false,
         ic: Vec::new(),
+        grid: Vec::new(),
     };
     // The four slow coordinates (each cell's two integrator outputs) once
     // per period, for the decay towards the orbit.
@@ -157,4 +159,74 @@ fn vendor_pair_pss_matches_long_transient() {
             tran[i]
         );
     }
+}
+
+/// The vendor-model n = 10 chain (d = 0.05) at ω·RC = 1.04, between its two
+/// lowest resonances, from the operating point with T/200 as the largest
+/// step. With 200 uniform steps this point has no periodic orbit to find:
+/// the discrete map keeps moving (by up to 7e-3 V per period at a fixed
+/// phase, for 400 periods; so with 400 steps and with Gear-2), and the sweep
+/// reported it not periodic after 3,000 periods. Error-controlled
+/// transients, Resona's and ngspice's, settle instead: they shorten four
+/// steps near 0.30 T. On that error-controlled grid shooting converges; the
+/// amplitudes of V1 and V10 against the last of 300 periods of ngspice's
+/// transient at TMAX = T/200 (RELTOL 1e-4,
+/// tests/data/ngspice/chain10_vendor_w104.tran.txt): both trapezoidal at
+/// about T/200, so they differ by the discretisation error, measured
+/// −0.003 % and −0.034 %; bound 0.5 %. The orbit must be stable: ngspice's
+/// transient approaches it by ≈ 0.86 per period (periods 10–90), and the
+/// equations' multiplier at this point is 0.860; bound 0.80 … 0.92.
+#[test]
+fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
+    let spec = ChainSpec {
+        n: 10,
+        d: 0.05,
+        omega: 1.04,
+        periods: 0,
+        model: ChainModel::Vendor,
+        ..ChainSpec::default()
+    };
+    let text = chain_netlist(&spec).unwrap();
+    let el =
+        load_str(&text, "chain10_vendor.cir", &[vendor_dir()]).unwrap_or_else(|e| panic!("{e}"));
+    let period = el.params["t"];
+    let nodes = [
+        el.circuit.node("v1").unwrap(),
+        el.circuit.node("v10").unwrap(),
+    ];
+    let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
+    let mut po = PssOptions::new(period);
+    po.steps = 200;
+    let orbit = periodic_steady_state(&mut sys, &po, None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        orbit.periodic,
+        "{} after {} periods",
+        orbit.method, orbit.periods
+    );
+    assert_eq!(orbit.method, "matrix-free shooting");
+    let omega = 2.0 * PI / period;
+    let (names, rows) = read_table(&root().join("tests/data/ngspice/chain10_vendor_w104.tran.txt"));
+    assert_eq!(names[..3], ["time", "v(v1)", "v(v10)"]);
+    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    for (k, &node) in nodes.iter().enumerate() {
+        let (ot, oy) = orbit.waveform(|x| x[node]);
+        let ours = fourier_coefficients(&ot, &oy, omega, 0.0, 1, 1).unwrap()[1].amplitude;
+        let y: Vec<f64> = rows.iter().map(|r| r[1 + k]).collect();
+        let from = t[t.len() - 1] - period;
+        let golden = fourier_coefficients(&t, &y, omega, from, 1, 1).unwrap()[1].amplitude;
+        eprintln!(
+            "A({}) = {ours:.6} V, ngspice {golden:.6} V ({:+.3} %), {} periods, |μ|max {:.4}",
+            names[1 + k],
+            100.0 * (ours / golden - 1.0),
+            orbit.periods,
+            orbit.max_multiplier
+        );
+        assert!((ours / golden - 1.0).abs() < 5e-3, "{ours} vs {golden}");
+    }
+    assert!(orbit.stable, "|μ|max = {}", orbit.max_multiplier);
+    assert!(
+        orbit.max_multiplier > 0.80 && orbit.max_multiplier < 0.92,
+        "|μ|max = {}",
+        orbit.max_multiplier
+    );
 }

@@ -6,7 +6,9 @@
 //! orbit's own time points with the transient's rules (backward Euler for
 //! the first step and the step after a source corner, then the trapezoidal
 //! rule or Gear-2), this is the derivative of the period map that shooting
-//! solves, taken exactly instead of by differences of perturbed periods. Its
+//! solves, taken exactly instead of by differences of perturbed periods (a
+//! step the transient retried by backward Euler after a Newton failure is
+//! taken here by its method's rule: one step's O(h²) difference). Its
 //! dominant eigenvalues, over the node charges δq = C(0)·δx, are the
 //! multipliers.
 //!
@@ -18,17 +20,25 @@
 //! integrator capacitors is more than a femtofarad junction takes.
 
 use super::System;
-use super::krylov::{arnoldi, norm, ritz_multipliers, start_vector};
+use super::krylov::{norm, orthogonalise, start_vector};
 use super::options::Method;
 use crate::error::SimError;
 use crate::mna::{LinearSolver, MatrixPattern, RefactorLu};
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 
-/// Arnoldi steps of the dominant-multiplier estimate.
+/// Arnoldi steps of the dominant-multiplier estimate before its first
+/// convergence check.
 pub(super) const FLOQUET_ARNOLDI_STEPS: usize = 12;
 
-/// Largest memory, bytes, for the kept step factorisations and Jacobians;
-/// above it every operator product rebuilds them.
+/// Arnoldi steps between two convergence checks of the estimate.
+const ARNOLDI_CHECK: usize = 6;
+
+/// Largest number of Arnoldi steps of the estimate.
+pub(super) const FLOQUET_MAX_ARNOLDI_STEPS: usize = 60;
+
+/// Largest memory, bytes, for the kept step factorisations and Jacobians
+/// (per solve in flight: a two-direction sweep holds two); above it every
+/// operator product rebuilds them.
 const KEPT_STEPS_BUDGET: usize = 256 << 20;
 
 /// One step's linearised equation: (G_j + c0·C_j)·δx_j = −Σ c_i·C_{j−i}·δx_{j−i}
@@ -154,7 +164,9 @@ impl<'a> VariationalPeriod<'a> {
         let c0 = |j: usize| rules[j - 1].coefficients().0;
         let first = point_jacobians(sys, &samples[1], times[1])?;
         factor_step(&mut values, c0(1), &first, &mut lu, times[1])?;
-        let per_step = 16 * (pattern.nnz() + 1) + 16 * lu.factor_nnz() + 64 * sys.size();
+        // G and C, the factorisation's L·U, its copy of A's values and
+        // structure, and its work vectors.
+        let per_step = 32 * (pattern.nnz() + 1) + 16 * lu.factor_nnz() + 96 * sys.size();
         let mut kept = None;
         if per_step.saturating_mul(steps) <= KEPT_STEPS_BUDGET {
             let mut jacs = Vec::with_capacity(steps);
@@ -239,18 +251,27 @@ impl<'a> VariationalPeriod<'a> {
     }
 }
 
-/// The dominant Floquet multipliers (at most `k` of them, the Ritz values of
-/// a `k`-step Arnoldi run) of the periodic orbit recorded at `times` (from
-/// t = 0 to t = T, the last point being the first again) with solutions
-/// `samples`.
+/// The dominant Floquet multipliers of the periodic orbit recorded at
+/// `times` (from t = 0 to t = T, the last point being the first again) with
+/// solutions `samples`: the Ritz values of an Arnoldi run on the linearised
+/// period map, `max_steps` steps at most.
+///
+/// The run stops at the first checkpoint (every [`ARNOLDI_CHECK`] steps from
+/// [`FLOQUET_ARNOLDI_STEPS`] on) where the largest Ritz modulus ρ has
+/// settled: within 1e-3·ρ of the last checkpoint, or within 2e-2 and both
+/// below 0.95 (clearly stable, where an estimate only has to say so). The
+/// operator is far from normal on macromodels, and a few Ritz values can lie
+/// outside its spectrum: on the vendor-model n = 10 chain at ω·RC = 1.04,
+/// 12 steps give 1.04 for a true 0.863, which 30 steps resolve.
 pub(super) fn linearised_multipliers(
     sys: &mut System,
     times: &[f64],
     samples: &[Vec<f64>],
-    k: usize,
+    max_steps: usize,
 ) -> Result<Vec<Complex<f64>>, SimError> {
     let n = sys.size();
-    if times.len() < 2 || times.len() != samples.len() || n == 0 || k == 0 {
+    let max_steps = max_steps.min(n);
+    if times.len() < 2 || times.len() != samples.len() || max_steps == 0 {
         return Ok(Vec::new());
     }
     let mut vp = VariationalPeriod::new(sys, times, samples)?;
@@ -261,18 +282,49 @@ pub(super) fn linearised_multipliers(
     let mut q = vec![0.0; n + 1];
     let c0 = vp.final_charge_jacobian(sys)?;
     vp.pattern.multiply_add(&c0, &x, &mut q, 1.0);
-    let mut v0 = q[1..].to_vec();
-    let nv = norm(&v0);
+    let mut v = q[1..].to_vec();
+    let nv = norm(&v);
     if nv == 0.0 {
         return Ok(Vec::new());
     }
-    v0.iter_mut().for_each(|z| *z /= nv);
-    let mut apply = |v: &[f64]| -> Result<Vec<f64>, SimError> {
-        let mv = vp.apply(sys, v)?;
-        Ok(v.iter().zip(&mv).map(|(a, b)| a - b).collect())
-    };
-    let h = arnoldi(&mut apply, &v0, k.min(n))?;
-    Ok(ritz_multipliers(&h))
+    v.iter_mut().for_each(|z| *z /= nv);
+    let mut basis = vec![v];
+    let mut h = DMatrix::<f64>::zeros(max_steps + 1, max_steps);
+    let mut last_rho: Option<f64> = None;
+    for j in 0..max_steps {
+        let mut w = vp.apply(sys, &basis[j])?;
+        let proj = orthogonalise(&mut w, &basis);
+        for (i, c) in proj.iter().enumerate() {
+            h[(i, j)] = *c;
+        }
+        let hn = norm(&w);
+        h[(j + 1, j)] = hn;
+        let k = j + 1;
+        let breakdown = hn <= 1e-14 * proj.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1e-300);
+        let checkpoint =
+            k >= FLOQUET_ARNOLDI_STEPS && (k - FLOQUET_ARNOLDI_STEPS).is_multiple_of(ARNOLDI_CHECK);
+        if breakdown || checkpoint || k == max_steps {
+            let ritz: Vec<Complex<f64>> = h
+                .view((0, 0), (k, k))
+                .into_owned()
+                .complex_eigenvalues()
+                .iter()
+                .copied()
+                .collect();
+            let rho = ritz.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let settled = last_rho.is_some_and(|r0| {
+                let d = (rho - r0).abs();
+                d <= 1e-3 * rho || (d <= 2e-2 && rho.max(r0) < 0.95)
+            });
+            if breakdown || settled || k == max_steps || !rho.is_finite() {
+                return Ok(ritz);
+            }
+            last_rho = Some(rho);
+        }
+        w.iter_mut().for_each(|z| *z /= hn);
+        basis.push(w);
+    }
+    unreachable!("the last step returns")
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! Krylov-subspace kernels shared by the periodic-steady-state methods:
-//! restarted GMRES and Arnoldi on an operator given as a closure.
+//! restarted GMRES on an operator given as a closure, and Gram–Schmidt helpers.
 
 use crate::error::SimError;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::DMatrix;
 
 /// A fixed start vector for Arnoldi runs (deterministic, exciting every
 /// component): unit norm, entries of alternating sign and varying size.
@@ -16,18 +16,6 @@ pub(super) fn start_vector(m: usize) -> Vec<f64> {
     let n = norm(&v);
     v.iter_mut().for_each(|z| *z /= n);
     v
-}
-
-/// Multipliers μ = 1 − θ from the Ritz values θ of I − M (the eigenvalues
-/// of the Arnoldi Hessenberg matrix `h`).
-pub(super) fn ritz_multipliers(h: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    if h.nrows() == 0 {
-        return Vec::new();
-    }
-    h.complex_eigenvalues()
-        .iter()
-        .map(|th| Complex::new(1.0 - th.re, -th.im))
-        .collect()
 }
 
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -55,35 +43,6 @@ pub(super) fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>]) -> Vec<f64> {
         }
     }
     h
-}
-
-/// `k` steps of Arnoldi on A from `v0` (unit norm): the square k×k
-/// Hessenberg matrix (smaller on breakdown), whose eigenvalues are the Ritz
-/// values of A.
-pub(super) fn arnoldi(
-    apply: &mut Operator,
-    v0: &[f64],
-    k: usize,
-) -> Result<DMatrix<f64>, SimError> {
-    let mut basis = vec![v0.to_vec()];
-    let mut h = DMatrix::<f64>::zeros(k + 1, k);
-    let mut done = 0;
-    for j in 0..k {
-        let mut w = apply(&basis[j])?;
-        let proj = orthogonalise(&mut w, &basis);
-        for (i, c) in proj.iter().enumerate() {
-            h[(i, j)] = *c;
-        }
-        let hn = norm(&w);
-        h[(j + 1, j)] = hn;
-        done = j + 1;
-        if hn <= 1e-14 * proj.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1e-300) {
-            break;
-        }
-        w.iter_mut().for_each(|z| *z /= hn);
-        basis.push(w);
-    }
-    Ok(h.view((0, 0), (done, done)).into_owned())
 }
 
 /// What one GMRES solve produced.

@@ -40,9 +40,10 @@
 //! amplitude.
 
 use super::System;
-use super::floquet::{FLOQUET_ARNOLDI_STEPS, linearised_multipliers};
+use super::floquet::{FLOQUET_MAX_ARNOLDI_STEPS, linearised_multipliers};
 use super::hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
 use super::krylov::gmres;
+use super::options::SimOptions;
 use super::tran::{TransientOptions, TransientStart, transient_from};
 use crate::error::SimError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -76,6 +77,17 @@ pub struct PssOptions {
     /// Solve by harmonic balance instead of shooting (default `None`:
     /// shooting).
     pub harmonic_balance: Option<HbSettings>,
+    /// Place the steps of the period by truncation-error control (default
+    /// true): one period is integrated from the start with the netlist's
+    /// RELTOL and TRTOL, the largest step T/`steps`, and its time points are
+    /// then kept for every period of the solve, so the period map stays a
+    /// fixed discretisation. Where the circuit is smooth that is `steps`
+    /// uniform steps; a fast event (a macromodel's clamp or stage switching
+    /// within a fraction of a step) gets the short steps it needs. False:
+    /// `steps` uniform steps always.
+    pub error_controlled_grid: bool,
+    /// The step ends in force (empty: uniform).
+    grid: Vec<f64>,
 }
 
 /// Harmonic-balance settings of a periodic-steady-state solve
@@ -129,6 +141,8 @@ impl PssOptions {
             gmres_restart: 100,
             max_periods: 3000,
             harmonic_balance: None,
+            error_controlled_grid: true,
+            grid: Vec::new(),
         }
     }
 }
@@ -256,6 +270,7 @@ fn one_period(
         tmax: Some(h),
         uic: false,
         ic: Vec::new(),
+        grid: o.grid.clone(),
     };
     let start = TransientStart::State {
         x: x.to_vec(),
@@ -319,8 +334,8 @@ fn largest_modulus(mu: &[Complex<f64>]) -> f64 {
 }
 
 /// The dominant Floquet multipliers of the orbit recorded at `times` with
-/// solutions `samples` ([`linearised_multipliers`]), at most 12 and no more
-/// than `charges`; `None` when the linearised period cannot be solved (a
+/// solutions `samples` ([`linearised_multipliers`]), from at most 60 Arnoldi
+/// steps and no more than `charges`; `None` when the linearised period cannot be solved (a
 /// singular step matrix, or an evaluation that is not finite).
 fn dominant_multipliers(
     sys: &mut System,
@@ -328,7 +343,7 @@ fn dominant_multipliers(
     samples: &[Vec<f64>],
     charges: usize,
 ) -> Result<Option<Vec<Complex<f64>>>, SimError> {
-    let k = charges.min(FLOQUET_ARNOLDI_STEPS);
+    let k = charges.min(FLOQUET_MAX_ARNOLDI_STEPS);
     match linearised_multipliers(sys, times, samples, k) {
         Ok(mu) => Ok(Some(mu)),
         Err(e) if integration_failed(&e) => Ok(None),
@@ -389,17 +404,45 @@ pub fn periodic_steady_state_from(
     sys.options.vntol = saved.vntol.min(1e-9);
     sys.options.abstol = pss_abstol(saved.abstol);
     let r = match &o.harmonic_balance {
-        None => solve(sys, o, guess),
-        Some(h) => solve_hb(sys, o, h, guess, spectrum),
+        None => solve(sys, o, guess, &saved),
+        Some(h) => solve_hb(sys, o, h, guess, spectrum, &saved),
     };
     sys.options = saved;
     r
+}
+
+/// The step ends of one period integrated from (`x`, `state`) under the
+/// netlist's truncation-error control (`netlist`: its tolerances), the
+/// largest step T/steps; empty (uniform steps) when that period cannot be
+/// integrated.
+fn error_controlled_grid(
+    sys: &mut System,
+    o: &PssOptions,
+    x: &[f64],
+    state: &[f64],
+    netlist: &SimOptions,
+) -> Result<Vec<f64>, SimError> {
+    let inner = sys.options.clone();
+    sys.options.trtol = netlist.trtol;
+    sys.options.reltol = netlist.reltol;
+    let uniform = PssOptions {
+        grid: Vec::new(),
+        ..o.clone()
+    };
+    let r = one_period(sys, &uniform, x, state, true);
+    sys.options = inner;
+    match r {
+        Ok(pr) => Ok(pr.times[1..].to_vec()),
+        Err(e) if integration_failed(&e) => Ok(Vec::new()),
+        Err(e) => Err(e),
+    }
 }
 
 fn solve(
     sys: &mut System,
     o: &PssOptions,
     guess: Option<(&[f64], &[f64])>,
+    netlist: &SimOptions,
 ) -> Result<PeriodicOrbit, SimError> {
     // A point's result depends only on its inputs (guess, period), not on
     // the solver's pivot history, and a start from rest begins a new
@@ -416,6 +459,55 @@ fn solve(
             (op.x, s)
         }
     };
+    if !o.error_controlled_grid {
+        return solve_on_grid(sys, o, x0, s0);
+    }
+    // The grid from the start, then from the orbit found on it, until the
+    // orbit's own grid is the one it was found on (a fast event's phase
+    // depends on the orbit).
+    let mut grid = error_controlled_grid(sys, o, &x0, &s0, netlist)?;
+    let mut periods = 1;
+    let h = o.period / o.steps as f64;
+    for round in 1..=GRID_ROUNDS {
+        let og = PssOptions {
+            grid: std::mem::take(&mut grid),
+            ..o.clone()
+        };
+        let mut orbit = solve_on_grid(sys, &og, x0, s0)?;
+        periods += orbit.periods;
+        orbit.periods = periods;
+        if !orbit.periodic || round == GRID_ROUNDS {
+            return Ok(orbit);
+        }
+        let again = error_controlled_grid(sys, o, &orbit.x0, &orbit.state0, netlist)?;
+        periods += 1;
+        orbit.periods = periods;
+        let same = again.len() == og.grid.len()
+            && again
+                .iter()
+                .zip(&og.grid)
+                .all(|(a, b)| (a - b).abs() <= 1e-2 * h);
+        if same {
+            return Ok(orbit);
+        }
+        grid = again;
+        x0 = orbit.x0;
+        s0 = orbit.state0;
+    }
+    unreachable!("the last round returns")
+}
+
+/// Shooting rounds on error-controlled grids at most (each from the orbit
+/// of the last).
+const GRID_ROUNDS: usize = 3;
+
+/// [`solve`] on the step grid of `o`, from (`x0`, `s0`).
+fn solve_on_grid(
+    sys: &mut System,
+    o: &PssOptions,
+    mut x0: Vec<f64>,
+    mut s0: Vec<f64>,
+) -> Result<PeriodicOrbit, SimError> {
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
     let mut periods = 0usize;
@@ -740,6 +832,7 @@ fn solve_hb(
     h: &HbSettings,
     guess: Option<(&[f64], &[f64])>,
     spectrum: Option<&Spectrum>,
+    netlist: &SimOptions,
 ) -> Result<PeriodicOrbit, SimError> {
     sys.forget_pivots();
     let k0 = spectrum
@@ -752,7 +845,7 @@ fn solve_hb(
         None => {
             // No orbit near the start (a jump): find one in the time domain
             // and restart harmonic balance from it.
-            let orbit = solve(sys, o, guess)?;
+            let orbit = solve(sys, o, guess, netlist)?;
             periods += orbit.periods;
             newton_iterations += orbit.newton_iterations;
             let seed = spectrum_of(&orbit, k0);

@@ -31,6 +31,11 @@ pub struct TransientOptions {
     pub uic: bool,
     /// Node initial conditions (`.ic`), as (unknown index, volts).
     pub ic: Vec<(usize, f64)>,
+    /// Prescribed step ends, s, increasing, in (0, TSTOP] (empty: steps
+    /// chosen by truncation error). When given, every step ends on the next
+    /// of them and no step is rejected for its truncation error; a Newton
+    /// failure still cuts a step, which then resumes towards the same point.
+    pub grid: Vec<f64>,
 }
 
 impl TransientOptions {
@@ -43,6 +48,7 @@ impl TransientOptions {
             tmax: None,
             uic: false,
             ic: Vec::new(),
+            grid: Vec::new(),
         }
     }
     /// The maximum step in force, s.
@@ -272,7 +278,16 @@ pub fn transient_from(
     let mut tt = [0.0f64; DEPTH + 1];
     let max_iter = sys.options.itl4.max(3);
 
+    let mut next_grid = 0;
+    let mut cut = false;
     while t < opts.tstop - hmin {
+        if !opts.grid.is_empty() {
+            while next_grid < opts.grid.len() && opts.grid[next_grid] <= t + hmin {
+                next_grid += 1;
+            }
+            let g = opts.grid.get(next_grid).copied().unwrap_or(opts.tstop);
+            h = if cut { h.min(g - t) } else { g - t };
+        }
         while next_bp < bps.len() && bps[next_bp] <= t + hmin {
             next_bp += 1;
         }
@@ -330,6 +345,7 @@ pub fn transient_from(
                 });
             }
             h /= 8.0;
+            cut = true;
             order = 1;
             if h < hmin {
                 return Err(match f {
@@ -349,7 +365,7 @@ pub fn transient_from(
         // Truncation error from divided differences.
         let p = order;
         let mut h_new = 2.0 * h;
-        if hist_x.len() > p {
+        if hist_x.len() > p && opts.grid.is_empty() {
             let npts = p + 2;
             tt[0] = t + h;
             tt[1..npts].copy_from_slice(&hist_t[..(npts - 1)]);
@@ -389,6 +405,7 @@ pub fn transient_from(
         }
 
         // Accept.
+        cut = false;
         t += h;
         h_prev = h;
         sys.accept_state();

@@ -53,9 +53,15 @@ pub struct FrespArgs {
     /// Output CSV (default: standard output).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-    /// Fixed trapezoidal steps per drive period.
+    /// Trapezoidal steps per drive period: the largest step is T/steps, and
+    /// shorter steps are placed where the truncation error needs them (one
+    /// grid per point, found from one period and then fixed).
     #[arg(long, default_value_t = 1000)]
     pub steps: usize,
+    /// Exactly --steps uniform steps per period, without the
+    /// truncation-error-controlled grid.
+    #[arg(long)]
+    pub uniform_steps: bool,
     /// Periodicity tolerance of each steady state (relative).
     #[arg(long, default_value_t = 1e-9)]
     pub tol: f64,
@@ -193,6 +199,7 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         source: a.source.to_ascii_lowercase(),
         omegas,
         steps: a.steps,
+        uniform_steps: a.uniform_steps,
         tol: a.tol,
         harmonic_balance: a.hb.then_some(HbSettings {
             harmonics: a.harmonics,
@@ -465,7 +472,7 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
         .collect();
     let names: Vec<&str> = probes.iter().map(|p| p.name.as_str()).collect();
     let line = format!(
-        "source={} omega={} points={} grid={} direction={} steps={} tol={:?} probes={} segments={} overlap={} shard={}",
+        "source={} omega={} points={} grid={} direction={} steps={} step_grid={} tol={:?} probes={} segments={} overlap={} shard={}",
         o.source,
         a.omega.trim(),
         o.omegas.len(),
@@ -476,6 +483,11 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
             Directions::Both => "both",
         },
         o.steps,
+        if o.uniform_steps {
+            "uniform"
+        } else {
+            "error-controlled"
+        },
         o.tol,
         names.join(";"),
         a.segments,

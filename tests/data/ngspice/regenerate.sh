@@ -48,8 +48,29 @@ print all > chain10_vendor.op.txt
 CTRL
 fi
 
+# chain10_vendor_w104.cir is `resona gen chain --n 10 --d 0.05 --model vendor
+# --omega 1.04 --periods 300` at TMAX = T/200 (its own tolerances, RELTOL
+# 1e-4) with a .control block writing v(v1) and v(v10); only the last of the
+# 300 periods is kept (t >= 298.5 T), where the transient has settled on its
+# orbit (made here):
+"$root/target/release/resona" gen chain --n 10 --d 0.05 --model vendor --omega 1.04 --periods 300 2>/dev/null \
+    | sed '/^\.end$/d; s|^\.tran .*$|.tran {T/200} {300*T} 0 {T/200}|' \
+    > "$here/chain10_vendor_w104.cir" || true
+if [ -s "$here/chain10_vendor_w104.cir" ]; then
+cat >> "$here/chain10_vendor_w104.cir" <<'CTRL'
+.control
+run
+set wr_singlescale
+set wr_vecnames
+option numdgt=15
+wrdata chain10_vendor_w104.full.txt v(v1) v(v10)
+.endc
+.end
+CTRL
+fi
+
 for case in tl082_inverting ad633_squarer ad633_squarer_tight ad633_dc duffing_pair_vendor \
-    chain10_vendor jfet_temp jfet_temp_tran; do
+    chain10_vendor chain10_vendor_w104 jfet_temp jfet_temp_tran; do
     cp "$here/$case.cir" "$work/"
     # ngspice -b exits with 1 after a .control run ("no simulations run"); the
     # data files are checked for below instead.
@@ -63,5 +84,8 @@ cp "$work"/jfet_temp.op.txt "$work"/jfet_temp_tran.tran.txt "$here/"
 # T = 2 pi R C / 1.08 with R = 10k, C = 96.4n
 awk 'NR == 1 || $1 >= 90 * 6.283185307179586 * 9.64e-4 / 1.08 - 1e-9' \
     "$work/duffing_pair_vendor.full.txt" > "$here/duffing_pair_vendor.tran.txt"
+# T = 2 pi R C / 1.04
+awk 'NR == 1 || $1 >= 298.5 * 6.283185307179586 * 9.64e-4 / 1.04' \
+    "$work/chain10_vendor_w104.full.txt" > "$here/chain10_vendor_w104.tran.txt"
 ngspice -v 2>/dev/null | grep -i "ngspice-" | head -1 > "$here/ngspice-version.txt" || true
 rm -rf "$work"
