@@ -8,7 +8,9 @@
 //! negative-zero network carries branch currents of tens of kA.
 
 use nalgebra::{DMatrix, DVector};
-use resona::analysis::{PssOptions, System, TransientOptions, periodic_steady_state, transient};
+use resona::analysis::{
+    PeriodicOrbit, PssOptions, System, TransientOptions, periodic_steady_state, transient,
+};
 use resona::elaborate::ElaborateOptions;
 use resona::fourier::fourier_coefficients;
 use resona::generate::{ChainModel, ChainSpec, chain_netlist};
@@ -178,10 +180,42 @@ fn vendor_pair_pss_matches_long_transient() {
 /// equations' multiplier at this point is 0.860; bound 0.80 … 0.92.
 #[test]
 fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
+    let orbit = vendor_chain_point(1.04, "chain10_vendor_w104.tran.txt", 5e-3);
+    assert_eq!(orbit.method, "matrix-free shooting");
+    assert!(orbit.stable, "|μ|max = {}", orbit.max_multiplier);
+    assert!(
+        orbit.max_multiplier > 0.80 && orbit.max_multiplier < 0.92,
+        "|μ|max = {}",
+        orbit.max_multiplier
+    );
+}
+
+/// The same chain at ω·RC = 1.10, at its largest response (Q1 ≈ 4.06): here
+/// shooting does not converge on the error-controlled grid either, and
+/// period-by-period integration on that fixed grid did not repeat in 3,000
+/// periods, while error-controlled transients settle (Resona's `run`: the
+/// state at a fixed phase repeats to 1e-11 V by period 190). The
+/// fallback therefore integrates with error-controlled steps period by
+/// period (225 periods in all from the operating point). Against the last
+/// of 300 periods of ngspice's transient at TMAX = T/200
+/// (tests/data/ngspice/chain10_vendor_w110.tran.txt): measured −0.011 %
+/// (V1) and −0.019 % (V10); bound 0.5 %, as at ω·RC = 1.04.
+#[test]
+fn vendor_chain_orbit_by_error_controlled_integration_matches_ngspice() {
+    let orbit = vendor_chain_point(1.10, "chain10_vendor_w110.tran.txt", 5e-3);
+    assert_eq!(orbit.method, "integration");
+    assert!(orbit.stable);
+}
+
+/// The periodic orbit of the vendor-model n = 10 chain at `wn` = ω·RC (200
+/// steps at most per period, from the operating point), its V1 and V10
+/// amplitudes checked against the last period of ngspice's transient in
+/// tests/data/ngspice/`golden` to `bound` relative.
+fn vendor_chain_point(wn: f64, golden: &str, bound: f64) -> PeriodicOrbit {
     let spec = ChainSpec {
         n: 10,
         d: 0.05,
-        omega: 1.04,
+        omega: wn,
         periods: 0,
         model: ChainModel::Vendor,
         ..ChainSpec::default()
@@ -203,9 +237,8 @@ fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
         "{} after {} periods",
         orbit.method, orbit.periods
     );
-    assert_eq!(orbit.method, "matrix-free shooting");
     let omega = 2.0 * PI / period;
-    let (names, rows) = read_table(&root().join("tests/data/ngspice/chain10_vendor_w104.tran.txt"));
+    let (names, rows) = read_table(&root().join("tests/data/ngspice").join(golden));
     assert_eq!(names[..3], ["time", "v(v1)", "v(v10)"]);
     let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     for (k, &node) in nodes.iter().enumerate() {
@@ -213,20 +246,16 @@ fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
         let ours = fourier_coefficients(&ot, &oy, omega, 0.0, 1, 1).unwrap()[1].amplitude;
         let y: Vec<f64> = rows.iter().map(|r| r[1 + k]).collect();
         let from = t[t.len() - 1] - period;
-        let golden = fourier_coefficients(&t, &y, omega, from, 1, 1).unwrap()[1].amplitude;
+        let theirs = fourier_coefficients(&t, &y, omega, from, 1, 1).unwrap()[1].amplitude;
         eprintln!(
-            "A({}) = {ours:.6} V, ngspice {golden:.6} V ({:+.3} %), {} periods, |μ|max {:.4}",
+            "ω·RC = {wn}: A({}) = {ours:.6} V, ngspice {theirs:.6} V ({:+.3} %), {}, {} periods, |μ|max {:.4}",
             names[1 + k],
-            100.0 * (ours / golden - 1.0),
+            100.0 * (ours / theirs - 1.0),
+            orbit.method,
             orbit.periods,
             orbit.max_multiplier
         );
-        assert!((ours / golden - 1.0).abs() < 5e-3, "{ours} vs {golden}");
+        assert!((ours / theirs - 1.0).abs() < bound, "{ours} vs {theirs}");
     }
-    assert!(orbit.stable, "|μ|max = {}", orbit.max_multiplier);
-    assert!(
-        orbit.max_multiplier > 0.80 && orbit.max_multiplier < 0.92,
-        "|μ|max = {}",
-        orbit.max_multiplier
-    );
+    orbit
 }

@@ -422,20 +422,33 @@ fn error_controlled_grid(
     state: &[f64],
     netlist: &SimOptions,
 ) -> Result<Vec<f64>, SimError> {
-    let inner = sys.options.clone();
-    sys.options.trtol = netlist.trtol;
-    sys.options.reltol = netlist.reltol;
-    let uniform = PssOptions {
-        grid: Vec::new(),
-        ..o.clone()
-    };
-    let r = one_period(sys, &uniform, x, state, true);
-    sys.options = inner;
-    match r {
+    match controlled_period(sys, o, x, state, netlist) {
         Ok(pr) => Ok(pr.times[1..].to_vec()),
         Err(e) if integration_failed(&e) => Ok(Vec::new()),
         Err(e) => Err(e),
     }
+}
+
+/// One period from (`x`, `state`) with the steps chosen by the netlist's
+/// truncation-error control (its RELTOL and TRTOL; the inner Newton
+/// tolerances of the solve), the largest step T/steps.
+fn controlled_period(
+    sys: &mut System,
+    o: &PssOptions,
+    x: &[f64],
+    state: &[f64],
+    netlist: &SimOptions,
+) -> Result<PeriodResult, SimError> {
+    let inner = sys.options.clone();
+    sys.options.trtol = netlist.trtol;
+    sys.options.reltol = netlist.reltol;
+    let free = PssOptions {
+        grid: Vec::new(),
+        ..o.clone()
+    };
+    let r = one_period(sys, &free, x, state, true);
+    sys.options = inner;
+    r
 }
 
 fn solve(
@@ -460,7 +473,7 @@ fn solve(
         }
     };
     if !o.error_controlled_grid {
-        return solve_on_grid(sys, o, x0, s0);
+        return solve_on_grid(sys, o, x0, s0, None);
     }
     // The grid from the start, then from the orbit found on it, until the
     // orbit's own grid is the one it was found on (a fast event's phase
@@ -473,10 +486,10 @@ fn solve(
             grid: std::mem::take(&mut grid),
             ..o.clone()
         };
-        let mut orbit = solve_on_grid(sys, &og, x0, s0)?;
+        let mut orbit = solve_on_grid(sys, &og, x0, s0, Some(netlist))?;
         periods += orbit.periods;
         orbit.periods = periods;
-        if !orbit.periodic || round == GRID_ROUNDS {
+        if !orbit.periodic || orbit.method == "integration" || round == GRID_ROUNDS {
             return Ok(orbit);
         }
         let again = error_controlled_grid(sys, o, &orbit.x0, &orbit.state0, netlist)?;
@@ -501,12 +514,17 @@ fn solve(
 /// of the last).
 const GRID_ROUNDS: usize = 3;
 
-/// [`solve`] on the step grid of `o`, from (`x0`, `s0`).
+/// [`solve`] on the step grid of `o`, from (`x0`, `s0`). Its fallback
+/// integrates on that grid too, or, given the netlist's options
+/// (`controlled`), with steps chosen by truncation-error control period by
+/// period: a fixed grid can miss an orbit that the error-controlled
+/// transient settles on.
 fn solve_on_grid(
     sys: &mut System,
     o: &PssOptions,
     mut x0: Vec<f64>,
     mut s0: Vec<f64>,
+    controlled: Option<&SimOptions>,
 ) -> Result<PeriodicOrbit, SimError> {
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
@@ -756,14 +774,18 @@ fn solve_on_grid(
     }
 
     // Fallback: integrate period by period until periodic.
-    let mut last = one_period(sys, o, &x0, &s0, true)?;
+    let period = |sys: &mut System, x: &[f64], s: &[f64]| match controlled {
+        Some(netlist) => controlled_period(sys, o, x, s, netlist),
+        None => one_period(sys, o, x, s, true),
+    };
+    let mut last = period(sys, &x0, &s0)?;
     periods += 1;
     let mut res = residual(&last.state_end, &s0);
     let mut n = 1;
     while res > o.tol && n < o.max_periods {
         x0 = last.x_end.clone();
         s0 = last.state_end.clone();
-        last = one_period(sys, o, &x0, &s0, true)?;
+        last = period(sys, &x0, &s0)?;
         periods += 1;
         n += 1;
         res = residual(&last.state_end, &s0);

@@ -48,29 +48,32 @@ print all > chain10_vendor.op.txt
 CTRL
 fi
 
-# chain10_vendor_w104.cir is `resona gen chain --n 10 --d 0.05 --model vendor
-# --omega 1.04 --periods 300` at TMAX = T/200 (its own tolerances, RELTOL
-# 1e-4) with a .control block writing v(v1) and v(v10); only the last of the
-# 300 periods is kept (t >= 298.5 T), where the transient has settled on its
-# orbit (made here):
-"$root/target/release/resona" gen chain --n 10 --d 0.05 --model vendor --omega 1.04 --periods 300 2>/dev/null \
+# chain10_vendor_wNNN.cir (NNN = 104, 110: ω·RC = 1.04, 1.10) is `resona gen
+# chain --n 10 --d 0.05 --model vendor --omega 1.NN --periods 300` at TMAX =
+# T/200 (its own tolerances, RELTOL 1e-4) with a .control block writing v(v1)
+# and v(v10); only the end of the 300 periods is kept (t >= 298.5 T), where
+# the transient has settled on its orbit (made here):
+for w in 104 110; do
+wn=$(echo $w | sed 's/^1/1./')
+"$root/target/release/resona" gen chain --n 10 --d 0.05 --model vendor --omega $wn --periods 300 2>/dev/null \
     | sed '/^\.end$/d; s|^\.tran .*$|.tran {T/200} {300*T} 0 {T/200}|' \
-    > "$here/chain10_vendor_w104.cir" || true
-if [ -s "$here/chain10_vendor_w104.cir" ]; then
-cat >> "$here/chain10_vendor_w104.cir" <<'CTRL'
+    > "$here/chain10_vendor_w$w.cir" || true
+if [ -s "$here/chain10_vendor_w$w.cir" ]; then
+cat >> "$here/chain10_vendor_w$w.cir" <<CTRL
 .control
 run
 set wr_singlescale
 set wr_vecnames
 option numdgt=15
-wrdata chain10_vendor_w104.full.txt v(v1) v(v10)
+wrdata chain10_vendor_w$w.full.txt v(v1) v(v10)
 .endc
 .end
 CTRL
 fi
+done
 
 for case in tl082_inverting ad633_squarer ad633_squarer_tight ad633_dc duffing_pair_vendor \
-    chain10_vendor chain10_vendor_w104 jfet_temp jfet_temp_tran; do
+    chain10_vendor chain10_vendor_w104 chain10_vendor_w110 jfet_temp jfet_temp_tran; do
     cp "$here/$case.cir" "$work/"
     # ngspice -b exits with 1 after a .control run ("no simulations run"); the
     # data files are checked for below instead.
@@ -84,8 +87,10 @@ cp "$work"/jfet_temp.op.txt "$work"/jfet_temp_tran.tran.txt "$here/"
 # T = 2 pi R C / 1.08 with R = 10k, C = 96.4n
 awk 'NR == 1 || $1 >= 90 * 6.283185307179586 * 9.64e-4 / 1.08 - 1e-9' \
     "$work/duffing_pair_vendor.full.txt" > "$here/duffing_pair_vendor.tran.txt"
-# T = 2 pi R C / 1.04
-awk 'NR == 1 || $1 >= 298.5 * 6.283185307179586 * 9.64e-4 / 1.04' \
-    "$work/chain10_vendor_w104.full.txt" > "$here/chain10_vendor_w104.tran.txt"
+# T = 2 pi R C / 1.NN
+for w in 104 110; do
+awk -v wn=$(echo $w | sed 's/^1/1./') 'NR == 1 || $1 >= 298.5 * 6.283185307179586 * 9.64e-4 / wn' \
+    "$work/chain10_vendor_w$w.full.txt" > "$here/chain10_vendor_w$w.tran.txt"
+done
 ngspice -v 2>/dev/null | grep -i "ngspice-" | head -1 > "$here/ngspice-version.txt" || true
 rm -rf "$work"
