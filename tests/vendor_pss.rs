@@ -170,7 +170,8 @@ fn vendor_pair_pss_matches_long_transient() {
 /// phase, for 400 periods; so with 400 steps and with Gear-2), and the sweep
 /// reported it not periodic after 3,000 periods. Error-controlled
 /// transients, Resona's and ngspice's, settle instead: they shorten four
-/// steps near 0.30 T. On that error-controlled grid shooting converges; the
+/// steps near 0.30 T. Shooting on the uniform grid fails, and on the
+/// error-controlled grid it converges (216 periods in all); the
 /// amplitudes of V1 and V10 against the last of 300 periods of ngspice's
 /// transient at TMAX = T/200 (RELTOL 1e-4,
 /// tests/data/ngspice/chain10_vendor_w104.tran.txt): both trapezoidal at
@@ -191,12 +192,14 @@ fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
 }
 
 /// The same chain at ω·RC = 1.10, at its largest response (Q1 ≈ 4.06): here
-/// shooting does not converge on the error-controlled grid either, and
+/// shooting converges on neither the uniform nor the error-controlled grid,
+/// and
 /// period-by-period integration on that fixed grid did not repeat in 3,000
 /// periods, while error-controlled transients settle (Resona's `run`: the
 /// state at a fixed phase repeats to 1e-11 V by period 190). The
 /// fallback therefore integrates with error-controlled steps period by
-/// period (225 periods in all from the operating point). Against the last
+/// period (307 periods in all from the operating point, 82 of them the
+/// uniform grid's failed shooting). Against the last
 /// of 300 periods of ngspice's transient at TMAX = T/200
 /// (tests/data/ngspice/chain10_vendor_w110.tran.txt): measured −0.011 %
 /// (V1) and −0.019 % (V10); bound 0.5 %, as at ω·RC = 1.04.

@@ -473,20 +473,27 @@ fn solve(
         }
     };
     if !o.error_controlled_grid {
-        return solve_on_grid(sys, o, x0, s0, None);
+        return solve_on_grid(sys, o, x0, s0, Fallback::Uniform);
     }
-    // The grid from the start, then from the orbit found on it, until the
-    // orbit's own grid is the one it was found on (a fast event's phase
-    // depends on the orbit).
+    // Shooting on the uniform grid first: where it converges (smooth
+    // circuits, and the jumps of a resonance, which a grid made from the
+    // other branch's orbit can miss) nothing else is done.
+    let uniform = solve_on_grid(sys, o, x0.clone(), s0.clone(), Fallback::Skip)?;
+    if uniform.periodic {
+        return Ok(uniform);
+    }
+    // Then the error-controlled grid from the start, and again from the orbit
+    // found on it, until the orbit's own grid is the one it was found on (a
+    // fast event's phase depends on the orbit).
     let mut grid = error_controlled_grid(sys, o, &x0, &s0, netlist)?;
-    let mut periods = 1;
+    let mut periods = uniform.periods + 1;
     let h = o.period / o.steps as f64;
     for round in 1..=GRID_ROUNDS {
         let og = PssOptions {
             grid: std::mem::take(&mut grid),
             ..o.clone()
         };
-        let mut orbit = solve_on_grid(sys, &og, x0, s0, Some(netlist))?;
+        let mut orbit = solve_on_grid(sys, &og, x0, s0, Fallback::Controlled(netlist))?;
         periods += orbit.periods;
         orbit.periods = periods;
         if !orbit.periodic || orbit.method == "integration" || round == GRID_ROUNDS {
@@ -514,17 +521,26 @@ fn solve(
 /// of the last).
 const GRID_ROUNDS: usize = 3;
 
-/// [`solve`] on the step grid of `o`, from (`x0`, `s0`). Its fallback
-/// integrates on that grid too, or, given the netlist's options
-/// (`controlled`), with steps chosen by truncation-error control period by
-/// period: a fixed grid can miss an orbit that the error-controlled
-/// transient settles on.
+/// What [`solve_on_grid`] does when shooting does not converge.
+#[derive(Clone, Copy)]
+enum Fallback<'a> {
+    /// Nothing: the result is marked not periodic (method "shooting").
+    Skip,
+    /// Integrates period by period on the same grid.
+    Uniform,
+    /// Integrates period by period with steps chosen by truncation-error
+    /// control under the netlist's options: a fixed grid can miss an orbit
+    /// that the error-controlled transient settles on.
+    Controlled(&'a SimOptions),
+}
+
+/// [`solve`] on the step grid of `o`, from (`x0`, `s0`).
 fn solve_on_grid(
     sys: &mut System,
     o: &PssOptions,
     mut x0: Vec<f64>,
     mut s0: Vec<f64>,
-    controlled: Option<&SimOptions>,
+    fallback: Fallback,
 ) -> Result<PeriodicOrbit, SimError> {
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
@@ -774,9 +790,26 @@ fn solve_on_grid(
     }
 
     // Fallback: integrate period by period until periodic.
-    let period = |sys: &mut System, x: &[f64], s: &[f64]| match controlled {
-        Some(netlist) => controlled_period(sys, o, x, s, netlist),
-        None => one_period(sys, o, x, s, true),
+    if let Fallback::Skip = fallback {
+        return Ok(PeriodicOrbit {
+            x0,
+            state0: s0,
+            times: Vec::new(),
+            samples: Vec::new(),
+            floquet: Vec::new(),
+            max_multiplier: f64::NAN,
+            periodic: false,
+            stable: false,
+            newton_iterations,
+            periods,
+            method: "shooting",
+            residual: f64::NAN,
+            spectrum: None,
+        });
+    }
+    let period = |sys: &mut System, x: &[f64], s: &[f64]| match fallback {
+        Fallback::Controlled(netlist) => controlled_period(sys, o, x, s, netlist),
+        _ => one_period(sys, o, x, s, true),
     };
     let mut last = period(sys, &x0, &s0)?;
     periods += 1;
