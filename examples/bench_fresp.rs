@@ -173,7 +173,7 @@ fn bench_circuit(a: &Args) {
         source: "vdrv".into(),
         omegas: omegas.clone(),
         steps: a.steps,
-        uniform_steps: false,
+        error_controlled_steps: false,
         tol: a.tol,
         harmonic_balance: a.hb.then_some(HbSettings {
             stability_steps: a.stability_steps,

@@ -4,7 +4,7 @@
 # parallel, 200 fixed steps per period), and the pair against the ideal equations.
 # Run from the repository root after `cargo build --release`, with the vendors' files in
 # $RESONA_VENDOR_MODELS (default ../shared/vendor-models).
-#   CHAIN=0 examples/vendor_figures.sh     # the pair only (minutes; the chain takes about an hour)
+#   CHAIN=0 examples/vendor_figures.sh     # the pair only (minutes; the chain takes one to two hours)
 # Output: CSVs, logs and `/usr/bin/time -v` reports in ${OUT:-out/vendor}, plots in docs/img/.
 # An interrupted chain run continues where it stopped when the script is run again (--resume).
 set -e

@@ -112,7 +112,7 @@ fn circuit_sweep(
         source: s.source.to_ascii_lowercase(),
         omegas: omegas_rad.to_vec(),
         steps: s.steps,
-        uniform_steps: false,
+        error_controlled_steps: false,
         tol: s.tol,
         harmonic_balance: None,
     };

@@ -72,9 +72,10 @@ pub struct SweepOptions {
     /// Trapezoidal steps per drive period (the largest step is T/steps; see
     /// [`PssOptions::error_controlled_grid`]).
     pub steps: usize,
-    /// Uniform steps T/steps, without the truncation-error-controlled grid
-    /// (see [`PssOptions::error_controlled_grid`]).
-    pub uniform_steps: bool,
+    /// Where shooting on uniform steps does not converge, try the
+    /// truncation-error-controlled grid (see
+    /// [`PssOptions::error_controlled_grid`]).
+    pub error_controlled_steps: bool,
     /// Periodicity tolerance (see [`PssOptions::tol`]).
     pub tol: f64,
     /// Solve each point by harmonic balance (see [`HbSettings`]) instead of
@@ -202,7 +203,7 @@ pub fn sweep_segment(
         let period = 2.0 * std::f64::consts::PI / omega;
         let mut po = PssOptions::new(period);
         po.steps = o.steps;
-        po.error_controlled_grid = !o.uniform_steps;
+        po.error_controlled_grid = o.error_controlled_steps;
         po.tol = o.tol;
         po.harmonic_balance = o.harmonic_balance.clone();
         let orbit = periodic_steady_state_from(

@@ -122,7 +122,7 @@ fn hb_fresp_of_bistable_pair_matches_shooting() {
             source: "vdrv".into(),
             omegas: omegas.clone(),
             steps: 800,
-            uniform_steps: false,
+            error_controlled_steps: false,
             tol: 1e-9,
             harmonic_balance: hb.then(HbSettings::default),
         };

@@ -234,6 +234,7 @@ fn vendor_chain_point(wn: f64, golden: &str, bound: f64) -> PeriodicOrbit {
     let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
     let mut po = PssOptions::new(period);
     po.steps = 200;
+    po.error_controlled_grid = true;
     let orbit = periodic_steady_state(&mut sys, &po, None).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         orbit.periodic,

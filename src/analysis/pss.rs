@@ -77,14 +77,15 @@ pub struct PssOptions {
     /// Solve by harmonic balance instead of shooting (default `None`:
     /// shooting).
     pub harmonic_balance: Option<HbSettings>,
-    /// Place the steps of the period by truncation-error control (default
-    /// true): one period is integrated from the start with the netlist's
-    /// RELTOL and TRTOL, the largest step T/`steps`, and its time points are
-    /// then kept for every period of the solve, so the period map stays a
-    /// fixed discretisation. Where the circuit is smooth that is `steps`
-    /// uniform steps; a fast event (a macromodel's clamp or stage switching
-    /// within a fraction of a step) gets the short steps it needs. False:
-    /// `steps` uniform steps always.
+    /// Where shooting on `steps` uniform steps does not converge, try again
+    /// on steps placed by truncation-error control (default false): one
+    /// period is integrated from the start with the netlist's RELTOL and
+    /// TRTOL, the largest step T/`steps`, and its time points are kept for
+    /// every period of that solve, so the period map stays a fixed
+    /// discretisation; a fast event (a macromodel stage switching within a
+    /// fraction of a step) gets the short steps it needs. The fallback
+    /// integration then chooses each period's steps by error control. False:
+    /// `steps` uniform steps only, fallback on them too.
     pub error_controlled_grid: bool,
     /// The step ends in force (empty: uniform).
     grid: Vec<f64>,
@@ -141,7 +142,7 @@ impl PssOptions {
             gmres_restart: 100,
             max_periods: 3000,
             harmonic_balance: None,
-            error_controlled_grid: true,
+            error_controlled_grid: false,
             grid: Vec::new(),
         }
     }

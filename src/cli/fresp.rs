@@ -53,15 +53,15 @@ pub struct FrespArgs {
     /// Output CSV (default: standard output).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-    /// Trapezoidal steps per drive period: the largest step is T/steps, and
-    /// shorter steps are placed where the truncation error needs them (one
-    /// grid per point, found from one period and then fixed).
+    /// Fixed trapezoidal steps per drive period (the largest step with
+    /// --error-controlled-steps).
     #[arg(long, default_value_t = 1000)]
     pub steps: usize,
-    /// Exactly --steps uniform steps per period, without the
-    /// truncation-error-controlled grid.
+    /// Where shooting on --steps uniform steps does not converge, solve the
+    /// point again on steps placed by truncation-error control (and fall
+    /// back to error-controlled integration).
     #[arg(long)]
-    pub uniform_steps: bool,
+    pub error_controlled_steps: bool,
     /// Periodicity tolerance of each steady state (relative).
     #[arg(long, default_value_t = 1e-9)]
     pub tol: f64,
@@ -199,7 +199,7 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         source: a.source.to_ascii_lowercase(),
         omegas,
         steps: a.steps,
-        uniform_steps: a.uniform_steps,
+        error_controlled_steps: a.error_controlled_steps,
         tol: a.tol,
         harmonic_balance: a.hb.then_some(HbSettings {
             harmonics: a.harmonics,
@@ -483,10 +483,10 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
             Directions::Both => "both",
         },
         o.steps,
-        if o.uniform_steps {
-            "uniform"
-        } else {
+        if o.error_controlled_steps {
             "error-controlled"
+        } else {
+            "uniform"
         },
         o.tol,
         names.join(";"),

@@ -250,7 +250,7 @@ impl Campaign {
                     source: f.source.clone(),
                     omegas: f.omegas.clone(),
                     steps: f.steps,
-                    uniform_steps: false,
+                    error_controlled_steps: false,
                     tol: f.pss_tol,
                     harmonic_balance: None,
                 };
