@@ -28,13 +28,13 @@ use nalgebra::{Complex, DMatrix};
 
 /// Arnoldi steps of the dominant-multiplier estimate before its first
 /// convergence check.
-pub(super) const FLOQUET_ARNOLDI_STEPS: usize = 12;
+const FLOQUET_ARNOLDI_STEPS: usize = 12;
 
 /// Arnoldi steps between two convergence checks of the estimate.
 const ARNOLDI_CHECK: usize = 6;
 
 /// Largest number of Arnoldi steps of the estimate.
-pub(super) const FLOQUET_MAX_ARNOLDI_STEPS: usize = 60;
+const FLOQUET_MAX_ARNOLDI_STEPS: usize = 60;
 
 /// Largest memory, bytes, for the kept step factorisations and Jacobians
 /// (per solve in flight: a two-direction sweep holds two); above it every
@@ -254,7 +254,8 @@ impl<'a> VariationalPeriod<'a> {
 /// The dominant Floquet multipliers of the periodic orbit recorded at
 /// `times` (from t = 0 to t = T, the last point being the first again) with
 /// solutions `samples`: the Ritz values of an Arnoldi run on the linearised
-/// period map, `max_steps` steps at most.
+/// period map, at most [`FLOQUET_MAX_ARNOLDI_STEPS`] steps and no more than
+/// `max_steps`.
 ///
 /// The run stops at the first checkpoint (every [`ARNOLDI_CHECK`] steps from
 /// [`FLOQUET_ARNOLDI_STEPS`] on) where the largest Ritz modulus ρ has
@@ -270,7 +271,7 @@ pub(super) fn linearised_multipliers(
     max_steps: usize,
 ) -> Result<Vec<Complex<f64>>, SimError> {
     let n = sys.size();
-    let max_steps = max_steps.min(n);
+    let max_steps = max_steps.min(FLOQUET_MAX_ARNOLDI_STEPS).min(n);
     if times.len() < 2 || times.len() != samples.len() || max_steps == 0 {
         return Ok(Vec::new());
     }

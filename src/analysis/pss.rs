@@ -28,7 +28,8 @@
 //!   little between neighbouring points) later solves need a few iterations
 //!   instead of tens. The model only affects the iteration count: GMRES
 //!   always applies the true I − M. The Floquet multipliers reported are the
-//!   Ritz values of a 12-step Arnoldi run on the linearised period map at the
+//!   Ritz values of an Arnoldi run (12 to 60 steps, until the largest
+//!   settles) on the linearised period map at the
 //!   converged orbit (its exact derivative, one LU solve per step and
 //!   product, no period integrated: `floquet.rs`): estimates of the dominant
 //!   multipliers, not all m.
@@ -40,7 +41,7 @@
 //! amplitude.
 
 use super::System;
-use super::floquet::{FLOQUET_MAX_ARNOLDI_STEPS, linearised_multipliers};
+use super::floquet::linearised_multipliers;
 use super::hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
 use super::krylov::gmres;
 use super::options::SimOptions;
@@ -97,8 +98,7 @@ pub struct PssOptions {
 /// The orbit is found in the frequency domain; its stability comes from the
 /// time domain: the dominant Floquet multipliers of the trapezoidal period
 /// map with `stability_steps` fixed steps, linearised about the orbit sampled
-/// at those steps (12 Arnoldi steps, as the matrix-free shooting reports
-/// them). When
+/// at those steps (estimated as the matrix-free shooting estimates them). When
 /// harmonic balance does not converge (past the end of a resonance branch,
 /// say) the solve falls back to shooting or integration from the time-domain
 /// guess and restarts harmonic balance from that orbit.
@@ -344,8 +344,7 @@ fn dominant_multipliers(
     samples: &[Vec<f64>],
     charges: usize,
 ) -> Result<Option<Vec<Complex<f64>>>, SimError> {
-    let k = charges.min(FLOQUET_MAX_ARNOLDI_STEPS);
-    match linearised_multipliers(sys, times, samples, k) {
+    match linearised_multipliers(sys, times, samples, charges) {
         Ok(mu) => Ok(Some(mu)),
         Err(e) if integration_failed(&e) => Ok(None),
         Err(e) => Err(e),
@@ -881,6 +880,25 @@ fn spectrum_of(orbit: &PeriodicOrbit, k: usize) -> Spectrum {
     Spectrum::from_samples(&orbit.samples[..m], k)
 }
 
+/// The times of `m` equal steps over `period` (s, 0 to T) and the values of
+/// the `n` unknowns the spectrum gives there (index 0 = ground).
+fn sampled_period(
+    spectrum: &Spectrum,
+    period: f64,
+    m: usize,
+    n: usize,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let times = (0..=m).map(|j| period * j as f64 / m as f64).collect();
+    let samples = (0..=m)
+        .map(|j| {
+            let mut x = vec![0.0; n + 1];
+            spectrum.value_at(2.0 * std::f64::consts::PI * j as f64 / m as f64, &mut x);
+            x
+        })
+        .collect();
+    (times, samples)
+}
+
 /// Periodic steady state by harmonic balance (see [`HbSettings`]).
 fn solve_hb(
     sys: &mut System,
@@ -926,34 +944,14 @@ fn solve_hb(
     let k = sol.spectrum.harmonics();
     // One period sampled finely enough that the trapezoidal Fourier sums of
     // the waveform give its coefficients exactly.
-    let m = (8 * k).max(64);
-    let times: Vec<f64> = (0..=m).map(|j| o.period * j as f64 / m as f64).collect();
     let n = sys.size();
-    let samples: Vec<Vec<f64>> = (0..=m)
-        .map(|j| {
-            let mut x = vec![0.0; n + 1];
-            sol.spectrum
-                .value_at(2.0 * std::f64::consts::PI * j as f64 / m as f64, &mut x);
-            x
-        })
-        .collect();
+    let (times, samples) = sampled_period(&sol.spectrum, o.period, (8 * k).max(64), n);
     let x0 = samples[0].clone();
     let s0 = sys.state_from(&x0);
     let mut floquet = Vec::new();
     let mut max_mu = f64::NAN;
     if h.stability_steps >= 10 {
-        let steps = h.stability_steps;
-        let st: Vec<f64> = (0..=steps)
-            .map(|j| o.period * j as f64 / steps as f64)
-            .collect();
-        let ss: Vec<Vec<f64>> = (0..=steps)
-            .map(|j| {
-                let mut x = vec![0.0; n + 1];
-                sol.spectrum
-                    .value_at(2.0 * std::f64::consts::PI * j as f64 / steps as f64, &mut x);
-                x
-            })
-            .collect();
+        let (st, ss) = sampled_period(&sol.spectrum, o.period, h.stability_steps, n);
         if let Some(f) = dominant_multipliers(sys, &st, &ss, s0.len() / 2)? {
             max_mu = largest_modulus(&f);
             floquet = f;
