@@ -1,7 +1,7 @@
 //! Benchmark: transients of the chain of n coupled Duffing cells, Resona against
 //! ngspice on the same netlist.
 //!
-//!     cargo run --release --example bench_chain -- [CASE...] [--periods N] [--ref]
+//!     cargo run --release --example bench_chain -- [CASE...] [--periods N] [--ref] [--gear K [--ngspice-gear]]
 //!
 //! Cases: `ideal60` (n = 60, ideal op-amps), `behavioral60` (Resona's
 //! TL082/AD633-like models), `vendor2`, `vendor10`, `vendor60` (the vendors'
@@ -13,7 +13,10 @@
 //! wall time and peak memory (VmHWM, polled from /proc) are per run.
 //! Amplitudes are those of V1 and Vn at the drive frequency over the last 10
 //! periods; with `--ref` each case also runs Resona at T/1000 and reports
-//! both simulators' errors against it. The vendor models are read from
+//! both simulators' errors against it. `--gear K` runs Resona with `.options
+//! method=gear maxord=K` (ngspice keeps its default, the trapezoidal rule,
+//! unless `--ngspice-gear` gives it the same options; the reference stays
+//! trapezoidal). The vendor models are read from
 //! `$RESONA_VENDOR_MODELS` (default ../shared/vendor-models).
 
 use resona::analysis::{System, transient};
@@ -238,12 +241,22 @@ fn main() {
     }
     let mut periods = 200usize;
     let mut with_ref = false;
+    let mut gear: Option<usize> = None;
+    let mut ngspice_gear = false;
     let mut cases: Vec<String> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--periods" => periods = it.next().and_then(|v| v.parse().ok()).unwrap_or(200),
             "--ref" => with_ref = true,
+            "--gear" => match it.next().and_then(|v| v.parse().ok()) {
+                Some(k @ 1..=6) => gear = Some(k),
+                _ => {
+                    eprintln!("--gear needs an order from 1 to 6");
+                    std::process::exit(2);
+                }
+            },
+            "--ngspice-gear" => ngspice_gear = true,
             c => cases.push(c.to_string()),
         }
     }
@@ -288,13 +301,19 @@ fn main() {
             steps: 100,
             ..ChainSpec::default()
         };
+        let trap_spec = spec.clone();
+        let spec = ChainSpec {
+            gear_order: gear,
+            ..spec
+        };
         let p = write_case(&dir, case, &spec, false);
         let unknowns = load_netlist(&p, &[vendor_dir(), root().join("netlists")])
             .map(|e| e.circuit.size())
             .unwrap_or(0);
         let r = resona_run(&exe, &p, n, periods);
         let g = if ng {
-            let pn = write_case(&dir, case, &spec, true);
+            let ng_spec = if ngspice_gear { &spec } else { &trap_spec };
+            let pn = write_case(&dir, case, ng_spec, true);
             ngspice_run(&dir, &pn, case, periods)
         } else {
             None
@@ -302,7 +321,7 @@ fn main() {
         let reference = if with_ref {
             let rs = ChainSpec {
                 steps: 1000,
-                ..spec.clone()
+                ..trap_spec.clone()
             };
             let pr = write_case(&dir, &format!("{case}_ref"), &rs, false);
             resona_run(&exe, &pr, n, periods)

@@ -9,7 +9,7 @@ use crate::analysis::{Method, SimOptions, SolverKind, TransientOptions};
 use crate::circuit::{Circuit, CircuitBuilder, edit_distance, is_ground};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
-    Edge, EdgeKind, Inductor, PolyKind, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
+    Edge, EdgeKind, Inductor, MAX_ORDER, PolyKind, Resistor, Vccs, Vcvs, VoltageSource, Waveform,
 };
 use crate::diag::Loc;
 use crate::expr::{Env, Expr, Program};
@@ -1299,7 +1299,6 @@ const IGNORED_OPTIONS: &[&str] = &[
     "itl3",
     "itl5",
     "itl6",
-    "maxord",
     "xmu",
     "autostop",
     "ngbehavior",
@@ -1359,6 +1358,18 @@ fn apply_options(
                         "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
                         "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
                         "currentcheck" => o.current_check = num(v)? != 0.0,
+                        "maxord" => {
+                            let x = num(v)?;
+                            if x.fract() != 0.0 || !(1.0..=MAX_ORDER as f64).contains(&x) {
+                                return Err(NetlistError::new(
+                                    loc.clone(),
+                                    format!(
+                                        "option 'maxord' must be an integer from 1 to {MAX_ORDER}, got {x}"
+                                    ),
+                                ));
+                            }
+                            o.maxord = x as usize;
+                        }
                         "method" => {
                             let w = match v {
                                 OptionValue::Word(w) => w.as_str(),
@@ -1366,7 +1377,7 @@ fn apply_options(
                             };
                             o.method = match w {
                                 "trap" | "trapezoidal" => Method::Trapezoidal,
-                                "gear" => Method::Gear2,
+                                "gear" => Method::Gear,
                                 other => {
                                     return Err(NetlistError::new(
                                         loc.clone(),
@@ -1429,6 +1440,7 @@ fn apply_options(
                                 "temp",
                                 "tnom",
                                 "method",
+                                "maxord",
                                 "maxmem",
                                 "maxpoints",
                                 "solver",

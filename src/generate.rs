@@ -57,6 +57,9 @@ pub struct ChainSpec {
     pub steps: usize,
     /// Models.
     pub model: ChainModel,
+    /// Integration: `None` for the trapezoidal rule (SPICE's default),
+    /// `Some(k)` for `.options method=gear maxord=k` (k in 1..=6).
+    pub gear_order: Option<usize>,
 }
 
 impl Default for ChainSpec {
@@ -74,6 +77,7 @@ impl Default for ChainSpec {
             periods: 100,
             steps: 1000,
             model: ChainModel::Ideal,
+            gear_order: None,
         }
     }
 }
@@ -83,6 +87,14 @@ impl Default for ChainSpec {
 pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
     if s.n == 0 {
         return Err("a chain needs at least one cell".into());
+    }
+    if let Some(k) = s.gear_order
+        && !(1..=crate::devices::MAX_ORDER).contains(&k)
+    {
+        return Err(format!(
+            "the Gear order must be from 1 to {}, got {k}",
+            crate::devices::MAX_ORDER
+        ));
     }
     for (name, v) in [
         ("d", s.d),
@@ -159,6 +171,9 @@ pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
         );
     }
     let last = s.n;
+    if let Some(k) = s.gear_order {
+        let _ = writeln!(o, ".options method=gear maxord={k}");
+    }
     let _ = writeln!(o, ".save v(v1) v(v{last}) v(drive)");
     if s.periods > 0 {
         let _ = writeln!(
@@ -331,6 +346,9 @@ fn chain_netlist_real(s: &ChainSpec) -> String {
         );
     } else {
         o.push_str("\n.options reltol=1e-4\n");
+    }
+    if let Some(k) = s.gear_order {
+        let _ = writeln!(o, ".options method=gear maxord={k}");
     }
     let _ = writeln!(o, ".save v(v1) v(v{}) v(drive)", s.n);
     if s.periods > 0 {

@@ -139,7 +139,7 @@ fn subcircuit_with_parameters() {
 /// the fitted slope of log(error) against log(h) over four halvings is 2 ± 0.15.
 #[test]
 fn integrators_are_second_order() {
-    for method in [Method::Trapezoidal, Method::Gear2] {
+    for method in [Method::Trapezoidal, Method::Gear] {
         let mut pts = Vec::new();
         for k in 0..4 {
             let h = 2e-6 / 2f64.powi(k);
@@ -166,6 +166,54 @@ fn integrators_are_second_order() {
             pts.iter().map(|p| p.1.exp()).collect::<Vec<_>>()
         );
         assert!((slope - 2.0).abs() < 0.15, "{method:?}: slope {slope}");
+    }
+}
+
+/// Global error of Gear at `.options maxord=3` … `6` on the same LC
+/// oscillator, TMAX = h from 16 µs down to 2 µs (ω0·h = 0.16 … 0.02), the
+/// truncation-error control off: the fitted slope of log(error) against
+/// log(h) is the order, ± 0.15, for orders 3–5. Order 6 reaches its
+/// asymptotic rate only at the smallest steps (local slopes measured 5.28,
+/// 5.74, 5.88; the last error is 7e-11 V, near round-off), so there the
+/// last halving's slope is checked, ± 0.15. The first step is shrunk to
+/// 0.1 ps so that the backward-Euler start (local error ½(ω0·h0)²) stays
+/// below the errors measured.
+#[test]
+fn gear_reaches_its_maximum_order() {
+    for order in 3usize..=6 {
+        let mut pts = Vec::new();
+        for k in 0..4 {
+            let h = 16e-6 / 2f64.powi(k);
+            let s = run(load("lc_order.cir"), "a", |o, t| {
+                o.method = Method::Gear;
+                o.maxord = order;
+                o.trtol = 1e12;
+                t.tmax = Some(h);
+                t.tstep = 1e-9;
+            });
+            let err = s
+                .iter()
+                .map(|&(t, v)| (v - (1e4 * t).cos()).abs())
+                .fold(0.0, f64::max);
+            pts.push((h.ln(), err.ln()));
+        }
+        let n = pts.len() as f64;
+        let (mx, my) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / n,
+            pts.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let fitted = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+            / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        let last = (pts[2].1 - pts[3].1) / (pts[2].0 - pts[3].0);
+        eprintln!(
+            "gear maxord {order}: fitted slope {fitted:.3}, last {last:.3}, errors {:?}",
+            pts.iter().map(|p| p.1.exp()).collect::<Vec<_>>()
+        );
+        let slope = if order < 6 { fitted } else { last };
+        assert!(
+            (slope - order as f64).abs() < 0.15,
+            "maxord {order}: slope {slope}"
+        );
     }
 }
 

@@ -162,18 +162,37 @@ fn chain10_vendor_operating_point_matches_ngspice() {
 /// V1 of the vendor pair at ω·RC = `wn`: 12 periods from the operating point
 /// at TMAX = T/`steps`; amplitude at ω over the last 4.
 fn vendor_pair_amplitude(wn: f64, steps: usize) -> f64 {
+    vendor_pair_amplitude_with(wn, 0.1, steps, None, 12, 4)
+}
+
+/// [`vendor_pair_amplitude`] with damping `d` and the generator's
+/// integration option, over `periods` periods, A1 over the last `window`.
+fn vendor_pair_amplitude_with(
+    wn: f64,
+    d: f64,
+    steps: usize,
+    gear_order: Option<usize>,
+    periods: usize,
+    window: usize,
+) -> f64 {
     let spec = ChainSpec {
         n: 2,
+        d,
         model: ChainModel::Vendor,
         omega: wn,
         periods: 0,
+        gear_order,
         ..ChainSpec::default()
     };
+    let text = chain_netlist(&spec).unwrap();
+    if let Some(k) = gear_order {
+        assert!(text.contains(&format!("\n.options method=gear maxord={k}\n")));
+    }
     let el = generated(&spec);
+    assert_eq!(el.options.max_order(), gear_order.unwrap_or(2));
     let i1 = el.circuit.node("v1").unwrap();
     let mut sys = System::new(el.circuit, el.options).unwrap();
     let t = period(wn);
-    let periods = 12;
     let mut opts = TransientOptions::new(t / steps as f64, periods as f64 * t);
     opts.tmax = Some(t / steps as f64);
     let (mut ts, mut vs) = (Vec::new(), Vec::new());
@@ -184,7 +203,7 @@ fn vendor_pair_amplitude(wn: f64, steps: usize) -> f64 {
     })
     .unwrap_or_else(|e| panic!("ω·RC = {wn}, T/{steps}: {e}"));
     let w = std::f64::consts::TAU / t;
-    fourier_amplitude(&ts, &vs, w, (periods - 4) as f64 * t, 4, 1).unwrap()
+    fourier_amplitude(&ts, &vs, w, (periods - window) as f64 * t, window, 1).unwrap()
 }
 
 #[test]
@@ -198,5 +217,46 @@ fn vendor_pair_at_t_over_400_completes_where_ngspice_stops() {
         // transient; trapezoidal phase error at T/100 is (ωh)²/12 ≈ 3e-4 per
         // radian, which moves the amplitude off resonance by well under 1 %.
         assert!(fine > 0.0 && rel < 0.01, "ω·RC = {wn}: {fine} vs {coarse}");
+    }
+}
+
+/// `resona gen chain --method gear --maxord 4` on the vendor pair of the
+/// benchmark (d = 0.05, ω·RC = 1.08): 200 periods from the operating point,
+/// A1 over the last 10. Gear-4 at TMAX = T/100 against the trapezoidal rule
+/// extrapolated to h → 0 from T/200 and T/400 (Richardson, error h²). The
+/// trapezoidal rule at T/100 is 1.4e-3 off that limit (measured); Gear-4 at
+/// T/100 must be within 1e-4 (measured 1.3e-5, its h⁴ error: Gear-4 at
+/// T/400 is 2e-7 from the limit) and at least 10× closer than the
+/// trapezoidal rule.
+#[test]
+fn gear4_at_t_over_100_is_closer_than_the_trapezoidal_rule() {
+    let wn = 1.08;
+    let a = |steps, gear| vendor_pair_amplitude_with(wn, 0.05, steps, gear, 200, 10);
+    let limit = (4.0 * a(400, None) - a(200, None)) / 3.0;
+    let (trap, gear) = (a(100, None), a(100, Some(4)));
+    let (e_trap, e_gear) = ((trap / limit - 1.0).abs(), (gear / limit - 1.0).abs());
+    eprintln!(
+        "A1: limit {limit:.7}, trapezoidal T/100 {trap:.7} ({e_trap:.2e}), Gear-4 T/100 {gear:.7} ({e_gear:.2e})"
+    );
+    assert!(e_gear < 1e-4, "Gear-4 {e_gear:.2e} from the limit");
+    assert!(
+        e_trap > 10.0 * e_gear,
+        "trap {e_trap:.2e}, Gear-4 {e_gear:.2e}"
+    );
+}
+
+/// Gear-4 on the vendor pair (d = 0.1) over 200 periods at TMAX = T/400 and
+/// ω·RC = 1.75 and 2.1, where the trapezoidal rule stops after 0.2–0.3 s
+/// (a fast mode of the AD633 macromodel that the trapezoidal rule lets
+/// grow; docs/performance.md): completes, with A1 within 1e-4 of the T/100
+/// run (measured 2.2e-5 and 1.7e-5).
+#[test]
+fn gear4_vendor_pair_completes_200_periods_at_t_over_400() {
+    for wn in [1.75, 2.1] {
+        let fine = vendor_pair_amplitude_with(wn, 0.1, 400, Some(4), 200, 10);
+        let coarse = vendor_pair_amplitude_with(wn, 0.1, 100, Some(4), 200, 10);
+        let rel = (fine / coarse - 1.0).abs();
+        eprintln!("ω·RC = {wn}: Gear-4 A1 {fine:.7} at T/400, {coarse:.7} at T/100 ({rel:.1e})");
+        assert!(rel < 1e-4, "ω·RC = {wn}: {fine} vs {coarse}");
     }
 }

@@ -50,7 +50,7 @@ fn rc_step_response() {
 /// Series RLC ringing from an initial capacitor voltage: frequency and decay.
 #[test]
 fn rlc_ringing() {
-    for method in [Method::Trapezoidal, Method::Gear2] {
+    for method in [Method::Trapezoidal, Method::Gear] {
         let mut b = CircuitBuilder::new("rlc");
         let (a, m) = (b.node("a"), b.node("m"));
         let kl = b.branch("l1");

@@ -240,3 +240,33 @@ fn singular_jacobian_in_a_transient_names_the_node() {
     assert!(err.contains("singular matrix at t = 5.0000"), "{err}");
     assert!(err.contains("node a (connected to i1, b1)"), "{err}");
 }
+
+/// `resona gen chain --method gear --maxord K` writes the option line;
+/// `--maxord` without `--method gear`, or outside 1–6, is refused with a
+/// message and a non-zero exit.
+#[test]
+fn gen_chain_integration_options() {
+    let o = resona(&[
+        "gen", "chain", "--n", "2", "--method", "gear", "--maxord", "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("\n.options method=gear maxord=4\n"), "{text}");
+    let o = resona(&["gen", "chain", "--n", "2", "--method", "gear"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\n.options method=gear maxord=2\n"));
+    let o = resona(&["gen", "chain", "--n", "2"]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("method="));
+    let o = resona(&["gen", "chain", "--n", "2", "--maxord", "4"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--maxord applies to --method gear"),
+        "{}",
+        stderr(&o)
+    );
+    let o = resona(&[
+        "gen", "chain", "--n", "2", "--method", "gear", "--maxord", "7",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("7 is not in 1..=6"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+}

@@ -326,7 +326,7 @@ fn unknown_option() {
         (4, 22, 3),
         "unknown option 'foo'",
         Some(
-            "options Resona uses: reltol abstol vntol chgtol trtol gmin itl1 itl2 itl4 temp tnom method maxmem maxpoints solver newton currentcheck; see docs/netlist.md for those it ignores",
+            "options Resona uses: reltol abstol vntol chgtol trtol gmin itl1 itl2 itl4 temp tnom method maxord maxmem maxpoints solver newton currentcheck; see docs/netlist.md for those it ignores",
         ),
     );
     // Options of other simulators are accepted with a warning.
@@ -342,6 +342,26 @@ fn unknown_option() {
         "unknown integration method 'euler' (use trap or gear)",
         None,
     );
+    // MAXORD is an integer order from 1 to 6.
+    for bad in ["7", "0", "2.5"] {
+        let e = err(&format!(
+            "t\nv1 a 0 1\nr1 a 0 1k\n.options method=gear maxord={bad}\n"
+        ));
+        check(
+            &e,
+            (4, 22, 6),
+            &format!("option 'maxord' must be an integer from 1 to 6, got {bad}"),
+            None,
+        );
+    }
+    let el = load_str(
+        "t\nv1 a 0 1\nr1 a 0 1k\n.options method=gear maxord=4\n",
+        "t.cir",
+        &[],
+    )
+    .unwrap();
+    assert_eq!((el.options.maxord, el.options.max_order()), (4, 4));
+    assert!(el.warnings.is_empty(), "{:?}", el.warnings);
 }
 
 #[test]

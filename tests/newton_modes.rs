@@ -12,10 +12,11 @@
 //! iterations (the point of the modified iteration): at most 60 %.
 
 use resona::analysis::{Stats, System, TransientOptions, operating_point, transient};
-use resona::load::load_netlist;
+use resona::generate::{ChainModel, ChainSpec, chain_netlist};
+use resona::load::{load_netlist, load_str};
 
 mod common;
-use common::root;
+use common::{root, vendor_dir};
 
 fn run(modified: bool) -> (Vec<(f64, f64, f64)>, Stats) {
     let el = load_netlist(&root().join("netlists/duffing_pair.cir"), &[])
@@ -82,4 +83,52 @@ fn unknown_newton_mode_is_an_error() {
         e.contains("bad.cir:4") && e.contains("newton mode 'fast'"),
         "{e}"
     );
+}
+
+/// The vendor pair (d = 0.1, ω·RC = 1.08) under Gear-4, 20 periods at
+/// T/100: ITL4 counts the iterations that factor, so modified Newton fails
+/// no more time points than full Newton does. When ITL4 = 10 counted
+/// modified iterations too, modified Newton had 165 rejected steps here
+/// against full Newton's 30 (measured), each a step cut with a restart at
+/// backward Euler; now 29. Bound: at most 1.5× full Newton's count plus 5.
+#[test]
+fn modified_newton_fails_no_more_steps_than_full_newton() {
+    let spec = ChainSpec {
+        n: 2,
+        d: 0.1,
+        model: ChainModel::Vendor,
+        periods: 0,
+        gear_order: Some(4),
+        ..ChainSpec::default()
+    };
+    let text = chain_netlist(&spec).unwrap();
+    let includes = [root().join("netlists"), vendor_dir()];
+    let t = std::f64::consts::TAU * 10e3 * 96.4e-9 / 1.08;
+    let stats = |modified: bool| {
+        let el = load_str(&text, "pair.cir", &includes).unwrap_or_else(|e| panic!("{e}"));
+        let mut options = el.options.clone();
+        options.modified_newton = modified;
+        let mut sys = System::new(el.circuit, options).unwrap();
+        let mut opts = TransientOptions::new(t / 100.0, 20.0 * t);
+        opts.tmax = Some(t / 100.0);
+        transient(&mut sys, &opts, &mut |_, _| Ok(())).unwrap_or_else(|e| panic!("{e}"));
+        sys.stats
+    };
+    let (m, f) = (stats(true), stats(false));
+    eprintln!(
+        "modified: {} accepted / {} rejected, {} factorisations; full: {} / {}, {}",
+        m.accepted_steps,
+        m.rejected_steps,
+        m.factorisations,
+        f.accepted_steps,
+        f.rejected_steps,
+        f.factorisations
+    );
+    assert!(
+        m.rejected_steps as f64 <= 1.5 * f.rejected_steps as f64 + 5.0,
+        "modified {} rejected against full {}",
+        m.rejected_steps,
+        f.rejected_steps
+    );
+    assert!(m.factorisations < f.factorisations);
 }

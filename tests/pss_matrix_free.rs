@@ -78,6 +78,42 @@ fn gmres_shooting_matches_dense_on_the_pair() {
     assert!((free.max_multiplier - at_orbit.max_multiplier).abs() < 1e-5);
 }
 
+/// The same pair under `.options method=gear maxord=4`: every period the
+/// transient ramps from backward Euler to BDF4, and the linearised period
+/// map must follow the same formulas. Its largest multiplier is checked
+/// against the forward-difference monodromy of the transient's own period
+/// map at the converged orbit, as above: measured 2e-6 (the differences'
+/// own accuracy), bound 1e-5; a linearisation that stopped its ramp at
+/// BDF3 was measured 1.8e-5 off.
+#[test]
+fn linearised_map_follows_the_gear_order_ramp() {
+    let deck =
+        resona::netlist::parse_file(Path::new("netlists/duffing_pair.cir"), &Default::default())
+            .unwrap();
+    let mut eo = ElaborateOptions::default();
+    eo.param_overrides.insert("wn".into(), 1.3);
+    let el = elaborate_with(&deck, &eo).unwrap();
+    let period = el.params["t"];
+    let mut opts = el.options.clone();
+    opts.method = resona::analysis::Method::Gear;
+    opts.maxord = 4;
+    let mut sys = System::new(el.circuit, opts).unwrap();
+    let mut po = PssOptions::new(period);
+    po.steps = 400;
+    po.dense_shooting_states = 0;
+    let free = periodic_steady_state(&mut sys, &po, None).unwrap();
+    assert_eq!(free.method, "matrix-free shooting");
+    assert!(free.periodic && free.stable, "{free:?}");
+    po.dense_shooting_states = 16;
+    let at_orbit = periodic_steady_state(&mut sys, &po, Some((&free.x0, &free.state0))).unwrap();
+    assert_eq!(at_orbit.method, "shooting");
+    eprintln!(
+        "gear 4: largest |μ| linearised {:.9}, differences at the orbit {:.9}",
+        free.max_multiplier, at_orbit.max_multiplier
+    );
+    assert!((free.max_multiplier - at_orbit.max_multiplier).abs() < 1e-5);
+}
+
 /// A chain of ten cells (d = 0.2, β = 1, δ = 1, f = 0.1, ω·RC = 1.08, 20
 /// charges: above the dense limit, so the matrix-free method is chosen by
 /// size) against 150 periods of plain integration with the same fixed steps

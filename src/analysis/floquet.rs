@@ -5,10 +5,11 @@
 //! C = ∂q/∂x at the orbit ([`System::evaluate_split`]). Discretised on the
 //! orbit's own time points with the transient's rules (backward Euler for
 //! the first step and the step after a source corner, then the trapezoidal
-//! rule or Gear-2), this is the derivative of the period map that shooting
-//! solves, taken exactly instead of by differences of perturbed periods (a
-//! step the transient retried by backward Euler after a Newton failure is
-//! taken here by its method's rule: one step's O(h²) difference). Its
+//! rule or Gear with the transient's order ramp), this is the derivative of
+//! the period map that shooting solves, taken exactly instead of by
+//! differences of perturbed periods (a step the transient retried by
+//! backward Euler after a Newton failure is taken here by its method's
+//! rule: one step's O(h²) difference). Its
 //! dominant eigenvalues, over the node charges δq = C(0)·δx, are the
 //! multipliers.
 //!
@@ -19,9 +20,11 @@
 //! fail the way a difference does when a perturbation sized for 96 nF
 //! integrator capacitors is more than a femtofarad junction takes.
 
+use super::SimOptions;
 use super::System;
 use super::krylov::{norm, orthogonalise, start_vector};
-use super::options::Method;
+use super::tran::{next_order, step_integration};
+use crate::devices::{Integration, MAX_ORDER};
 use crate::error::SimError;
 use crate::mna::{LinearSolver, MatrixPattern, RefactorLu};
 use nalgebra::{Complex, DMatrix};
@@ -41,55 +44,27 @@ const FLOQUET_MAX_ARNOLDI_STEPS: usize = 60;
 /// operator product rebuilds them.
 const KEPT_STEPS_BUDGET: usize = 256 << 20;
 
-/// One step's linearised equation: (G_j + c0·C_j)·δx_j = −Σ c_i·C_{j−i}·δx_{j−i}
-/// (+ the trapezoidal rule's −G_{j−1}·δx_{j−1}).
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum StepRule {
-    /// Backward Euler: c0 = 1/h, c1 = −1/h.
-    BackwardEuler { h: f64 },
-    /// Trapezoidal: c0 = 2/h, c1 = −2/h, and the previous point's static part.
-    Trapezoidal { h: f64 },
-    /// Variable-step BDF2 with the previous step `h_prev`.
-    Gear2 { h: f64, h_prev: f64 },
-}
-
-impl StepRule {
-    /// (c0, c1, c2): the coefficients of q_j, q_{j−1}, q_{j−2}.
-    fn coefficients(self) -> (f64, f64, f64) {
-        match self {
-            StepRule::BackwardEuler { h } => (1.0 / h, -1.0 / h, 0.0),
-            StepRule::Trapezoidal { h } => (2.0 / h, -2.0 / h, 0.0),
-            StepRule::Gear2 { h, h_prev } => {
-                let r = h / h_prev;
-                (
-                    (1.0 + 2.0 * r) / ((1.0 + r) * h),
-                    -(1.0 + r) / h,
-                    r * r / ((1.0 + r) * h),
-                )
-            }
-        }
-    }
-}
-
-/// The rules of the steps ending at `times[1..]`, as the transient takes them.
-fn step_rules(times: &[f64], corners: &[f64], method: Method) -> Vec<StepRule> {
+/// The integration formulas of the steps ending at `times[1..]`, as the
+/// transient takes them: backward Euler at the start and after a corner,
+/// then the method's order ramp. One step's linearised equation is
+/// (G_j + c0·C_j)·δx_j = −Σ c_i·C_{j−i}·δx_{j−i} (+ the trapezoidal rule's
+/// −G_{j−1}·δx_{j−1}, from cb = −1).
+fn step_rules(times: &[f64], corners: &[f64], options: &SimOptions) -> Vec<Integration> {
     let mut rules = Vec::with_capacity(times.len().saturating_sub(1));
+    let mut order = 1;
+    let mut restart = 0;
     for j in 1..times.len() {
         let h = times[j] - times[j - 1];
         let tol = 1e-9 * h.abs();
-        let after_corner = corners.iter().any(|c| (c - times[j - 1]).abs() <= tol);
-        let rule = if j == 1 || after_corner {
-            StepRule::BackwardEuler { h }
-        } else {
-            match method {
-                Method::Trapezoidal => StepRule::Trapezoidal { h },
-                Method::Gear2 => StepRule::Gear2 {
-                    h,
-                    h_prev: times[j - 1] - times[j - 2],
-                },
-            }
-        };
-        rules.push(rule);
+        let after_corner = j > 1 && corners.iter().any(|c| (c - times[j - 1]).abs() <= tol);
+        if after_corner {
+            order = 1;
+            restart = j - 1;
+        } else if j > 1 {
+            order = next_order(order, j - restart, options.max_order());
+        }
+        let past: Vec<f64> = times[restart..j].iter().rev().copied().collect();
+        rules.push(step_integration(options.method, order, times[j], &past));
     }
     rules
 }
@@ -104,7 +79,7 @@ struct PointJacobians {
 struct VariationalPeriod<'a> {
     times: &'a [f64],
     samples: &'a [Vec<f64>],
-    rules: Vec<StepRule>,
+    rules: Vec<Integration>,
     pattern: MatrixPattern,
     /// Jacobians at samples 1..=N and the factorised step matrices of steps
     /// 1..=N, when within [`KEPT_STEPS_BUDGET`].
@@ -151,7 +126,7 @@ impl<'a> VariationalPeriod<'a> {
     fn new(sys: &mut System, times: &'a [f64], samples: &'a [Vec<f64>]) -> Result<Self, SimError> {
         let mut corners = Vec::new();
         sys.breakpoints(times[0], times[times.len() - 1], &mut corners);
-        let rules = step_rules(times, &corners, sys.options.method);
+        let rules = step_rules(times, &corners, &sys.options);
         let pattern = sys.pattern().clone();
         let mut lu = RefactorLu::new(&pattern).map_err(|e| SimError::Singular {
             time: None,
@@ -161,7 +136,7 @@ impl<'a> VariationalPeriod<'a> {
         // The first step's factorisation chooses the pivots every later one
         // reuses, and tells how much memory keeping them all takes.
         let steps = rules.len();
-        let c0 = |j: usize| rules[j - 1].coefficients().0;
+        let c0 = |j: usize| rules[j - 1].c0;
         let first = point_jacobians(sys, &samples[1], times[1])?;
         factor_step(&mut values, c0(1), &first, &mut lu, times[1])?;
         // G and C, the factorisation's L·U, its copy of A's values and
@@ -195,22 +170,22 @@ impl<'a> VariationalPeriod<'a> {
     /// δq(T) for δq(0) = `v` (length n, unknown i at index i − 1).
     fn apply(&mut self, sys: &mut System, v: &[f64]) -> Result<Vec<f64>, SimError> {
         let n = self.pattern.size();
-        // δq = C·δx at the last two points, and G·δx at the last one.
-        let mut q1 = vec![0.0; n + 1];
-        q1[1..].copy_from_slice(v);
-        let mut q2 = vec![0.0; n + 1];
+        // δq = C·δx at the last MAX_ORDER points (newest first), and G·δx
+        // at the last one.
+        let mut qs = vec![vec![0.0; n + 1]; MAX_ORDER];
+        qs[0][1..].copy_from_slice(v);
         let mut g1 = vec![0.0; n + 1];
         let mut dx = vec![0.0; n + 1];
         for j in 1..=self.rules.len() {
             let rule = self.rules[j - 1];
-            let (c0, c1, c2) = rule.coefficients();
+            let c0 = rule.c0;
             for i in 1..=n {
-                dx[i] = -c1 * q1[i] - c2 * q2[i];
-            }
-            if matches!(rule, StepRule::Trapezoidal { .. }) {
-                for i in 1..=n {
-                    dx[i] -= g1[i];
+                let mut r = 0.0;
+                for (cj, q) in rule.c[..rule.steps].iter().zip(&qs) {
+                    r -= cj * q[i];
                 }
+                // q'(j−1) = −G·δx(j−1) along the linearised equation.
+                dx[i] = r + rule.cb * g1[i];
             }
             let t = self.times[j];
             let fresh;
@@ -226,19 +201,19 @@ impl<'a> VariationalPeriod<'a> {
                     &fresh
                 }
             };
-            std::mem::swap(&mut q1, &mut q2);
-            q1.iter_mut().for_each(|z| *z = 0.0);
-            self.pattern.multiply_add(&at.c, &dx, &mut q1, 1.0);
+            qs.rotate_right(1);
+            qs[0].iter_mut().for_each(|z| *z = 0.0);
+            self.pattern.multiply_add(&at.c, &dx, &mut qs[0], 1.0);
             g1.iter_mut().for_each(|z| *z = 0.0);
             self.pattern.multiply_add(&at.g, &dx, &mut g1, 1.0);
         }
-        if q1.iter().any(|z| !z.is_finite()) {
+        if qs[0].iter().any(|z| !z.is_finite()) {
             return Err(SimError::NonFinite {
                 time: self.times.last().copied(),
                 detail: "Floquet multipliers: the linearised period left the finite numbers".into(),
             });
         }
-        Ok(q1[1..].to_vec())
+        Ok(qs[0][1..].to_vec())
     }
 
     /// C at t = T (= t = 0).
@@ -370,7 +345,7 @@ mod tests {
             (a, b) = (b, c);
         }
         let gear = b;
-        for (method, expected) in [(Method::Trapezoidal, trap), (Method::Gear2, gear)] {
+        for (method, expected) in [(Method::Trapezoidal, trap), (Method::Gear, gear)] {
             let mut sys = system(deck);
             sys.options.method = method;
             let (times, samples) = grid(&sys, period, steps);
@@ -381,6 +356,42 @@ mod tests {
                 "{method:?}: {top} vs {expected}"
             );
         }
+    }
+
+    /// The same RC low-pass under Gear with `.options maxord=4`: the order
+    /// ramps as in the transient — backward Euler, BDF2 twice, BDF3, then
+    /// BDF4 — each step the textbook constant-step formula
+    /// Σ α_i·q(n−i) = h·λ·q(n), recurred here independently.
+    #[test]
+    fn rc_multiplier_follows_the_gear_order_ramp() {
+        let deck = "rc\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 1u\n.options method=gear maxord=4\n.end\n";
+        let (period, steps, tau) = (1e-3, 50, 1e-3);
+        let z = period / steps as f64 * (-1.0 / tau);
+        let alpha: [&[f64]; 4] = [
+            &[1.0, -1.0],
+            &[1.5, -2.0, 0.5],
+            &[11.0 / 6.0, -3.0, 1.5, -1.0 / 3.0],
+            &[25.0 / 12.0, -4.0, 3.0, -4.0 / 3.0, 0.25],
+        ];
+        let mut q = vec![1.0];
+        for n in 1..=steps {
+            let order = match n {
+                1 => 1,
+                2 | 3 => 2,
+                4 => 3,
+                _ => 4,
+            };
+            let a = alpha[order - 1];
+            let rhs: f64 = (1..=order).map(|i| -a[i] * q[n - i]).sum();
+            q.push(rhs / (a[0] - z));
+        }
+        let expected = q[steps];
+        let mut sys = system(deck);
+        assert_eq!(sys.options.max_order(), 4);
+        let (times, samples) = grid(&sys, period, steps);
+        let mu = linearised_multipliers(&mut sys, &times, &samples, 4).unwrap();
+        let top = mu.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!((top - expected).abs() < 1e-12, "{top} vs {expected}");
     }
 
     /// A driven series RLC (ω0 = 1e4 rad/s, ζ = 0.05) with the drive period

@@ -5,8 +5,10 @@
 pub enum Method {
     /// The trapezoidal rule (order 2, A-stable, no numerical damping).
     Trapezoidal,
-    /// Variable-step BDF2 (Gear order 2, L-stable, damps).
-    Gear2,
+    /// Variable-step BDF (Gear) of order up to [`SimOptions::maxord`]:
+    /// order 2 is L-stable and damps; orders 3–6 are more accurate on smooth
+    /// waveforms but lose stability near the imaginary axis.
+    Gear,
 }
 
 /// The sparse LU behind every Newton iteration (`.options solver=`).
@@ -37,11 +39,16 @@ pub struct SimOptions {
     pub gmin: f64,
     /// Integration method (default trapezoidal).
     pub method: Method,
+    /// Highest integration order (`.options maxord`, default 2): 1 or 2 for
+    /// the trapezoidal rule (1 = backward Euler throughout), 1..=6 for Gear.
+    pub maxord: usize,
     /// DC iteration limit (default 100).
     pub itl1: usize,
     /// Source-stepping / gmin-stepping iteration limit per step (default 50).
     pub itl2: usize,
-    /// Transient iteration limit per time point (default 10).
+    /// Transient iteration limit per time point (default 10): iterations
+    /// that factor the Jacobian; modified-Newton iterations have a budget of
+    /// as many again.
     pub itl4: usize,
     /// Circuit temperature, °C (default 27).
     pub temp: f64,
@@ -108,6 +115,17 @@ pub fn format_bytes(bytes: f64) -> String {
     format!("{v:.1} {unit}")
 }
 
+impl SimOptions {
+    /// The highest order the transient reaches with these options.
+    pub fn max_order(&self) -> usize {
+        let cap = match self.method {
+            Method::Trapezoidal => 2,
+            Method::Gear => crate::devices::MAX_ORDER,
+        };
+        self.maxord.clamp(1, cap)
+    }
+}
+
 impl Default for SimOptions {
     fn default() -> Self {
         SimOptions {
@@ -118,6 +136,7 @@ impl Default for SimOptions {
             trtol: 7.0,
             gmin: 1e-12,
             method: Method::Trapezoidal,
+            maxord: 2,
             itl1: 100,
             itl2: 50,
             itl4: 10,

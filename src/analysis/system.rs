@@ -5,7 +5,7 @@
 use super::options::{MODIFIED_NEWTON_CONTRACTION, MODIFIED_NEWTON_RESIDUAL};
 use super::{SimOptions, SolverKind};
 use crate::circuit::Circuit;
-use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext};
+use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext, MAX_ORDER};
 use crate::error::SimError;
 use crate::mna::{
     LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, SolverError, SparseLuSolver, Stamp,
@@ -28,7 +28,11 @@ pub struct NewtonParams {
     pub source_factor: f64,
     /// Extra conductance from every node to ground, S (gmin stepping).
     pub gshunt: f64,
-    /// Iteration limit.
+    /// Iteration limit: iterations that factor the Jacobian (all of them
+    /// in full Newton). Modified-Newton iterations, which reuse a
+    /// factorisation and must each contract the update at least
+    /// [`MODIFIED_NEWTON_CONTRACTION`]×, have a budget of their own of as
+    /// many.
     pub max_iter: usize,
     /// Start nonlinear junctions from their initial guesses.
     pub init_junctions: bool,
@@ -94,8 +98,9 @@ pub struct System {
     solver: Box<dyn LinearSolver>,
     values: Vec<f64>,
     rhs: Vec<f64>,
-    /// State vectors: [present, last accepted, the one before].
-    states: [Vec<f64>; 3],
+    /// State vectors: the present one, then the accepted ones, newest first
+    /// (as many as the highest integration order reads).
+    states: [Vec<f64>; MAX_ORDER + 1],
     kinds: Vec<UnknownKind>,
     nonlinear: bool,
     /// Indices of the nonlinear devices (asked for current convergence).
@@ -141,7 +146,7 @@ impl System {
         Ok(System {
             values: pattern.new_values(),
             rhs: vec![0.0; n + 1],
-            states: [vec![0.0; nstates], vec![0.0; nstates], vec![0.0; nstates]],
+            states: std::array::from_fn(|_| vec![0.0; nstates]),
             pattern,
             solver,
             circuit,
@@ -270,7 +275,7 @@ impl System {
             time: p.time,
             source_factor: p.source_factor,
             integration: p.integration,
-            history: [&hist[0], &hist[1]],
+            history: std::array::from_fn(|j| &hist[j][..]),
             gmin: self.options.gmin,
             temp: self.options.temp,
             init_junctions: p.init_junctions,
@@ -354,7 +359,12 @@ impl System {
         let mut have_factor = false;
         let mut allow_modified = p.modified;
         let mut last_ratio = f64::INFINITY;
-        for iter in 0..p.max_iter.max(1) {
+        let budget = p.max_iter.max(1);
+        let (mut full_iters, mut modified_iters) = (0usize, 0usize);
+        for iter in 0..2 * budget {
+            if full_iters == budget && !(have_factor && modified_iters < budget) {
+                break;
+            }
             let params = NewtonParams {
                 init_junctions: first,
                 ..*p
@@ -365,7 +375,15 @@ impl System {
             }
             first = false;
             self.stats.newton_iterations += 1;
-            let modified_step = have_factor && !limited && self.nonlinear;
+            let modified_step =
+                have_factor && !limited && self.nonlinear && modified_iters < budget;
+            if modified_step {
+                modified_iters += 1;
+            } else if full_iters == budget {
+                break;
+            } else {
+                full_iters += 1;
+            }
             let solved = if modified_step {
                 // Modified Newton: x + J₀⁻¹ (b − A·x) with the factorisation
                 // J₀ of an earlier iteration; equals A⁻¹·b when A = J₀.

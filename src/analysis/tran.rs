@@ -1,18 +1,19 @@
-//! Transient analysis: trapezoidal or Gear-2 integration with variable steps
-//! controlled by the local truncation error, breakpoints at source corners,
-//! step rejection, TMAX and UIC.
+//! Transient analysis: trapezoidal or Gear (BDF, orders 1–6) integration
+//! with variable steps controlled by the local truncation error, breakpoints
+//! at source corners, step rejection, TMAX and UIC.
 //!
 //! The truncation error of every capacitor-node voltage and inductor current is
 //! estimated from the divided difference of order p + 1 over the new point and
 //! the p + 1 accepted points before it (p = order of the step): LTE ≈
 //! C·h^(p+1)·x^(p+1), with C = 1/2 for backward Euler, 1/12 for trapezoidal
-//! and 2/9 for Gear-2. A step is accepted when LTE ≤ trtol·(reltol·|x| + tol)
-//! for each of them (tol = vntol for voltages, abstol for currents); the next
-//! step is chosen from the same estimate.
+//! and β_p/(p+1) for Gear order p (2/9 at p = 2). A step is accepted when
+//! LTE ≤ trtol·(reltol·|x| + tol) for each of them (tol = vntol for
+//! voltages, abstol for currents); the next step is chosen from the same
+//! estimate.
 
 use super::{Method, OperatingPoint};
 use super::{NewtonParams, System, operating_point};
-use crate::devices::{AnalysisMode, EdgeKind, Integration};
+use crate::devices::{AnalysisMode, EdgeKind, Integration, MAX_ORDER};
 use crate::error::SimError;
 use crate::mna::UnknownKind;
 
@@ -73,12 +74,60 @@ pub struct TransientResult {
 /// Receives each accepted time point: time (s) and the solution vector.
 pub type TransientSink<'a> = dyn FnMut(f64, &[f64]) -> Result<(), SimError> + 'a;
 
-/// Divided-difference truncation-error constant times (p+1)! for order `p`.
+/// Divided-difference truncation-error constant times (p+1)! for order `p`:
+/// C·(p+1)! with C = 1/2 for backward Euler, 1/12 for the trapezoidal rule
+/// and β_p/(p+1) for BDF-p (β_p = 1/(1 + 1/2 + … + 1/p); 2/9 for p = 2).
 fn lte_factor(method: Method, order: usize) -> f64 {
     match (order, method) {
         (1, _) => 0.5 * 2.0,
         (_, Method::Trapezoidal) => 6.0 / 12.0,
-        (_, Method::Gear2) => 6.0 * 2.0 / 9.0,
+        (p, Method::Gear) => {
+            let harmonic: f64 = (1..=p).map(|j| 1.0 / j as f64).sum();
+            (1..=p).map(|j| j as f64).product::<f64>() / harmonic
+        }
+    }
+}
+
+/// Largest ratio of one step to the one before at order `p`: 2 up to
+/// order 2, and for Gear orders 3–6 ratios inside the bounds within which
+/// variable-step BDF-p stays zero-stable when the steps grow steadily
+/// (about 1.62, 1.28, 1.13 and 1.04 for p = 3 … 6).
+fn step_growth_limit(order: usize) -> f64 {
+    match order {
+        0..=2 => 2.0,
+        3 => 1.5,
+        4 => 1.2,
+        5 => 1.1,
+        _ => 1.03,
+    }
+}
+
+/// The integration order of the step after one at `order` was accepted,
+/// with `points` accepted points in the history since the last restart,
+/// and at most `max_order`: order 2 from the second step (as SPICE), then
+/// one order more per step while the history holds the p + 1 points the
+/// truncation-error estimate of order p reads.
+pub(crate) fn next_order(order: usize, points: usize, max_order: usize) -> usize {
+    if order < 2 {
+        2.min(max_order)
+    } else {
+        (order + 1).min(max_order).min(points - 1).max(2)
+    }
+}
+
+/// The integration formula of a step at `order` ending at `t_new` (s), with
+/// the accepted times `past` (s, newest first; at least `order` of them).
+pub(crate) fn step_integration(
+    method: Method,
+    order: usize,
+    t_new: f64,
+    past: &[f64],
+) -> Integration {
+    let h = t_new - past[0];
+    match (order, method) {
+        (1, _) => Integration::backward_euler(h),
+        (_, Method::Trapezoidal) => Integration::trapezoidal(h),
+        (p, Method::Gear) => Integration::bdf(t_new, &past[..p]),
     }
 }
 
@@ -254,8 +303,10 @@ pub fn transient_from(
     bps.dedup_by(|a, b| (*a - *b).abs() <= hmin);
     let mut next_bp = 0;
 
-    // History of accepted points, newest first: times and solutions.
-    const DEPTH: usize = 4;
+    // History of accepted points, newest first: times and solutions (the
+    // truncation error at order p reads p + 1 of them).
+    const DEPTH: usize = MAX_ORDER + 1;
+    let max_order = sys.options.max_order();
     let mut hist_t: Vec<f64> = Vec::with_capacity(DEPTH);
     let mut hist_x: Vec<Vec<f64>> = Vec::with_capacity(DEPTH);
     hist_t.push(0.0);
@@ -272,9 +323,9 @@ pub fn transient_from(
     let mut t = 0.0;
     let mut h = (opts.tstep.min(opts.tstop / 100.0) / 10.0).min(hmax);
     let mut order = 1usize; // first step (and the step after a breakpoint) is backward Euler
-    let mut h_prev = h;
     let mut x = x0;
     let mut dd = [0.0f64; DEPTH + 1];
+    let mut weights = [0.0f64; DEPTH];
     let mut tt = [0.0f64; DEPTH + 1];
     let max_iter = sys.options.itl4.max(3);
 
@@ -299,32 +350,33 @@ pub fn transient_from(
         } else if t + 1.5 * h > bp {
             h = 0.5 * (bp - t);
         }
-        let integration = match (order, method) {
-            (1, _) => Integration::backward_euler(h),
-            (_, Method::Trapezoidal) => Integration::trapezoidal(h),
-            (_, Method::Gear2) => Integration::gear2(h, h_prev),
-        };
-        // Predictor: extrapolation through the last three accepted points
-        // (quadratic, error O(h³), as the order-2 methods need) or the last
-        // two (linear) right after the start or a corner.
-        let xp = &hist_x[0];
-        if order >= 2 && hist_x.len() >= 3 {
-            // Lagrange weights at t + h for the nodes t₀ > t₁ > t₂.
-            let (t0, t1, t2, tn) = (hist_t[0], hist_t[1], hist_t[2], t + h);
-            let w0 = (tn - t1) * (tn - t2) / ((t0 - t1) * (t0 - t2));
-            let w1 = (tn - t0) * (tn - t2) / ((t1 - t0) * (t1 - t2));
-            let w2 = (tn - t0) * (tn - t1) / ((t2 - t0) * (t2 - t1));
-            let (x1, x2) = (&hist_x[1], &hist_x[2]);
-            for i in 1..=n {
-                x[i] = w0 * xp[i] + w1 * x1[i] + w2 * x2[i];
+        let integration = step_integration(method, order, t + h, &hist_t);
+        // Predictor: extrapolation through the last p + 1 accepted points
+        // (error O(h^(p+1)), as order p needs), or fewer right after the
+        // start or a corner.
+        let npred = (order + 1).min(hist_x.len());
+        if npred >= 2 {
+            let tn = t + h;
+            for j in 0..npred {
+                let (mut num, mut den) = (1.0, 1.0);
+                for m in 0..npred {
+                    if m != j {
+                        num *= tn - hist_t[m];
+                        den *= hist_t[j] - hist_t[m];
+                    }
+                }
+                weights[j] = num / den;
             }
-        } else if hist_x.len() >= 2 {
-            let r = h / (hist_t[0] - hist_t[1]);
+            let xp = &hist_x[0];
             for i in 1..=n {
-                x[i] = xp[i] + (xp[i] - hist_x[1][i]) * r;
+                let mut v = weights[0] * xp[i];
+                for j in 1..npred {
+                    v += weights[j] * hist_x[j][i];
+                }
+                x[i] = v;
             }
         } else {
-            x.copy_from_slice(xp);
+            x.copy_from_slice(&hist_x[0]);
         }
         let params = NewtonParams {
             mode: AnalysisMode::Transient,
@@ -364,7 +416,7 @@ pub fn transient_from(
 
         // Truncation error from divided differences.
         let p = order;
-        let mut h_new = 2.0 * h;
+        let mut h_new = h * step_growth_limit(p);
         if hist_x.len() > p && opts.grid.is_empty() {
             let npts = p + 2;
             tt[0] = t + h;
@@ -394,7 +446,10 @@ pub fn transient_from(
                 }
             }
             if worst.is_finite() {
-                h_new = h * worst.powf(1.0 / (p as f64 + 1.0)).clamp(0.125, 2.0) * 0.9f64.min(1.0);
+                // A safety factor of 0.9 on the estimate, then the order's
+                // growth limit on the result.
+                h_new = (h * worst.powf(1.0 / (p as f64 + 1.0)).clamp(0.125, 2.0) * 0.9)
+                    .min(h * step_growth_limit(p));
             }
             if worst < 1.0 && h > hmin * 1.01 {
                 // Reject: the error is too large for this step.
@@ -407,7 +462,6 @@ pub fn transient_from(
         // Accept.
         cut = false;
         t += h;
-        h_prev = h;
         sys.accept_state();
         sys.stats.accepted_steps += 1;
         if t >= opts.tstart {
@@ -436,7 +490,7 @@ pub fn transient_from(
             let gap = bps.get(next_bp + 1).map(|b| b - t).unwrap_or(hmax);
             h = h_new.min(hmax).min(0.1 * gap).max(hmin * 10.0);
         } else {
-            order = 2;
+            order = next_order(order, hist_x.len(), max_order);
             h = h_new.min(hmax);
         }
     }

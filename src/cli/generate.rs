@@ -8,7 +8,7 @@ use std::path::PathBuf;
 pub enum GenWhat {
     /// The chain of n coupled Duffing cells, only cell 1 driven.
     #[command(
-        after_help = "Examples:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir\n  resona gen chain --n 10 --d 0.05 --model vendor -o chain10_vendor.cir"
+        after_help = "Examples:\n  resona gen chain --n 60 --d 0.05 -o chain60.cir\n  resona gen chain --n 10 --d 0.05 --model vendor -o chain10_vendor.cir\n  resona gen chain --n 60 --d 0.05 --model vendor --method gear --maxord 4 -o chain60_vendor.cir"
     )]
     Chain(ChainArgs),
 }
@@ -23,6 +23,15 @@ pub enum ModelArg {
     /// The vendors' TL082/AD633 macromodels (`.include TL082.mod`, `AD633.sub`;
     /// run with `-I DIR` or `RESONA_VENDOR_MODELS`), ±15 V.
     Vendor,
+}
+
+/// Integration method of a generated netlist.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// The trapezoidal rule.
+    Trap,
+    /// Variable-step BDF (Gear) up to `--maxord`.
+    Gear,
 }
 
 /// Arguments of `resona gen chain`.
@@ -58,6 +67,15 @@ pub struct ChainArgs {
     /// Op-amp and multiplier models.
     #[arg(long, value_enum, default_value = "ideal")]
     pub model: ModelArg,
+    /// Integration method written into the netlist (`.options method=`):
+    /// trap (SPICE's default) or gear.
+    #[arg(long, value_enum, default_value = "trap")]
+    pub method: MethodArg,
+    /// Highest Gear order, 1 to 6 (`.options maxord=`; with `--method gear`,
+    /// default 2). Order 4 removes most of the trapezoidal rule's phase
+    /// error at TMAX = T/100 (docs/analyses.md).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=6))]
+    pub maxord: Option<u8>,
     /// Output netlist (default: standard output).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
@@ -66,6 +84,13 @@ pub struct ChainArgs {
 pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
     match w {
         GenWhat::Chain(a) => {
+            let gear_order = match (a.method, a.maxord) {
+                (MethodArg::Gear, k) => Some(k.map_or(2, usize::from)),
+                (MethodArg::Trap, None) => None,
+                (MethodArg::Trap, Some(_)) => {
+                    return Err("--maxord applies to --method gear".into());
+                }
+            };
             let spec = ChainSpec {
                 n: a.n,
                 d: a.d,
@@ -81,6 +106,7 @@ pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
                     ModelArg::Behavioral => ChainModel::Behavioral,
                     ModelArg::Vendor => ChainModel::Vendor,
                 },
+                gear_order,
                 ..ChainSpec::default()
             };
             let text = chain_netlist(&spec)?;

@@ -48,16 +48,21 @@ pub enum AnalysisMode {
     Transient,
 }
 
+/// Highest order of the variable-step BDF (Gear) method, as SPICE's
+/// `.options maxord` allows.
+pub const MAX_ORDER: usize = 6;
+
 /// Coefficients of the integration formula for one time step: the derivative
-/// of a state is `c0·q(n+1) + c1·q(n) + c2·q(n−1) + cb·q'(n)`.
+/// of a state is `c0·q(n+1) + Σ c[j]·q(n−j) + cb·q'(n)` over the
+/// `steps` accepted values q(n), q(n−1), … (newest first).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Integration {
     /// Coefficient of the new value, 1/s.
     pub c0: f64,
-    /// Coefficient of the last accepted value, 1/s.
-    pub c1: f64,
-    /// Coefficient of the value before that, 1/s.
-    pub c2: f64,
+    /// Coefficients of the accepted values, newest first, 1/s.
+    pub c: [f64; MAX_ORDER],
+    /// How many accepted values the formula uses (0..=[`MAX_ORDER`]).
+    pub steps: usize,
     /// Coefficient of the last accepted derivative (dimensionless).
     pub cb: f64,
 }
@@ -65,31 +70,84 @@ pub struct Integration {
 impl Integration {
     /// Backward Euler with step `h` (s).
     pub fn backward_euler(h: f64) -> Self {
+        let mut c = [0.0; MAX_ORDER];
+        c[0] = -1.0 / h;
         Integration {
             c0: 1.0 / h,
-            c1: -1.0 / h,
-            c2: 0.0,
+            c,
+            steps: 1,
             cb: 0.0,
         }
     }
     /// The trapezoidal rule with step `h` (s).
     pub fn trapezoidal(h: f64) -> Self {
+        let mut c = [0.0; MAX_ORDER];
+        c[0] = -2.0 / h;
         Integration {
             c0: 2.0 / h,
-            c1: -2.0 / h,
-            c2: 0.0,
+            c,
+            steps: 1,
             cb: -1.0,
         }
     }
     /// Variable-step BDF2 (Gear-2) with step `h` and previous step `h_prev` (s).
     pub fn gear2(h: f64, h_prev: f64) -> Self {
         let r = h / h_prev;
+        let mut c = [0.0; MAX_ORDER];
+        c[0] = -(1.0 + r) / h;
+        c[1] = r * r / ((1.0 + r) * h);
         Integration {
             c0: (1.0 + 2.0 * r) / ((1.0 + r) * h),
-            c1: -(1.0 + r) / h,
-            c2: r * r / ((1.0 + r) * h),
+            c,
+            steps: 2,
             cb: 0.0,
         }
+    }
+    /// Variable-step BDF of order `past.len()` (1..=[`MAX_ORDER`]) for the
+    /// step ending at `t_new` (s), over the accepted times `past` (s, newest
+    /// first): the derivative at `t_new` of the polynomial through the new
+    /// point and the accepted ones. Order 2 is [`Integration::gear2`].
+    pub fn bdf(t_new: f64, past: &[f64]) -> Self {
+        let k = past.len();
+        assert!(
+            (1..=MAX_ORDER).contains(&k),
+            "BDF order {k} outside 1..={MAX_ORDER}"
+        );
+        match k {
+            1 => return Integration::backward_euler(t_new - past[0]),
+            2 => return Integration::gear2(t_new - past[0], past[0] - past[1]),
+            _ => {}
+        }
+        // Lagrange basis derivatives at t_new over the nodes t_new, past[..].
+        let mut c = [0.0; MAX_ORDER];
+        let c0: f64 = past.iter().map(|&t| 1.0 / (t_new - t)).sum();
+        for (j, &tj) in past.iter().enumerate() {
+            let mut num = 1.0;
+            let mut den = tj - t_new;
+            for (m, &tm) in past.iter().enumerate() {
+                if m != j {
+                    num *= t_new - tm;
+                    den *= tj - tm;
+                }
+            }
+            c[j] = num / den;
+        }
+        Integration {
+            c0,
+            c,
+            steps: k,
+            cb: 0.0,
+        }
+    }
+    /// The derivative the formula gives for the new value `q` and the
+    /// accepted values `past(j)` (q(n−j)) and last derivative `dq_prev`.
+    #[inline]
+    pub fn derivative(&self, q: f64, past: impl Fn(usize) -> f64, dq_prev: f64) -> f64 {
+        let mut i = self.c0 * q;
+        for j in 0..self.steps {
+            i += self.c[j] * past(j);
+        }
+        i + self.cb * dq_prev
     }
 }
 
@@ -105,9 +163,9 @@ pub struct LoadContext<'a> {
     pub source_factor: f64,
     /// Integration coefficients (transient only).
     pub integration: Integration,
-    /// State vectors at the last accepted time point (`history[0]`) and the one
-    /// before (`history[1]`).
-    pub history: [&'a [f64]; 2],
+    /// State vectors at the accepted time points, newest first
+    /// (`history[0]` the last one).
+    pub history: [&'a [f64]; MAX_ORDER],
     /// Minimum conductance across nonlinear junctions, S.
     pub gmin: f64,
     /// Circuit temperature, °C.
@@ -147,10 +205,7 @@ impl LoadContext<'_> {
             }
             AnalysisMode::Transient => {
                 let k = &self.integration;
-                let i = k.c0 * q
-                    + k.c1 * self.history[0][slot]
-                    + k.c2 * self.history[1][slot]
-                    + k.cb * self.history[0][slot + 1];
+                let i = k.derivative(q, |j| self.history[j][slot], self.history[0][slot + 1]);
                 state[slot + 1] = i;
                 (k.c0, i)
             }
@@ -281,5 +336,73 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     /// for tolerance analysis; returns false if the device has none.
     fn scale_value(&mut self, _factor: f64) -> bool {
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Integration;
+
+    /// At a constant step the variable-step formula is the textbook BDF-k:
+    /// h·y' = Σ_{j=1..k} (1/j)·∇^j y, e.g. BDF3 = (11/6, −3, 3/2, −1/3)/h.
+    #[test]
+    fn bdf_at_constant_step_is_the_textbook_formula() {
+        let h = 0.25;
+        let table: [&[f64]; 5] = [
+            &[3.0 / 2.0, -2.0, 1.0 / 2.0],
+            &[11.0 / 6.0, -3.0, 3.0 / 2.0, -1.0 / 3.0],
+            &[25.0 / 12.0, -4.0, 3.0, -4.0 / 3.0, 1.0 / 4.0],
+            &[137.0 / 60.0, -5.0, 5.0, -10.0 / 3.0, 5.0 / 4.0, -1.0 / 5.0],
+            &[
+                49.0 / 20.0,
+                -6.0,
+                15.0 / 2.0,
+                -20.0 / 3.0,
+                15.0 / 4.0,
+                -6.0 / 5.0,
+                1.0 / 6.0,
+            ],
+        ];
+        for want in table {
+            let k = want.len() - 1;
+            let past: Vec<f64> = (1..=k).map(|j| -(j as f64) * h).collect();
+            let f = Integration::bdf(0.0, &past);
+            assert_eq!(f.steps, k);
+            assert!((f.c0 * h - want[0]).abs() < 1e-12, "k = {k}: c0");
+            for j in 0..k {
+                assert!(
+                    (f.c[j] * h - want[j + 1]).abs() < 1e-12,
+                    "k = {k}: c[{j}] = {} vs {}",
+                    f.c[j] * h,
+                    want[j + 1]
+                );
+            }
+        }
+    }
+
+    /// On uneven steps BDF-k differentiates every polynomial of degree ≤ k
+    /// exactly (to round-off) and misses t^(k+1).
+    #[test]
+    fn bdf_is_exact_on_polynomials_of_its_order() {
+        let times = [1.0, 0.9, 0.75, 0.7, 0.52, 0.47, 0.3];
+        for k in 1..=6 {
+            let f = Integration::bdf(times[0], &times[1..=k]);
+            for deg in 0..=k + 1 {
+                let y = |t: f64| t.powi(deg as i32);
+                let got = f.derivative(y(times[0]), |j| y(times[j + 1]), 0.0);
+                let want = deg as f64 * times[0].powi(deg as i32 - 1);
+                if deg <= k {
+                    assert!(
+                        (got - want).abs() < 1e-9,
+                        "k = {k}, t^{deg}: {got} vs {want}"
+                    );
+                } else {
+                    assert!((got - want).abs() > 1e-6, "k = {k}, t^{deg} exact?");
+                }
+            }
+        }
+        // Order 2 is the Gear-2 formula.
+        let g = Integration::gear2(0.5, 0.25);
+        assert_eq!(Integration::bdf(1.0, &[0.5, 0.25]), g);
     }
 }
