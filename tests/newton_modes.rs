@@ -89,8 +89,9 @@ fn unknown_newton_mode_is_an_error() {
 /// T/100: ITL4 counts the iterations that factor, so modified Newton fails
 /// no more time points than full Newton does. When ITL4 = 10 counted
 /// modified iterations too, modified Newton had 165 rejected steps here
-/// against full Newton's 30 (measured), each a step cut with a restart at
-/// backward Euler; now 29. Bound: at most 1.5× full Newton's count plus 5.
+/// against full Newton's 30 (measured, with the step-growth limit of the
+/// order just used), each a step cut with a restart at backward Euler; now
+/// 25 against 21. Bound: at most 1.5× full Newton's count plus 5.
 #[test]
 fn modified_newton_fails_no_more_steps_than_full_newton() {
     let spec = ChainSpec {

@@ -7,9 +7,11 @@
 //! the first step and the step after a source corner, then the trapezoidal
 //! rule or Gear with the transient's order ramp), this is the derivative of
 //! the period map that shooting solves, taken exactly instead of by
-//! differences of perturbed periods (a step the transient retried by
-//! backward Euler after a Newton failure is taken here by its method's
-//! rule: one step's O(h²) difference). Its
+//! differences of perturbed periods. (After a Newton failure the transient
+//! retries the step by backward Euler and ramps the order up again; the
+//! map takes those steps by the formulas of an uninterrupted ramp: an O(h²)
+//! difference over the step and, under Gear, up to MAXORD − 2 more steps
+//! at a lower order.) Its
 //! dominant eigenvalues, over the node charges δq = C(0)·δx, are the
 //! multipliers.
 //!
@@ -63,8 +65,18 @@ fn step_rules(times: &[f64], corners: &[f64], options: &SimOptions) -> Vec<Integ
         } else if j > 1 {
             order = next_order(order, j - restart, options.max_order());
         }
-        let past: Vec<f64> = times[restart..j].iter().rev().copied().collect();
-        rules.push(step_integration(options.method, order, times[j], &past));
+        // The accepted times the formula may read, newest first.
+        let lo = restart.max(j.saturating_sub(MAX_ORDER));
+        let mut past = [0.0; MAX_ORDER];
+        for (p, &t) in past.iter_mut().zip(times[lo..j].iter().rev()) {
+            *p = t;
+        }
+        rules.push(step_integration(
+            options.method,
+            order,
+            times[j],
+            &past[..j - lo],
+        ));
     }
     rules
 }

@@ -416,7 +416,10 @@ pub fn transient_from(
 
         // Truncation error from divided differences.
         let p = order;
-        let mut h_new = h * step_growth_limit(p);
+        // The growth limit of the order the next step may take (one more
+        // while the order ramps up).
+        let growth = step_growth_limit((p + 1).min(max_order).max(p));
+        let mut h_new = h * growth;
         if hist_x.len() > p && opts.grid.is_empty() {
             let npts = p + 2;
             tt[0] = t + h;
@@ -449,7 +452,7 @@ pub fn transient_from(
                 // A safety factor of 0.9 on the estimate, then the order's
                 // growth limit on the result.
                 h_new = (h * worst.powf(1.0 / (p as f64 + 1.0)).clamp(0.125, 2.0) * 0.9)
-                    .min(h * step_growth_limit(p));
+                    .min(h * growth);
             }
             if worst < 1.0 && h > hmin * 1.01 {
                 // Reject: the error is too large for this step.
