@@ -170,11 +170,16 @@ pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
             "X{i} {drive} {left} {right} v{i} duffing_cell R={{R}} C={{C}} R1={{R1}} R2={r2} R3={{R3}} RC={{RCP}}"
         );
     }
-    let last = s.n;
+    write_control(&mut o, s);
+    Ok(o)
+}
+
+/// The netlist's tail: the integration option, `.save`, `.tran` and `.end`.
+fn write_control(o: &mut String, s: &ChainSpec) {
     if let Some(k) = s.gear_order {
         let _ = writeln!(o, ".options method=gear maxord={k}");
     }
-    let _ = writeln!(o, ".save v(v1) v(v{last}) v(drive)");
+    let _ = writeln!(o, ".save v(v1) v(v{}) v(drive)", s.n);
     if s.periods > 0 {
         let _ = writeln!(
             o,
@@ -184,7 +189,6 @@ pub fn chain_netlist(s: &ChainSpec) -> Result<String, String> {
         );
     }
     o.push_str(".end\n");
-    Ok(o)
 }
 
 const CELL_IDEAL: &str = "
@@ -347,18 +351,6 @@ fn chain_netlist_real(s: &ChainSpec) -> String {
     } else {
         o.push_str("\n.options reltol=1e-4\n");
     }
-    if let Some(k) = s.gear_order {
-        let _ = writeln!(o, ".options method=gear maxord={k}");
-    }
-    let _ = writeln!(o, ".save v(v1) v(v{}) v(drive)", s.n);
-    if s.periods > 0 {
-        let _ = writeln!(
-            o,
-            ".tran {{T/100}} {{{}*T}} 0 {{T/{}}}",
-            s.periods,
-            s.steps.max(1)
-        );
-    }
-    o.push_str(".end\n");
+    write_control(&mut o, s);
     o
 }

@@ -134,33 +134,47 @@ fn subcircuit_with_parameters() {
     assert!((op.x[b] - want).abs() < 1e-12, "{} vs {want}", op.x[b]);
 }
 
+/// (ln h, ln max error) of the LC oscillator `lc_order.cir` against cos(ω0·t)
+/// at TMAX = h for four halvings of h from `h0`, truncation-error control
+/// switched off with a huge trtol; `tweak` sets the method.
+fn lc_errors(
+    h0: f64,
+    tweak: impl Fn(&mut resona::analysis::SimOptions, &mut TransientOptions),
+) -> Vec<(f64, f64)> {
+    (0..4)
+        .map(|k| {
+            let h = h0 / 2f64.powi(k);
+            let s = run(load("lc_order.cir"), "a", |o, t| {
+                o.trtol = 1e12;
+                t.tmax = Some(h);
+                tweak(o, t);
+            });
+            let err = s
+                .iter()
+                .map(|&(t, v)| (v - (1e4 * t).cos()).abs())
+                .fold(0.0, f64::max);
+            (h.ln(), err.ln())
+        })
+        .collect()
+}
+
+/// Least-squares slope of the points (x, y).
+fn fitted_slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
+}
+
 /// Global error of trapezoidal and Gear-2 on an undamped LC oscillator at fixed
 /// steps (TMAX = h, truncation-error control switched off with a huge trtol):
 /// the fitted slope of log(error) against log(h) over four halvings is 2 ± 0.15.
 #[test]
 fn integrators_are_second_order() {
     for method in [Method::Trapezoidal, Method::Gear] {
-        let mut pts = Vec::new();
-        for k in 0..4 {
-            let h = 2e-6 / 2f64.powi(k);
-            let s = run(load("lc_order.cir"), "a", |o, t| {
-                o.method = method;
-                o.trtol = 1e12;
-                t.tmax = Some(h);
-            });
-            let err = s
-                .iter()
-                .map(|&(t, v)| (v - (1e4 * t).cos()).abs())
-                .fold(0.0, f64::max);
-            pts.push((h.ln(), err.ln()));
-        }
-        let n = pts.len() as f64;
-        let (mx, my) = (
-            pts.iter().map(|p| p.0).sum::<f64>() / n,
-            pts.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
-            / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        let pts = lc_errors(2e-6, |o, _| o.method = method);
+        let slope = fitted_slope(&pts);
         eprintln!(
             "{method:?}: slope {slope:.3}, errors {:?}",
             pts.iter().map(|p| p.1.exp()).collect::<Vec<_>>()
@@ -181,30 +195,13 @@ fn integrators_are_second_order() {
 #[test]
 fn gear_reaches_its_maximum_order() {
     for order in 3usize..=6 {
-        let mut pts = Vec::new();
-        for k in 0..4 {
-            let h = 16e-6 / 2f64.powi(k);
-            let s = run(load("lc_order.cir"), "a", |o, t| {
-                o.method = Method::Gear;
-                o.maxord = order;
-                o.trtol = 1e12;
-                t.tmax = Some(h);
-                t.tstep = 1e-9;
-            });
-            let err = s
-                .iter()
-                .map(|&(t, v)| (v - (1e4 * t).cos()).abs())
-                .fold(0.0, f64::max);
-            pts.push((h.ln(), err.ln()));
-        }
-        let n = pts.len() as f64;
-        let (mx, my) = (
-            pts.iter().map(|p| p.0).sum::<f64>() / n,
-            pts.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let fitted = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
-            / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-        let last = (pts[2].1 - pts[3].1) / (pts[2].0 - pts[3].0);
+        let pts = lc_errors(16e-6, |o, t| {
+            o.method = Method::Gear;
+            o.maxord = order;
+            t.tstep = 1e-9;
+        });
+        let fitted = fitted_slope(&pts);
+        let last = fitted_slope(&pts[2..]);
         eprintln!(
             "gear maxord {order}: fitted slope {fitted:.3}, last {last:.3}, errors {:?}",
             pts.iter().map(|p| p.1.exp()).collect::<Vec<_>>()

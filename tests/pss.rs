@@ -2,11 +2,13 @@
 //! a long transient.
 
 use resona::analysis::{PssOptions, System, TransientOptions, periodic_steady_state, transient};
-use resona::elaborate::{ElaborateOptions, elaborate_with};
 use resona::fourier::fourier_coefficients;
 use resona::load::load_netlist;
 use std::f64::consts::PI;
 use std::path::Path;
+
+mod common;
+use common::duffing_pair_at;
 
 /// Driven series RLC: amplitude and phase of v(c) against the phasor
 /// solution. Trapezoidal steps of T/1000 shift the resonance by a relative
@@ -48,12 +50,7 @@ fn pss_of_driven_rlc_matches_phasor() {
 /// periods the start-up transient (decay exp(−d t'/2)) is below 1e-12.
 #[test]
 fn pss_of_duffing_pair_matches_long_transient() {
-    let deck =
-        resona::netlist::parse_file(Path::new("netlists/duffing_pair.cir"), &Default::default())
-            .unwrap();
-    let mut eo = ElaborateOptions::default();
-    eo.param_overrides.insert("wn".into(), 1.3);
-    let el = elaborate_with(&deck, &eo).unwrap();
+    let el = duffing_pair_at(1.3);
     let period = el.params["t"];
     let v1 = el.circuit.node("v1").unwrap();
     let steps = 400;

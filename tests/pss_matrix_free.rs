@@ -5,12 +5,13 @@
 use resona::analysis::{
     PeriodicOrbit, PssOptions, System, TransientOptions, periodic_steady_state, transient,
 };
-use resona::elaborate::{ElaborateOptions, elaborate_with};
 use resona::fourier::fourier_coefficients;
 use resona::generate::{ChainSpec, chain_netlist};
 use resona::load::load_str;
 use std::f64::consts::PI;
-use std::path::Path;
+
+mod common;
+use common::duffing_pair_at;
 
 fn amplitude(orbit: &PeriodicOrbit, node: usize, omega: f64) -> f64 {
     let (t, y) = orbit.waveform(|x| x[node]);
@@ -31,12 +32,7 @@ fn amplitude(orbit: &PeriodicOrbit, node: usize, omega: f64) -> f64 {
 /// largest modulus, bound 1e-5; both must call the orbit stable.
 #[test]
 fn gmres_shooting_matches_dense_on_the_pair() {
-    let deck =
-        resona::netlist::parse_file(Path::new("netlists/duffing_pair.cir"), &Default::default())
-            .unwrap();
-    let mut eo = ElaborateOptions::default();
-    eo.param_overrides.insert("wn".into(), 1.3);
-    let el = elaborate_with(&deck, &eo).unwrap();
+    let el = duffing_pair_at(1.3);
     let period = el.params["t"];
     let v1 = el.circuit.node("v1").unwrap();
     let mut sys = System::new(el.circuit, el.options.clone()).unwrap();
@@ -87,12 +83,7 @@ fn gmres_shooting_matches_dense_on_the_pair() {
 /// BDF3 was measured 1.8e-5 off.
 #[test]
 fn linearised_map_follows_the_gear_order_ramp() {
-    let deck =
-        resona::netlist::parse_file(Path::new("netlists/duffing_pair.cir"), &Default::default())
-            .unwrap();
-    let mut eo = ElaborateOptions::default();
-    eo.param_overrides.insert("wn".into(), 1.3);
-    let el = elaborate_with(&deck, &eo).unwrap();
+    let el = duffing_pair_at(1.3);
     let period = el.params["t"];
     let mut opts = el.options.clone();
     opts.method = resona::analysis::Method::Gear;

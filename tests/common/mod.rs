@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests (each test crate uses a subset).
 #![allow(dead_code)]
 
+use resona::elaborate::{ElaborateOptions, Elaborated, elaborate_with};
 use std::path::{Path, PathBuf};
 
 /// The repository root.
@@ -38,4 +39,14 @@ pub fn read_table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
         .collect();
     (header, rows)
+}
+
+/// The shipped Duffing pair (`netlists/duffing_pair.cir`) with its drive at
+/// ω·RC = `wn`.
+pub fn duffing_pair_at(wn: f64) -> Elaborated {
+    let path = root().join("netlists/duffing_pair.cir");
+    let deck = resona::netlist::parse_file(&path, &Default::default()).unwrap();
+    let mut eo = ElaborateOptions::default();
+    eo.param_overrides.insert("wn".into(), wn);
+    elaborate_with(&deck, &eo).unwrap()
 }
