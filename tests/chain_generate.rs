@@ -22,8 +22,12 @@ use std::path::PathBuf;
 mod common;
 use common::{root, vendor_dir};
 
+/// The shipped netlists' folder, and the vendor models' when they are
+/// there (the tests that need them check first).
 fn includes() -> Vec<PathBuf> {
-    vec![root().join("netlists"), vendor_dir()]
+    let mut dirs = vec![root().join("netlists")];
+    dirs.extend(common::vendor_models());
+    dirs
 }
 
 fn generated(spec: &ChainSpec) -> Elaborated {
@@ -111,6 +115,7 @@ fn generated_behavioural_pair_is_the_shipped_pair() {
 
 #[test]
 fn generated_vendor_pair_is_the_shipped_pair() {
+    needs_vendor_models!();
     let spec = ChainSpec {
         n: 2,
         model: ChainModel::Vendor,
@@ -125,6 +130,7 @@ fn generated_vendor_pair_is_the_shipped_pair() {
 
 #[test]
 fn chain10_vendor_operating_point_matches_ngspice() {
+    needs_vendor_models!();
     let dir = root().join("tests/data/ngspice");
     let el = load_netlist(&dir.join("chain10_vendor.cir"), &[vendor_dir()])
         .unwrap_or_else(|e| panic!("{e}"));
@@ -208,6 +214,7 @@ fn vendor_pair_amplitude_with(
 
 #[test]
 fn vendor_pair_at_t_over_400_completes_where_ngspice_stops() {
+    needs_vendor_models!();
     for wn in [1.75, 2.1] {
         let fine = vendor_pair_amplitude(wn, 400);
         let coarse = vendor_pair_amplitude(wn, 100);
@@ -230,6 +237,7 @@ fn vendor_pair_at_t_over_400_completes_where_ngspice_stops() {
 /// trapezoidal rule.
 #[test]
 fn gear4_at_t_over_100_is_closer_than_the_trapezoidal_rule() {
+    needs_vendor_models!();
     let wn = 1.08;
     let a = |steps, gear| vendor_pair_amplitude_with(wn, 0.05, steps, gear, 200, 10);
     let limit = (4.0 * a(400, None) - a(200, None)) / 3.0;
@@ -252,6 +260,7 @@ fn gear4_at_t_over_100_is_closer_than_the_trapezoidal_rule() {
 /// run (measured 2.2e-5 and 1.7e-5).
 #[test]
 fn gear4_vendor_pair_completes_200_periods_at_t_over_400() {
+    needs_vendor_models!();
     for wn in [1.75, 2.1] {
         let fine = vendor_pair_amplitude_with(wn, 0.1, 400, Some(4), 200, 10);
         let coarse = vendor_pair_amplitude_with(wn, 0.1, 100, Some(4), 200, 10);

@@ -94,6 +94,7 @@ fn unknown_newton_mode_is_an_error() {
 /// 25 against 21. Bound: at most 1.5× full Newton's count plus 5.
 #[test]
 fn modified_newton_fails_no_more_steps_than_full_newton() {
+    needs_vendor_models!();
     let spec = ChainSpec {
         n: 2,
         d: 0.1,

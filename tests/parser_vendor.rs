@@ -1,17 +1,15 @@
 //! The vendor macromodels (TI TL082, ADI AD633) parse unmodified, read from
-//! `$RESONA_VENDOR_MODELS` (default `../shared/vendor-models` from the crate root).
+//! `$RESONA_VENDOR_MODELS` (default `../shared/vendor-models` from the crate root); skipped,
+//! saying why, when they are missing (see `tests/common`).
 
 use resona::expr::Expr;
 use resona::netlist::*;
 use std::path::PathBuf;
 
+mod common;
+
 fn vendor(name: &str) -> PathBuf {
-    let dir = std::env::var_os("RESONA_VENDOR_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/vendor-models")
-        });
-    dir.join(name)
+    common::vendor_dir().join(name)
 }
 
 /// Wraps a model file in a deck that includes it (the model file has no title line).
@@ -34,6 +32,7 @@ fn num(e: &Expr) -> f64 {
 /// lines (C1 C2, 5 D, EGND, FB, GA GCM, ISS, HLIM, J1 J2, 7 R, 6 V) and the two models.
 #[test]
 fn tl082_parses_unmodified() {
+    needs_vendor_models!();
     let deck = deck_including("TL082.mod");
     assert!(deck.body.elements.is_empty());
     assert_eq!(deck.body.subckts.len(), 1);
@@ -113,6 +112,7 @@ fn tl082_parses_unmodified() {
 /// F POLY(2) with parenthesised coefficients, a bare DC value (`VSC1 70 72 0.695`).
 #[test]
 fn ad633_parses_unmodified() {
+    needs_vendor_models!();
     let deck = deck_including("AD633.sub");
     assert_eq!(deck.body.subckts.len(), 1);
     let s = &deck.body.subckts[0];
@@ -180,6 +180,7 @@ fn ad633_parses_unmodified() {
 /// `parse_file` of a deck on disk.
 #[test]
 fn vendor_via_include_dirs() {
+    needs_vendor_models!();
     let opts = ParseOptions {
         include_dirs: vec![vendor("")],
     };

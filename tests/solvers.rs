@@ -74,5 +74,6 @@ fn ideal_pair_same_with_both_solvers() {
 
 #[test]
 fn vendor_pair_same_with_both_solvers() {
+    needs_vendor_models!();
     assert_same("duffing_pair_vendor.cir", 1.0);
 }

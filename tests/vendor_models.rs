@@ -3,7 +3,8 @@
 //! it in regenerate.sh, and its output). ngspice is not needed to run these.
 //!
 //! The vendor files are read from `$RESONA_VENDOR_MODELS`, default
-//! `../shared/vendor-models` from the crate root; a missing folder fails.
+//! `../shared/vendor-models` from the crate root; without them the tests that
+//! need them are skipped, saying why, unless `RESONA_REQUIRE_VENDOR_MODELS=1`.
 //!
 //! Tolerances: operating-point node voltages to 1e-6 relative (plus 2 nV
 //! absolute for nodes at 0 V: both runs use reltol = 1e-6, vntol = 1e-9, so
@@ -121,6 +122,7 @@ fn compare_wave(resona: &[(f64, Vec<f64>)], k: usize, rows: &[Vec<f64>], col: us
 
 #[test]
 fn tl082_operating_point_matches_ngspice() {
+    needs_vendor_models!();
     let el = load_case("tl082_inverting");
     let mut sys = System::new(el.circuit, el.options).unwrap();
     let op = operating_point(&mut sys, None).unwrap_or_else(|e| panic!("{e}"));
@@ -138,6 +140,7 @@ fn tl082_operating_point_matches_ngspice() {
 
 #[test]
 fn tl082_inverting_amplifier_transient_matches_ngspice() {
+    needs_vendor_models!();
     let (_, w) = run_tran(load_case("tl082_inverting"), &["in", "out"]);
     let (names, rows) = read_table(&data("tl082_inverting.tran.txt"));
     assert_eq!(names, ["time", "v(in)", "v(out)"]);
@@ -151,6 +154,7 @@ fn tl082_inverting_amplifier_transient_matches_ngspice() {
 
 #[test]
 fn ad633_squarer_operating_point_matches_ngspice() {
+    needs_vendor_models!();
     let el = load_case("ad633_squarer");
     let mut sys = System::new(el.circuit, el.options).unwrap();
     let op = operating_point(&mut sys, None).unwrap_or_else(|e| panic!("{e}"));
@@ -168,6 +172,7 @@ fn ad633_squarer_operating_point_matches_ngspice() {
 
 #[test]
 fn ad633_squarer_transient_matches_ngspice() {
+    needs_vendor_models!();
     let (_, w) = run_tran(load_case("ad633_squarer"), &["in", "w"]);
     let (names, rows) = read_table(&data("ad633_squarer.tran.txt"));
     assert_eq!(names, ["time", "v(in)", "v(w)"]);
@@ -182,6 +187,7 @@ fn ad633_squarer_transient_matches_ngspice() {
 /// pole whose trapezoidal ripple collapses Resona's step at this vntol).
 #[test]
 fn ad633_squarer_at_reltol_1e6_matches_ngspice() {
+    needs_vendor_models!();
     let el = load_case("ad633_squarer_tight");
     assert_eq!((el.options.reltol, el.options.vntol), (1e-6, 1e-9));
     let mut sys = System::new(el.circuit, el.options).unwrap();
@@ -204,6 +210,7 @@ fn ad633_squarer_at_reltol_1e6_matches_ngspice() {
 /// deck's parameter `vx` set to each value.
 #[test]
 fn ad633_dc_transfer_matches_ngspice() {
+    needs_vendor_models!();
     let (names, rows) = read_table(&data("ad633_dc.txt"));
     assert_eq!(names[1..], ["v(w)", "v(xm.62)", "v(xm.40)"]);
     for r in &rows {
@@ -289,6 +296,7 @@ fn ideal_x1(t_end: f64, h: f64) -> Vec<(f64, f64)> {
 /// ×10 by the Z divider (tests/data/ngspice/duffing_pair_vendor.tran.txt).
 #[test]
 fn vendor_pair_amplitude_matches_ngspice_and_ideal() {
+    needs_vendor_models!();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let netlist = root.join("netlists/duffing_pair_vendor.cir");
     // The golden netlist is this netlist plus ngspice's .control block.

@@ -32,6 +32,7 @@ use common::{read_table, root, vendor_dir};
 /// that transient approaches it.
 #[test]
 fn vendor_pair_pss_matches_long_transient() {
+    needs_vendor_models!();
     let mut eo = ElaborateOptions::default();
     eo.param_overrides.insert("wn".into(), 0.8);
     let el = load_netlist_with(
@@ -181,6 +182,7 @@ fn vendor_pair_pss_matches_long_transient() {
 /// equations' multiplier at this point is 0.860; bound 0.80 … 0.92.
 #[test]
 fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
+    needs_vendor_models!();
     let orbit = vendor_chain_point(1.04, "chain10_vendor_w104.tran.txt", 5e-3);
     assert_eq!(orbit.method, "matrix-free shooting");
     assert!(orbit.stable, "|μ|max = {}", orbit.max_multiplier);
@@ -205,6 +207,7 @@ fn vendor_chain_orbit_on_the_error_controlled_grid_matches_ngspice() {
 /// (V1) and −0.019 % (V10); bound 0.5 %, as at ω·RC = 1.04.
 #[test]
 fn vendor_chain_orbit_by_error_controlled_integration_matches_ngspice() {
+    needs_vendor_models!();
     let orbit = vendor_chain_point(1.10, "chain10_vendor_w110.tran.txt", 5e-3);
     assert_eq!(orbit.method, "integration");
     assert!(orbit.stable);

@@ -10,17 +10,43 @@ pub fn root() -> PathBuf {
 }
 
 /// The vendors' TL082/AD633 model files: `$RESONA_VENDOR_MODELS`, default
-/// ../shared/vendor-models; panics saying so when they are missing.
-pub fn vendor_dir() -> PathBuf {
+/// ../shared/vendor-models. They are third-party and not part of the
+/// repository: when they are missing this prints why the calling test is
+/// skipped and returns `None`, unless `RESONA_REQUIRE_VENDOR_MODELS=1`
+/// (set by `.ci/run`), which makes a missing folder a failure.
+pub fn vendor_models() -> Option<PathBuf> {
     let dir = std::env::var_os("RESONA_VENDOR_MODELS")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("../shared/vendor-models"));
-    assert!(
-        dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file(),
-        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS",
+    if dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file() {
+        return Some(dir);
+    }
+    let reason = format!(
+        "the vendor models (TL082.mod, AD633.sub) are not in {}; set RESONA_VENDOR_MODELS to their folder",
         dir.display()
     );
-    dir
+    if std::env::var("RESONA_REQUIRE_VENDOR_MODELS").is_ok_and(|v| v == "1") {
+        panic!("{reason} (RESONA_REQUIRE_VENDOR_MODELS=1)");
+    }
+    eprintln!("skipped: {reason}");
+    None
+}
+
+/// The vendor model folder for a test that has already checked, with
+/// [`vendor_models`], that it is there.
+pub fn vendor_dir() -> PathBuf {
+    vendor_models().expect("vendor models checked by the caller")
+}
+
+/// Returns from the calling test, saying why, when the vendor models are
+/// missing (see [`vendor_models`]).
+#[macro_export]
+macro_rules! needs_vendor_models {
+    () => {
+        if common::vendor_models().is_none() {
+            return;
+        }
+    };
 }
 
 /// ngspice `wrdata` output with `wr_singlescale` and `wr_vecnames`: a header
