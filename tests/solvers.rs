@@ -13,14 +13,17 @@ use resona::analysis::{SolverKind, System, TransientOptions, operating_point, tr
 use resona::load::load_netlist;
 
 mod common;
-use common::{root, vendor_dir};
+use common::root;
 
 /// Operating point (all unknowns) and samples of v(v1), v(v2) over `periods`
 /// drive periods at TMAX = T/100, with the given solver.
 fn run(netlist: &str, solver: SolverKind, periods: f64) -> (Vec<f64>, Vec<(f64, f64, f64)>) {
     let el = load_netlist(
         &root().join("netlists").join(netlist),
-        &[root().join("netlists"), vendor_dir()],
+        &[Some(root().join("netlists")), common::vendor_models()]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let mut options = el.options.clone();
