@@ -56,7 +56,10 @@ pub fn parse_file(path: &Path, opts: &ParseOptions) -> Result<Deck, NetlistError
     let file = source::build(Arc::from(display.as_str()), &bytes, true);
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let canonical = std::fs::canonicalize(path).ok();
-    reader::Reader::new(opts).read_top(&file, &dir, canonical)
+    let mut deck = reader::Reader::new(opts).read_top(&file, &dir, canonical)?;
+    deck.inputs
+        .insert(0, InputFile::new(path.to_path_buf(), &bytes));
+    Ok(deck)
 }
 
 /// Reads a netlist from memory; `file_name` is used in locations. Relative includes are

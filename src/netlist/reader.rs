@@ -63,6 +63,7 @@ pub(crate) struct Reader<'o> {
     funcs: HashMap<String, usize>,
     chain: Vec<Frame>,
     title: Option<String>,
+    inputs: Vec<InputFile>,
 }
 
 impl<'o> Reader<'o> {
@@ -81,6 +82,7 @@ impl<'o> Reader<'o> {
             funcs: HashMap::new(),
             chain: Vec::new(),
             title: None,
+            inputs: Vec::new(),
         }
     }
 
@@ -106,6 +108,7 @@ impl<'o> Reader<'o> {
                 .unwrap_or_default(),
             body: top,
             warnings: self.warnings,
+            inputs: self.inputs,
         })
     }
 
@@ -405,6 +408,7 @@ impl<'o> Reader<'o> {
                 format!("cannot read {what} file '{display}': {e}"),
             )
         })?;
+        self.inputs.push(InputFile::new(path.clone(), &bytes));
         let inc = build(Arc::from(display.as_str()), &bytes, false);
         let (from, to) = match &section {
             None => (0, inc.lines.len()),

@@ -3,6 +3,8 @@
 use crate::diag::Loc;
 use crate::expr::Expr;
 use std::fmt;
+use std::hash::Hasher;
+use std::path::PathBuf;
 
 /// A whole netlist after include expansion.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +17,46 @@ pub struct Deck {
     /// Things the reader accepted but the caller should know about (skipped `.control`
     /// blocks, directives Resona does not run, ...).
     pub warnings: Vec<Warning>,
+    /// Every file read, in the order read: the top netlist (when read from a file), then
+    /// each `.include` and `.lib` (once per statement that read it).
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file the reader read, and the content it found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputFile {
+    /// The path it was opened by.
+    pub path: PathBuf,
+    /// The 64-bit FNV-1a hash of its bytes.
+    pub hash: u64,
+}
+
+impl InputFile {
+    /// Records the file at `path` that held `bytes`.
+    pub fn new(path: PathBuf, bytes: &[u8]) -> InputFile {
+        let mut h = fnv::FnvHasher::default();
+        h.write(bytes);
+        InputFile {
+            path,
+            hash: h.finish(),
+        }
+    }
+}
+
+impl Deck {
+    /// A fingerprint of what this deck was read from, as 16 hex digits: the 64-bit FNV-1a
+    /// hash of the Resona version and of the content hash of every file read, in order. It
+    /// changes when the netlist, any file it includes, or the simulator's version changes
+    /// (file names and places do not count).
+    pub fn input_hash(&self) -> String {
+        let mut h = fnv::FnvHasher::default();
+        h.write(b"resona ");
+        h.write(env!("CARGO_PKG_VERSION").as_bytes());
+        for f in &self.inputs {
+            h.write(&f.hash.to_le_bytes());
+        }
+        format!("{:016x}", h.finish())
+    }
 }
 
 /// A non-fatal remark about the netlist.
