@@ -3,7 +3,7 @@
 mod raw;
 mod vectors;
 
-pub use raw::{RawFileWriter, write_raw};
+pub use raw::{RawFileWriter, RawFormat, write_raw};
 pub use vectors::{OutputVector, resolve_vectors};
 
 use crate::error::SimError;

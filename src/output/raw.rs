@@ -1,10 +1,21 @@
-//! SPICE raw files (ASCII), as ngspice writes them; waveform viewers such
-//! as ngspice's own, gaw and LTspice open them.
+//! SPICE raw files, ASCII or binary, as ngspice writes them; waveform viewers
+//! such as ngspice's own, gaw and LTspice open them.
 
 use super::OutputVector;
 use crate::mna::UnknownKind;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The encoding of a raw file's values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RawFormat {
+    /// Text, one value per line with 15 decimals (`Values:`).
+    #[default]
+    Ascii,
+    /// 8-byte IEEE doubles, little-endian, time then each vector per point
+    /// (`Binary:`, ngspice's default format): 8 B per value.
+    Binary,
+}
 
 fn write_header(
     w: &mut impl Write,
@@ -12,6 +23,7 @@ fn write_header(
     plot: &str,
     vectors: &[OutputVector],
     points: usize,
+    format: RawFormat,
 ) -> std::io::Result<()> {
     writeln!(w, "Title: {title}")?;
     writeln!(w, "Date: resona")?;
@@ -28,7 +40,18 @@ fn write_header(
         };
         writeln!(w, "\t{}\t{}\t{}", i + 1, v.name, kind)?;
     }
-    writeln!(w, "Values:")
+    match format {
+        RawFormat::Ascii => writeln!(w, "Values:"),
+        RawFormat::Binary => writeln!(w, "Binary:"),
+    }
+}
+
+fn write_binary_point(w: &mut impl Write, t: f64, row: &[f64]) -> std::io::Result<()> {
+    w.write_all(&t.to_le_bytes())?;
+    for v in row {
+        w.write_all(&v.to_le_bytes())?;
+    }
+    Ok(())
 }
 
 fn write_point(w: &mut impl Write, k: usize, t: f64, row: &[f64]) -> std::io::Result<()> {
@@ -49,7 +72,7 @@ pub fn write_raw(
     times: &[f64],
     rows: &[Vec<f64>],
 ) -> std::io::Result<()> {
-    write_header(&mut w, title, plot, vectors, times.len())?;
+    write_header(&mut w, title, plot, vectors, times.len(), RawFormat::Ascii)?;
     for (k, (t, row)) in times.iter().zip(rows).enumerate() {
         write_point(&mut w, k, *t, row)?;
     }
@@ -69,6 +92,7 @@ pub struct RawFileWriter {
     vectors: Vec<OutputVector>,
     points: usize,
     row: Vec<f64>,
+    format: RawFormat,
 }
 
 fn with_suffix(p: &Path, suffix: &str) -> PathBuf {
@@ -78,12 +102,23 @@ fn with_suffix(p: &Path, suffix: &str) -> PathBuf {
 }
 
 impl RawFileWriter {
-    /// Starts a raw file at `path` of the plot `plot` (e.g. `Transient Analysis`).
+    /// Starts an ASCII raw file at `path` of the plot `plot` (e.g. `Transient Analysis`).
     pub fn create(
         path: &Path,
         title: &str,
         plot: &str,
         vectors: &[OutputVector],
+    ) -> Result<Self, String> {
+        Self::create_as(path, title, plot, vectors, RawFormat::Ascii)
+    }
+
+    /// [`RawFileWriter::create`] in the given format.
+    pub fn create_as(
+        path: &Path,
+        title: &str,
+        plot: &str,
+        vectors: &[OutputVector],
+        format: RawFormat,
     ) -> Result<Self, String> {
         let values_path = with_suffix(path, ".values.tmp");
         let f = std::fs::File::create(&values_path)
@@ -97,6 +132,7 @@ impl RawFileWriter {
             vectors: vectors.to_vec(),
             points: 0,
             row: Vec::with_capacity(vectors.len()),
+            format,
         })
     }
 
@@ -104,8 +140,11 @@ impl RawFileWriter {
     pub fn push(&mut self, t: f64, x: &[f64]) -> Result<(), String> {
         self.row.clear();
         self.row.extend(self.vectors.iter().map(|v| v.value(x)));
-        write_point(&mut self.values, self.points, t, &self.row)
-            .map_err(|e| format!("cannot write {}: {e}", self.values_path.display()))?;
+        match self.format {
+            RawFormat::Ascii => write_point(&mut self.values, self.points, t, &self.row),
+            RawFormat::Binary => write_binary_point(&mut self.values, t, &self.row),
+        }
+        .map_err(|e| format!("cannot write {}: {e}", self.values_path.display()))?;
         self.points += 1;
         Ok(())
     }
@@ -125,8 +164,15 @@ impl RawFileWriter {
         {
             let f = std::fs::File::create(&tmp).map_err(|e| werr(&tmp, e))?;
             let mut w = std::io::BufWriter::new(f);
-            write_header(&mut w, &self.title, &self.plot, &self.vectors, self.points)
-                .map_err(|e| werr(&tmp, e))?;
+            write_header(
+                &mut w,
+                &self.title,
+                &self.plot,
+                &self.vectors,
+                self.points,
+                self.format,
+            )
+            .map_err(|e| werr(&tmp, e))?;
             let mut values =
                 std::fs::File::open(&self.values_path).map_err(|e| werr(&self.values_path, e))?;
             std::io::copy(&mut values, &mut w).map_err(|e| werr(&tmp, e))?;
@@ -134,5 +180,55 @@ impl RawFileWriter {
         }
         std::fs::remove_file(&self.values_path).ok();
         super::replace_file(&tmp, &self.path).map_err(|e| werr(&self.path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binary_values_read_back_exactly_after_the_text_header() {
+        let dir = std::env::temp_dir().join(format!("resona-raw-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("b.raw");
+        let vectors = [("v(a)", 1, 0), ("v(a,b)", 1, 2)].map(|(n, p, m)| OutputVector {
+            name: n.into(),
+            plus: p,
+            minus: m,
+            kind: UnknownKind::Voltage,
+        });
+        let mut w = RawFileWriter::create_as(
+            &path,
+            "t",
+            "Transient Analysis",
+            &vectors,
+            RawFormat::Binary,
+        )
+        .unwrap();
+        let xs = [[0.0, 1.0 / 3.0, -2.5], [0.0, 1e-300, 7.0]];
+        w.push(0.0, &xs[0]).unwrap();
+        w.push(1e-6, &xs[1]).unwrap();
+        w.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let marker = b"Binary:\n";
+        let at = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .expect("a Binary: section");
+        let header = std::str::from_utf8(&bytes[..at]).unwrap();
+        assert!(header.contains("No. Variables: 3\n"), "{header}");
+        assert!(header.contains("No. Points: 2\n"), "{header}");
+        let values: Vec<f64> = bytes[at + marker.len()..]
+            .chunks(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        // Time, v(a), v(a,b) per point; 8 bytes each, nothing after.
+        let want: [f64; 6] = [0.0, 1.0 / 3.0, 1.0 / 3.0 + 2.5, 1e-6, 1e-300, 1e-300 - 7.0];
+        assert_eq!(values.len(), want.len());
+        for (g, w) in values.iter().zip(want) {
+            assert_eq!(g.to_bits(), w.to_bits());
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
