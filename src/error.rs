@@ -37,4 +37,12 @@ pub enum SimError {
     /// Analysis settings that cannot be run.
     #[error("{0}")]
     Analysis(String),
+    /// The computation was stopped by its [`crate::analysis::Cancel`]: the
+    /// flag was set from outside ("cancelled") or its deadline passed (the
+    /// deadline's own text, e.g. a timeout).
+    #[error("{reason}")]
+    Interrupted {
+        /// Why it stopped.
+        reason: String,
+    },
 }

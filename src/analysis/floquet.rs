@@ -280,6 +280,7 @@ pub(super) fn linearised_multipliers(
     let mut h = DMatrix::<f64>::zeros(max_steps + 1, max_steps);
     let mut last_rho: Option<f64> = None;
     for j in 0..max_steps {
+        sys.check_cancel()?;
         let mut w = vp.apply(sys, &basis[j])?;
         let proj = orthogonalise(&mut w, &basis);
         for (i, c) in proj.iter().enumerate() {

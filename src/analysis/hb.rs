@@ -644,6 +644,7 @@ fn newton(
     let mut linear = 0;
     let mut update = f64::INFINITY;
     for it in 1..=o.max_newton {
+        sys.check_cancel()?;
         ws.factor_preconditioner(omega)?;
         let rnorm = ws.scaled_norm(&r);
         // Inexact Newton (Eisenstat–Walker): solve loosely while the

@@ -1,6 +1,7 @@
 //! Analyses: DC operating point, transient and periodic steady state, over a
 //! shared [`System`].
 
+mod cancel;
 mod floquet;
 mod hb;
 mod krylov;
@@ -10,6 +11,7 @@ mod pss;
 mod system;
 mod tran;
 
+pub use cancel::{CANCELLED, Cancel, TimeLimit};
 pub use hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
 pub use op::{OperatingPoint, operating_point};
 pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};

@@ -68,6 +68,9 @@ pub fn operating_point(
         Ok(_) => return finish(sys, x, "newton"),
         Err(f) => f,
     };
+    if first == super::NewtonFailure::Interrupted {
+        return Err(sys.interruption());
+    }
     if !sys.is_nonlinear() {
         // A linear circuit's single solve is exact: stepping cannot help.
         return Err(match first {
@@ -146,6 +149,8 @@ pub fn operating_point(
     if ok && lambda >= 1.0 {
         return finish(sys, x, "source stepping");
     }
+    // Stepping stops at once when the system was interrupted.
+    sys.check_cancel()?;
     Err(SimError::OperatingPoint(format!(
         "{} (gmin stepping and source stepping also failed)",
         sys.describe_failure(&first)

@@ -816,6 +816,7 @@ fn solve_on_grid(
     let mut res = residual(&last.state_end, &s0);
     let mut n = 1;
     while res > o.tol && n < o.max_periods {
+        sys.check_cancel()?;
         x0 = last.x_end.clone();
         s0 = last.state_end.clone();
         last = period(sys, &x0, &s0)?;

@@ -3,7 +3,7 @@
 //! Newton–Raphson iteration shared by every analysis.
 
 use super::options::{MODIFIED_NEWTON_CONTRACTION, MODIFIED_NEWTON_RESIDUAL};
-use super::{SimOptions, SolverKind};
+use super::{Cancel, SimOptions, SolverKind};
 use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext, MAX_ORDER};
 use crate::error::SimError;
@@ -14,6 +14,10 @@ use crate::mna::{
 
 /// Conductance (S) that holds a `.ic` node during the operating point.
 const FORCE_CONDUCTANCE: f64 = 1e10;
+
+/// Newton iterations between two readings of the clock for a
+/// [`Cancel`] deadline (its flag is read at every iteration).
+const CLOCK_POLL_INTERVAL: u32 = 8;
 
 /// The parameters of one Newton–Raphson solve.
 #[derive(Clone, Copy, Debug)]
@@ -61,6 +65,8 @@ pub enum NewtonFailure {
         /// The element whose load was not finite, if one was.
         device: Option<String>,
     },
+    /// The system's [`Cancel`] fired ([`System::interruption`] says why).
+    Interrupted,
 }
 
 /// Counters of work done, for the run summary.
@@ -111,6 +117,12 @@ pub struct System {
     /// Whether devices limit their junction voltages (off only inside
     /// [`System::evaluate_split`]).
     junction_limiting: bool,
+    /// The cancellation request the analyses check.
+    cancel: Cancel,
+    /// Newton iterations until the clock is read again for `cancel`.
+    clock_countdown: u32,
+    /// The error once `cancel` has fired (then every check fails at once).
+    interrupted: Option<SimError>,
     /// Options in force.
     pub options: SimOptions,
     /// Work counters.
@@ -155,6 +167,9 @@ impl System {
             nonlinear_devices,
             forced: Vec::new(),
             junction_limiting: true,
+            cancel: Cancel::new(),
+            clock_countdown: 0,
+            interrupted: None,
             options,
             stats: Stats::default(),
         })
@@ -168,6 +183,59 @@ impl System {
     /// call it at their start.
     pub fn forget_pivots(&mut self) {
         self.solver.forget_pivots();
+    }
+
+    /// Attaches a cancellation request: from its next check on, every
+    /// analysis on this system stops with [`SimError::Interrupted`] once the
+    /// request's flag is set or its deadline passes. Replaces the previous
+    /// request (and forgets that it fired).
+    pub fn set_cancel(&mut self, cancel: Cancel) {
+        self.cancel = cancel;
+        self.clock_countdown = 0;
+        self.interrupted = None;
+    }
+
+    /// The attached cancellation request.
+    pub fn cancel(&self) -> &Cancel {
+        &self.cancel
+    }
+
+    /// [`SimError::Interrupted`] once the attached request has fired (reads
+    /// the clock if it has a deadline); long loops call it once per pass.
+    pub fn check_cancel(&mut self) -> Result<(), SimError> {
+        if let Some(e) = &self.interrupted {
+            return Err(e.clone());
+        }
+        self.cancel.check().inspect_err(|e| {
+            self.interrupted = Some(e.clone());
+        })
+    }
+
+    /// Why the last [`NewtonFailure::Interrupted`] happened, as the error the
+    /// analysis returns.
+    pub fn interruption(&self) -> SimError {
+        self.interrupted
+            .clone()
+            .unwrap_or_else(|| SimError::Interrupted {
+                reason: super::CANCELLED.to_string(),
+            })
+    }
+
+    /// The per-iteration check of [`System::newton`]: the flag every time,
+    /// the clock every [`CLOCK_POLL_INTERVAL`] calls. True: stop.
+    fn poll_cancel(&mut self) -> bool {
+        if self.interrupted.is_some() {
+            return true;
+        }
+        if self.cancel.deadline().is_none() && !self.cancel.is_cancelled() {
+            return false;
+        }
+        if self.clock_countdown == 0 || self.cancel.is_cancelled() {
+            self.clock_countdown = CLOCK_POLL_INTERVAL;
+            return self.check_cancel().is_err();
+        }
+        self.clock_countdown -= 1;
+        false
     }
 
     /// Holds node voltages during DC solutions (`.ic` without UIC); an empty
@@ -347,7 +415,8 @@ impl System {
 
     /// Newton–Raphson from the initial guess in `x` (length n + 1, `x[0] = 0`).
     /// On success `x` holds the solution and the present state vector holds
-    /// the devices' states at it; returns the iterations used.
+    /// the devices' states at it; returns the iterations used. Stops with
+    /// [`NewtonFailure::Interrupted`] once the attached [`Cancel`] fires.
     pub fn newton(&mut self, x: &mut [f64], p: &NewtonParams) -> Result<usize, NewtonFailure> {
         let n = self.size();
         let opts = &self.options;
@@ -364,6 +433,9 @@ impl System {
         for iter in 0..2 * budget {
             if full_iters == budget && !(have_factor && modified_iters < budget) {
                 break;
+            }
+            if self.poll_cancel() {
+                return Err(NewtonFailure::Interrupted);
             }
             let params = NewtonParams {
                 init_junctions: first,
@@ -619,6 +691,7 @@ impl System {
                 )
             }
             NewtonFailure::Singular { unknown: None } => "singular matrix".to_string(),
+            NewtonFailure::Interrupted => self.interruption().to_string(),
             NewtonFailure::NonFinite { unknown, device } => {
                 let what = match device {
                     Some(d) => format!("element {d} produced NaN or infinity"),

@@ -389,6 +389,9 @@ pub fn transient_from(
             modified: sys.options.modified_newton,
         };
         if let Err(f) = sys.newton(&mut x, &params) {
+            if f == super::NewtonFailure::Interrupted {
+                return Err(sys.interruption());
+            }
             sys.stats.rejected_steps += 1;
             if matches!(f, super::NewtonFailure::NonFinite { .. }) && h <= hmin * 8.0 {
                 return Err(SimError::NonFinite {
