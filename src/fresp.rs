@@ -9,7 +9,7 @@
 //! at phase 0 there). Frequencies are ω in rad/s (and f = ω/2π in Hz).
 
 use crate::analysis::{
-    HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, periodic_steady_state_from,
+    HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, TimeLimit, periodic_steady_state_from,
 };
 use crate::error::SimError;
 use crate::fourier::fourier_coefficients;
@@ -51,11 +51,30 @@ pub struct ResponsePoint {
     pub stable: bool,
     /// Largest |Floquet multiplier| (NaN if not computed).
     pub max_multiplier: f64,
-    /// Drive periods integrated for this point.
+    /// Drive periods integrated for this point (0 for a failed point).
     pub periods: usize,
+    /// Why the point failed (it ran past [`SegmentRun::point_limit`]); its
+    /// amplitudes, phases and multiplier are then NaN and it is neither
+    /// periodic nor stable.
+    pub error: Option<String>,
 }
 
 impl ResponsePoint {
+    /// A point that has no result, for the reason `error`.
+    pub fn failed(sweep: Direction, omega: f64, probes: usize, error: String) -> ResponsePoint {
+        ResponsePoint {
+            sweep,
+            omega,
+            amplitudes: vec![f64::NAN; probes],
+            phases: vec![f64::NAN; probes],
+            periodic: false,
+            stable: false,
+            max_multiplier: f64::NAN,
+            periods: 0,
+            error: Some(error),
+        }
+    }
+
     /// Drive frequency in Hz.
     pub fn freq_hz(&self) -> f64 {
         self.omega / (2.0 * std::f64::consts::PI)
@@ -118,6 +137,7 @@ pub fn sweep_direction(
         compute: 0..o.omegas.len(),
         deliver_from: 0,
         guess: None,
+        point_limit: None,
     };
     sweep_segment(sys, probes, o, &run, &mut |_, p, _| {
         on_point(p)?;
@@ -140,6 +160,12 @@ pub struct OrbitStart {
     pub spectrum: Option<Spectrum>,
 }
 
+/// Receives each delivered point of [`sweep_segment`]: its sweep-order
+/// index, the point, and the start of the next point (`None`: the operating
+/// point).
+pub type SegmentSink<'a> =
+    dyn FnMut(usize, &ResponsePoint, Option<&OrbitStart>) -> Result<(), SimError> + 'a;
+
 /// One continuation run of [`sweep_segment`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct SegmentRun {
@@ -153,6 +179,10 @@ pub struct SegmentRun {
     pub deliver_from: usize,
     /// Guess of the first computed point; `None` starts from the operating point.
     pub guess: Option<OrbitStart>,
+    /// Time each point may take (`None`: no limit). A point that runs past
+    /// it is delivered as [failed](ResponsePoint::failed) and the next point
+    /// starts from the last point that succeeded (or as the first one would).
+    pub point_limit: Option<TimeLimit>,
 }
 
 /// The grid of `omegas` (increasing) in the sweep order of `direction`.
@@ -168,15 +198,17 @@ pub fn sweep_order(omegas: &[f64], direction: Direction) -> Vec<f64> {
 /// indices), each point starting from the previous one's orbit and the first
 /// from `run.guess` (or the operating point). `on_point(index, point, start)`
 /// is called for every delivered point, where `start` is the guess the next
-/// point will use. Nothing but the guess carries over from one point to the
-/// next, so a run restarted at index `k` with the start delivered for `k − 1`
-/// reproduces the remaining points exactly.
+/// point will use (`None`: the operating point). Nothing but the guess
+/// carries over from one point to the next, so a run restarted at index `k`
+/// with the start delivered for `k − 1` reproduces the remaining points
+/// exactly. The system's [`Cancel`](crate::analysis::Cancel) stops the whole
+/// run; a point that exceeds `run.point_limit` fails alone.
 pub fn sweep_segment(
     sys: &mut System,
     probes: &[OutputVector],
     o: &SweepOptions,
     run: &SegmentRun,
-    on_point: &mut dyn FnMut(usize, &ResponsePoint, &OrbitStart) -> Result<(), SimError>,
+    on_point: &mut SegmentSink,
 ) -> Result<(), SimError> {
     let order = sweep_order(&o.omegas, run.direction);
     if run.compute.end > order.len() {
@@ -188,6 +220,7 @@ pub fn sweep_segment(
         )));
     }
     let mut guess = run.guess.clone();
+    let outer = sys.cancel().clone();
     for k in run.compute.clone() {
         let omega = order[k];
         if !(omega > 0.0 && omega.is_finite()) {
@@ -206,15 +239,43 @@ pub fn sweep_segment(
         po.error_controlled_grid = o.error_controlled_steps;
         po.tol = o.tol;
         po.harmonic_balance = o.harmonic_balance.clone();
-        let orbit = periodic_steady_state_from(
+        if let Some(limit) = &run.point_limit {
+            sys.set_cancel(outer.limited(limit));
+        }
+        let solved = periodic_steady_state_from(
             sys,
             &po,
             guess
                 .as_ref()
                 .map(|g| (g.x0.as_slice(), g.state0.as_slice())),
             guess.as_ref().and_then(|g| g.spectrum.as_ref()),
-        )
-        .map_err(|e| SimError::Analysis(format!("at ω = {omega:.6e} rad/s: {e}")))?;
+        );
+        if run.point_limit.is_some() {
+            sys.set_cancel(outer.clone());
+        }
+        let at = |reason: &str| format!("{reason} at ω = {omega:.6e} rad/s");
+        let orbit = match solved {
+            Ok(orbit) => orbit,
+            // This point's own limit passed (not the run's request): it
+            // fails alone, and the guess stays the last good one.
+            Err(SimError::Interrupted { reason })
+                if run.point_limit.is_some() && outer.check().is_ok() =>
+            {
+                if k >= run.deliver_from {
+                    let p = ResponsePoint::failed(run.direction, omega, probes.len(), at(&reason));
+                    on_point(k, &p, guess.as_ref())?;
+                }
+                continue;
+            }
+            Err(SimError::Interrupted { reason }) => {
+                return Err(SimError::Interrupted {
+                    reason: at(&reason),
+                });
+            }
+            Err(e) => {
+                return Err(SimError::Analysis(format!("at ω = {omega:.6e} rad/s: {e}")));
+            }
+        };
         let (amplitudes, phases) = measure(&orbit, probes, omega)?;
         let p = ResponsePoint {
             sweep: run.direction,
@@ -225,6 +286,7 @@ pub fn sweep_segment(
             stable: orbit.stable,
             max_multiplier: orbit.max_multiplier,
             periods: orbit.periods,
+            error: None,
         };
         let next = OrbitStart {
             x0: orbit.x0,
@@ -232,7 +294,7 @@ pub fn sweep_segment(
             spectrum: orbit.spectrum,
         };
         if k >= run.deliver_from {
-            on_point(k, &p, &next)?;
+            on_point(k, &p, Some(&next))?;
         }
         guess = Some(next);
     }

@@ -70,6 +70,8 @@ pub struct CompareArgs {
     /// Print nothing but errors (no progress bar, no summary).
     #[arg(short, long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub jobs: super::Jobs,
 }
 
 fn num(v: f64) -> String {
@@ -125,7 +127,11 @@ fn list(ex: &[Extremum], k: ExtremumKind) -> String {
 /// Runs the comparison, writes the CSV (and plot) and the summary on stderr.
 pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
     if a.probe.len() != a.n {
-        return Err(format!("--probe lists {} vectors for --n {}", a.probe.len(), a.n).into());
+        return Err(super::usage(format!(
+            "--probe lists {} vectors for --n {}",
+            a.probe.len(),
+            a.n
+        )));
     }
     let t0 = std::time::Instant::now();
     let setup = CompareSetup {

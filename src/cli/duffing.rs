@@ -122,12 +122,14 @@ pub struct DuffingArgs {
     /// Print the model and the grid before the sweep.
     #[arg(short, long)]
     pub verbose: bool,
+    #[command(flatten)]
+    pub jobs: super::Jobs,
 }
 
 /// Run the sweep, write the CSV and print the summary on stderr.
 pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
     if args.n == 0 {
-        return Err("--n must be at least 1".into());
+        return Err(super::usage("--n must be at least 1"));
     }
     let model = DuffingChain {
         n: args.n,
@@ -164,7 +166,7 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     if let Some(p) = &args.plot {
-        resona::plot::Format::from_path(p)?;
+        resona::plot::Format::from_path(p).map_err(|e| super::usage(format!("--plot: {e}")))?;
     }
     let t0 = std::time::Instant::now();
     let total = match dir {

@@ -1,6 +1,7 @@
 //! `resona fresp`: the nonlinear frequency response of a netlist.
 
 use super::run::include_dirs;
+use super::{Jobs, UnitTimeout, usage};
 use rayon::prelude::*;
 use resona::analysis::{HbSettings, System};
 use resona::error::SimError;
@@ -118,6 +119,14 @@ pub struct FrespArgs {
     /// integrated, largest Floquet multiplier) instead of the progress bar.
     #[arg(short, long)]
     pub verbose: bool,
+    /// Time limit of each frequency point, seconds, or `none`: a point still
+    /// running after it fails alone (its row kept, the `error` column saying
+    /// timeout) and the sweep goes on from the last point that succeeded.
+    #[arg(long, value_name = "SECONDS", default_value = super::DEFAULT_UNIT_TIMEOUT,
+          value_parser = super::parse_unit_timeout)]
+    pub unit_timeout: UnitTimeout,
+    #[command(flatten)]
+    pub jobs: Jobs,
 }
 
 fn setup(a: &FrespArgs) -> Result<(System, Vec<OutputVector>), Box<dyn std::error::Error>> {
@@ -141,13 +150,20 @@ fn setup(a: &FrespArgs) -> Result<(System, Vec<OutputVector>), Box<dyn std::erro
     Ok((System::new(el.circuit, el.options)?, probes))
 }
 
-/// CSV header: `sweep,omega,freq_hz,A(<probe>)…,phase(<probe>)…,stable,periodic,floquet_max,periods`.
+/// CSV header: `sweep,omega,freq_hz,A(<probe>)…,phase(<probe>)…,stable,periodic,floquet_max,periods,error`.
 fn header(probes: &[OutputVector]) -> Vec<String> {
     let mut h: Vec<String> = vec!["sweep".into(), "omega".into(), "freq_hz".into()];
     h.extend(probes.iter().map(|p| format!("A({})", p.name)));
     h.extend(probes.iter().map(|p| format!("phase({})", p.name)));
-    h.extend(["stable", "periodic", "floquet_max", "periods"].map(String::from));
+    h.extend(["stable", "periodic", "floquet_max", "periods", "error"].map(String::from));
     h
+}
+
+/// The `error` field of a failed point: one line, without the commas and
+/// tabs that the journal's record format reserves.
+fn error_field(e: &str) -> String {
+    let line = e.replace(',', ";").replace(['\t', '\n', '\r'], " ");
+    line.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 fn row(p: &ResponsePoint) -> Vec<String> {
@@ -162,6 +178,7 @@ fn row(p: &ResponsePoint) -> Vec<String> {
     r.push(p.periodic.to_string());
     r.push(format_number(p.max_multiplier));
     r.push(p.periods.to_string());
+    r.push(p.error.as_deref().map(error_field).unwrap_or_default());
     r
 }
 
@@ -184,12 +201,14 @@ struct Finished {
 pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
     if let Some(p) = &a.plot {
-        resona::plot::Format::from_path(p)?;
+        resona::plot::Format::from_path(p).map_err(|e| usage(format!("--plot: {e}")))?;
     }
     if a.resume && a.output.is_none() {
-        return Err("--resume needs -o FILE (the journal FILE.partial is next to it)".into());
+        return Err(usage(
+            "--resume needs -o FILE (the journal FILE.partial is next to it)",
+        ));
     }
-    let mut omegas = parse_range(&a.omega)?;
+    let mut omegas = parse_range(&a.omega).map_err(|e| usage(format!("--omega: {e}")))?;
     if a.hz {
         omegas
             .iter_mut()
@@ -209,25 +228,23 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         }),
     };
     if a.hb && (a.harmonics == 0 || a.max_harmonics < a.harmonics) {
-        return Err(format!(
+        return Err(usage(format!(
             "--harmonics must be at least 1 and at most --max-harmonics (got {} and {})",
             a.harmonics, a.max_harmonics
-        )
-        .into());
+        )));
     }
     if a.hb && a.stability_steps != 0 && a.stability_steps < 10 {
-        return Err(format!(
+        return Err(usage(format!(
             "--stability-steps must be 0 or at least 10 (got {})",
             a.stability_steps
-        )
-        .into());
+        )));
     }
     let dirs: Vec<Direction> = match a.direction {
         Directions::Up => vec![Direction::Up],
         Directions::Down => vec![Direction::Down],
         Directions::Both => vec![Direction::Up, Direction::Down],
     };
-    let units = sweep_units(o.omegas.len(), &dirs, a.segments, a.overlap)?;
+    let units = sweep_units(o.omegas.len(), &dirs, a.segments, a.overlap).map_err(usage)?;
     let mine: Vec<SweepUnit> = units
         .into_iter()
         .filter(|u| a.shard.owns(u.number))
@@ -236,7 +253,7 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
     // Each unit in flight keeps one period of every unknown (steps + 1
     // samples); refuse a grid of steps that cannot fit.
     let limit = match &a.max_memory {
-        Some(m) => super::run::parse_bytes(m)?,
+        Some(m) => super::run::parse_bytes(m).map_err(usage)?,
         None => sys.options.max_memory,
     };
     let in_flight = rayon::current_num_threads().min(mine.len()).max(1);
@@ -253,12 +270,19 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         .into());
     }
     drop(sys);
-    let netlist_bytes = std::fs::read(&a.netlist)
-        .map_err(|e| format!("cannot read {}: {e}", a.netlist.display()))?;
+    // The journal belongs to the content of every file read and to this
+    // version of resona.
+    let deck = resona::netlist::parse_file(
+        &a.netlist,
+        &resona::netlist::ParseOptions {
+            include_dirs: include_dirs(&a.include),
+        },
+    )?;
     let identity = journal::RunIdentity {
-        netlist_hash: journal::hash_hex(&netlist_bytes),
+        netlist_hash: deck.input_hash(),
         options: run_options(a, &o, &probes),
     };
+    drop(deck);
     // Finished points are appended to a journal as they come (durable), and
     // the final CSV is written in the documented order at the end.
     let mut resumed: Vec<journal::Entry> = Vec::new();
@@ -320,13 +344,15 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                 direction: u.direction,
                 compute: last.index + 1..u.points.end,
                 deliver_from: last.index + 1,
-                guess: Some(last.start.clone()),
+                guess: last.start.clone(),
+                point_limit: a.unit_timeout.limit("point"),
             },
             None => SegmentRun {
                 direction: u.direction,
                 compute: u.warmup_from..u.points.end,
                 deliver_from: u.points.start,
                 guess: None,
+                point_limit: a.unit_timeout.limit("point"),
             },
         };
         plans.push((u.clone(), run));
@@ -368,12 +394,18 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                         unit: u.number,
                         index,
                         row: r.clone(),
-                        start: next.clone(),
+                        start: next.cloned(),
                     })
                     .map_err(SimError::Analysis)?;
             }
             progress.inc(1);
-            if a.verbose {
+            if let (true, Some(e)) = (a.verbose, &p.error) {
+                eprintln!(
+                    "  {} ω = {:.6e} rad/s: failed: {e}",
+                    u.direction.as_str(),
+                    p.omega
+                );
+            } else if a.verbose {
                 let amps: Vec<String> = p.amplitudes.iter().map(|v| format!("{v:.5e}")).collect();
                 eprintln!(
                     "  {} ω = {:.6e} rad/s: A = [{}], {} periods, |μ|max = {:.4}, {}",
@@ -418,6 +450,15 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
         c.flush()?;
         Ok(())
     };
+    let failed: Vec<String> = done
+        .iter()
+        .filter_map(|f| {
+            let p = &f.point;
+            p.error
+                .as_ref()
+                .map(|e| format!("  {} sweep: {e}", p.sweep.as_str()))
+        })
+        .collect();
     match &a.output {
         Some(p) if errors.is_empty() => {
             let mut tmp = p.as_os_str().to_owned();
@@ -458,6 +499,14 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
             None => String::new(),
         };
         return Err(format!("{}{kept}", errors.join("\n")).into());
+    }
+    if !failed.is_empty() {
+        return Err(format!(
+            "fresp: {} point(s) failed (their rows hold the error):\n{}",
+            failed.len(),
+            failed.join("\n")
+        )
+        .into());
     }
     Ok(())
 }
@@ -505,10 +554,10 @@ fn run_options(a: &FrespArgs, o: &SweepOptions, probes: &[OutputVector]) -> Stri
 
 /// Reads a CSV row written by [`row`] back into a point.
 fn parse_row(r: &[String], sweep: Direction, n: usize) -> Result<ResponsePoint, String> {
-    if r.len() != 3 + 2 * n + 4 {
+    if r.len() != 3 + 2 * n + 5 {
         return Err(format!(
             "expected {} fields, found {}",
-            3 + 2 * n + 4,
+            3 + 2 * n + 5,
             r.len()
         ));
     }
@@ -544,6 +593,7 @@ fn parse_row(r: &[String], sweep: Direction, n: usize) -> Result<ResponsePoint, 
         periods: r[6 + 2 * n]
             .parse()
             .map_err(|_| format!("'{}' is not a period count", r[6 + 2 * n]))?,
+        error: Some(r[7 + 2 * n].clone()).filter(|e| !e.is_empty()),
     })
 }
 
@@ -561,7 +611,14 @@ fn summarize(points: &[ResponsePoint], probes: &[OutputVector]) {
             continue;
         }
         pts.sort_by(|a, b| a.omega.total_cmp(&b.omega));
-        let not_periodic = pts.iter().filter(|p| !p.periodic).count();
+        let failed = pts.iter().filter(|p| p.error.is_some()).count();
+        if failed > 0 {
+            eprintln!("  {} sweep: {failed} point(s) failed", d.as_str());
+        }
+        let not_periodic = pts
+            .iter()
+            .filter(|p| !p.periodic && p.error.is_none())
+            .count();
         if not_periodic > 0 {
             eprintln!(
                 "  {} sweep: {not_periodic} point(s) not periodic (quasi-periodic or chaotic)",

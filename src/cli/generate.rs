@@ -88,7 +88,7 @@ pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
                 (MethodArg::Gear, k) => Some(k.map_or(2, usize::from)),
                 (MethodArg::Trap, None) => None,
                 (MethodArg::Trap, Some(_)) => {
-                    return Err("--maxord applies to --method gear".into());
+                    return Err(super::usage("--maxord applies to --method gear"));
                 }
             };
             let spec = ChainSpec {
@@ -109,7 +109,7 @@ pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
                 gear_order,
                 ..ChainSpec::default()
             };
-            let text = chain_netlist(&spec)?;
+            let text = chain_netlist(&spec).map_err(super::usage)?;
             match &a.output {
                 Some(p) => std::fs::write(p, text)
                     .map_err(|e| format!("cannot write {}: {e}", p.display()))?,

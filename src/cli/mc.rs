@@ -1,7 +1,9 @@
 //! `resona mc`: Monte Carlo and worst-case tolerance analysis of a netlist.
 
 use super::run::include_dirs;
+use super::{Jobs, UnitTimeout, usage};
 use rayon::prelude::*;
+use resona::analysis::Cancel;
 use resona::elaborate::ElaborateOptions;
 use resona::elaborate::tolerance::{Draws, KindTolerance, PassiveKind};
 use resona::expr::tolerance::Spread;
@@ -70,6 +72,14 @@ pub struct McArgs {
     /// Print nothing but errors and assertion reports on standard error.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Time limit of each unit (sample or corner), seconds, or `none`: a unit
+    /// still running after it fails (its row kept, the `error` column saying
+    /// timeout) and the others go on.
+    #[arg(long, value_name = "SECONDS", default_value = super::DEFAULT_UNIT_TIMEOUT,
+          value_parser = super::parse_unit_timeout)]
+    pub unit_timeout: UnitTimeout,
+    #[command(flatten)]
+    pub jobs: Jobs,
     /// The analysis each unit runs.
     #[command(subcommand)]
     pub analysis: McAnalysis,
@@ -276,19 +286,22 @@ fn read_journal(path: &Path) -> Result<Vec<Vec<String>>, Box<dyn std::error::Err
 pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
     if let Some(p) = &a.plot {
-        resona::plot::Format::from_path(p)?;
+        resona::plot::Format::from_path(p).map_err(|e| usage(format!("--plot: {e}")))?;
     }
     let (texts, analysis) = match &a.analysis {
         McAnalysis::Run(r) => (&r.measures, Analysis::Transient),
         McAnalysis::Fresp(f) => {
-            let mut omegas = parse_range(&f.omega)?;
+            let mut omegas = parse_range(&f.omega).map_err(|e| usage(format!("--omega: {e}")))?;
             if f.hz {
                 omegas
                     .iter_mut()
                     .for_each(|w| *w *= 2.0 * std::f64::consts::PI);
             }
             if f.steps < 8 {
-                return Err(format!("--steps must be at least 8, got {}", f.steps).into());
+                return Err(usage(format!(
+                    "--steps must be at least 8, got {}",
+                    f.steps
+                )));
             }
             (
                 &f.measures,
@@ -309,25 +322,26 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
     let measures = texts
         .iter()
         .map(|t| parse_measure(t))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format!("--measure: {e}")))?;
     let asserts = a
         .asserts
         .iter()
         .map(|t| Assertion::parse(t))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format!("--assert: {e}")))?;
     for s in &asserts {
         if !measures.iter().any(|m| m.name == s.name) {
             let names: Vec<&str> = measures.iter().map(|m| m.name.as_str()).collect();
-            return Err(format!(
+            return Err(usage(format!(
                 "--assert names '{}', which is not a measure (measures: {})",
                 s.name,
                 names.join(", ")
-            )
-            .into());
+            )));
         }
     }
     let overrides = match &a.tol {
-        Some(t) => parse_tol(t)?,
+        Some(t) => parse_tol(t).map_err(usage)?,
         None => Vec::new(),
     };
     let deck = parse_file(
@@ -337,6 +351,7 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
         },
     )
     .map_err(resona::load::with_source_line)?;
+    let inputs = deck.input_hash();
     let campaign = Campaign::new(
         deck,
         ElaborateOptions::default(),
@@ -358,7 +373,7 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
     let total = match (&plan, a.runs) {
         (Some(p), _) => p.units(),
         (None, Some(n)) if n > 0 => n,
-        _ => return Err("--runs must be at least 1".into()),
+        _ => return Err(usage("--runs must be at least 1")),
     };
     if let Some(p) = &plan
         && matches!(p, Plan::Exhaustive { .. })
@@ -369,7 +384,10 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
     let shard = a.shard.unwrap_or(Shard::WHOLE);
     let units: Vec<usize> = match a.sample {
         Some(k) if k >= total => {
-            return Err(format!("--sample {k}: the campaign has samples 0..{}", total - 1).into());
+            return Err(usage(format!(
+                "--sample {k}: the campaign has samples 0..{}",
+                total - 1
+            )));
         }
         Some(k) => vec![k],
         None => shard.units(total).collect(),
@@ -384,6 +402,8 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
     let fingerprint = vec![
         "# resona mc".to_string(),
         format!("netlist={}", a.netlist.display()),
+        format!("inputs={inputs}"),
+        format!("resona={}", env!("CARGO_PKG_VERSION")),
         format!("seed={}", a.seed),
         format!("units={total}"),
         format!("worst_case={}", a.worst_case),
@@ -415,8 +435,9 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
                 let lines = read_journal(&jp)?;
                 if lines.len() < 2 || lines[0] != fingerprint || lines[1] != header {
                     return Err(format!(
-                        "{} belongs to a different campaign (netlist, seed, runs, tolerances, analysis or measures differ); delete it or rerun with the same options",
-                        jp.display()
+                        "{} belongs to a different campaign ({}); delete it or rerun with the same options and files",
+                        jp.display(),
+                        campaign_difference(&lines, &fingerprint, &header)
                     )
                     .into());
                 }
@@ -486,6 +507,12 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
         seed: a.seed,
         sample: u as u64,
     };
+    // Each unit's own deadline starts when the unit does.
+    let limit = a.unit_timeout.limit("unit");
+    let unit_cancel = || match &limit {
+        Some(l) => Cancel::new().limited(l),
+        None => Cancel::new(),
+    };
     // The sensitivity runs of a guided worst case are needed by every later corner.
     let mut first: Vec<Outcome> = Vec::new();
     if let Some(p) = &plan
@@ -498,7 +525,8 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
                 if let Some(o) = done.get(&u) {
                     return (u, o.clone());
                 }
-                let o = campaign.evaluate(&Draws::Fixed(p.variates(u, &keys, &[])));
+                let o = campaign
+                    .evaluate_with(&Draws::Fixed(p.variates(u, &keys, &[])), &unit_cancel());
                 if units.contains(&u) {
                     record(u, &o);
                 }
@@ -524,7 +552,7 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
                 Some(p) => Draws::Fixed(p.variates(u, &keys, &first)),
                 None => draws_mc(u),
             };
-            let o = campaign.evaluate(&draws);
+            let o = campaign.evaluate_with(&draws, &unit_cancel());
             record(u, &o);
             (u, o)
         })
@@ -659,6 +687,38 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
         std::process::exit(ASSERT_EXIT_CODE);
     }
     Ok(())
+}
+
+/// What differs between a journal's first lines and this campaign's
+/// fingerprint and header, in words.
+fn campaign_difference(lines: &[Vec<String>], fingerprint: &[String], header: &[String]) -> String {
+    let Some(old) = lines.first() else {
+        return "the journal is empty".into();
+    };
+    let key = |f: &str| f.split_once('=').map_or(f, |(k, _)| k).to_string();
+    let mut what: Vec<String> = Vec::new();
+    for f in fingerprint {
+        let k = key(f);
+        if !old.iter().any(|o| o == f) {
+            what.push(match k.as_str() {
+                "inputs" => "the content of the netlist or of a file it includes".into(),
+                "resona" => "the version of resona".into(),
+                "units" => "the number of runs".into(),
+                "tol" => "the tolerances".into(),
+                "analysis" => "the analysis or its measures".into(),
+                other if other.starts_with('#') => "the journal's format".into(),
+                other => format!("the {other}"),
+            });
+        }
+    }
+    if what.is_empty() && lines.get(1).map(Vec::as_slice) != Some(header) {
+        what.push("the columns".into());
+    }
+    if what.is_empty() {
+        "it differs".into()
+    } else {
+        format!("changed: {}", what.join(", "))
+    }
 }
 
 fn shown(v: Option<f64>) -> String {

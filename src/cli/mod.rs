@@ -13,10 +13,23 @@ pub mod run;
 mod slurm;
 
 use clap::{Parser, Subcommand};
+use std::time::Duration;
+
+/// Exit status of a command-line error: an unknown option, a missing or
+/// malformed argument (as clap's own).
+pub const USAGE_EXIT_CODE: u8 = 2;
+
+/// The exit codes, as `resona --help` lists them.
+const EXIT_CODES: &str = "Exit codes:
+  0  success: every analysis asked for ran (fresp, mc: every point or unit finished)
+  1  an error: unreadable or malformed input, a simulation that failed, or some
+     points/units failed (fresp, mc: the output is written, their rows hold the error)
+  2  a usage error: unknown option, missing or malformed argument
+  3  an --assert bound was violated (mc, when no unit failed)";
 
 /// Resona: a SPICE-compatible circuit simulator for nonlinear analog circuits.
 #[derive(Parser, Debug)]
-#[command(name = "resona", version, about, long_about = None)]
+#[command(name = "resona", version, about, long_about = None, after_help = EXIT_CODES)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -85,19 +98,112 @@ enum Command {
     Mc(mc::McArgs),
 }
 
+/// A mistake in the command line found after parsing (a value out of range,
+/// options that do not go together): exit code [`USAGE_EXIT_CODE`].
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// A [`UsageError`] as the subcommands return errors.
+pub fn usage(msg: impl Into<String>) -> Box<dyn std::error::Error> {
+    Box::new(UsageError(msg.into()))
+}
+
+/// `--jobs N` of the subcommands that run in parallel.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct Jobs {
+    /// Worker threads (default: one per core, or RAYON_NUM_THREADS when set).
+    #[arg(short = 'j', long = "jobs", value_name = "N",
+          value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+}
+
+/// `--unit-timeout`: a time limit per unit of work, or none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitTimeout(pub Option<Duration>);
+
+/// Default of `--unit-timeout`, seconds: three times the slowest points
+/// measured (the vendor-model n = 10 chain's non-periodic points, 3000
+/// fallback periods: ≈ 300 s of CPU, up to ≈ 1200 s of wall time on a loaded
+/// machine), so that it catches a unit that hangs, not one that is slow.
+pub const DEFAULT_UNIT_TIMEOUT: &str = "3600";
+
+/// Parses `--unit-timeout`: seconds (> 0), or `none`.
+pub fn parse_unit_timeout(s: &str) -> Result<UnitTimeout, String> {
+    if s.trim().eq_ignore_ascii_case("none") {
+        return Ok(UnitTimeout(None));
+    }
+    match s.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(UnitTimeout(Duration::try_from_secs_f64(v).ok())),
+        _ => Err(format!("'{s}': expected a number of seconds > 0, or none")),
+    }
+}
+
+impl UnitTimeout {
+    /// The limit with its error text, e.g. "timeout: the point exceeded
+    /// --unit-timeout of 600 s"; `what` names the unit.
+    pub fn limit(&self, what: &str) -> Option<resona::analysis::TimeLimit> {
+        self.0.map(|limit| resona::analysis::TimeLimit {
+            limit,
+            reason: format!(
+                "timeout: the {what} exceeded --unit-timeout of {} s",
+                limit.as_secs_f64()
+            ),
+        })
+    }
+}
+
+/// An error carried out of a worker pool (`Box<dyn Error>` is not `Send`).
+enum PoolError {
+    Usage(String),
+    Other(String),
+}
+
+/// Runs `f` on a pool of `jobs.jobs` threads, or on the global pool (one
+/// thread per core, or `RAYON_NUM_THREADS`) without `--jobs`.
+fn with_jobs(
+    jobs: Jobs,
+    f: impl FnOnce() -> Result<(), Box<dyn std::error::Error>> + Send,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let Some(n) = jobs.jobs else {
+        return f();
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(usize::from(n))
+        .build()
+        .map_err(|e| format!("--jobs {n}: cannot start the worker threads: {e}"))?;
+    pool.install(|| {
+        f().map_err(|e| match e.downcast_ref::<UsageError>() {
+            Some(u) => PoolError::Usage(u.0.clone()),
+            None => PoolError::Other(e.to_string()),
+        })
+    })
+    .map_err(|e| match e {
+        PoolError::Usage(m) => usage(m),
+        PoolError::Other(m) => m.into(),
+    })
+}
+
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
         Command::Run(a) => run::run(&a),
-        Command::Fresp(a) => fresp::run(&a),
+        Command::Fresp(a) => with_jobs(a.jobs, || fresp::run(&a)),
         Command::Gen(w) => generate::run(&w),
         Command::Plot(a) => plot::run(&a),
-        Command::Duffing(a) => duffing::run(&a),
+        Command::Duffing(a) => with_jobs(a.jobs, || duffing::run(&a)),
         Command::Hb(a) => hb::run(&a),
         Command::Fourier(a) => fourier::run(&a),
-        Command::Compare(a) => compare::run(&a),
+        Command::Compare(a) => with_jobs(a.jobs, || compare::run(&a)),
         Command::Merge(a) => merge::run(&a),
         Command::Slurm(w) => slurm::run(&w),
-        Command::Mc(a) => mc::run(&a),
+        Command::Mc(a) => with_jobs(a.jobs, || mc::run(&a)),
     }
 }

@@ -4,11 +4,30 @@ use resona::analysis::{System, TransientOptions, format_bytes, operating_point, 
 use resona::elaborate::AnalysisRequest;
 use resona::error::SimError;
 use resona::load::load_netlist;
-use resona::output::{CsvSink, OutputVector, RawFileWriter, resolve_vectors};
+use resona::output::{CsvSink, OutputVector, RawFileWriter, RawFormat, resolve_vectors};
 use resona::progress::Progress;
+use std::cell::Cell;
 use std::io::Write;
 use std::path::PathBuf;
+use std::rc::Rc;
 use std::time::Instant;
+
+/// Size of a CSV above which `run` warns, bytes (100 MiB).
+pub const CSV_WARN_BYTES: f64 = 100.0 * 1024.0 * 1024.0;
+
+/// Bytes per CSV field assumed by the size estimate: a shortest round-trip
+/// `{:e}` number and its separator (21.7 B on average in the 100 002 rows of
+/// `netlists/duffing_pair.cir`'s CSV; 23 at most, as in -1.2345678901234567e-10,).
+pub const CSV_FIELD_BYTES: f64 = 22.0;
+
+/// Encoding of the `-r` raw file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RawFormatArg {
+    /// Text, 15 decimals per value (≈ 23 B per value).
+    Ascii,
+    /// 8-byte little-endian doubles, as ngspice writes by default.
+    Binary,
+}
 
 /// Arguments of `resona run`.
 #[derive(clap::Args, Debug)]
@@ -18,9 +37,18 @@ pub struct RunArgs {
     /// Write the transient waveforms as CSV here (default: standard output).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-    /// Also write a SPICE raw file (ASCII) here.
+    /// Also write a SPICE raw file here (ASCII, or binary with --raw-format binary).
     #[arg(short = 'r', long = "raw")]
     pub raw: Option<PathBuf>,
+    /// Encoding of the -r raw file: ascii, or binary (8 B per value, the
+    /// smallest way to keep every time point).
+    #[arg(
+        long = "raw-format",
+        value_enum,
+        default_value = "ascii",
+        requires = "raw"
+    )]
+    pub raw_format: RawFormatArg,
     /// Directories searched for .include/.lib files (after the netlist's own).
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
@@ -52,7 +80,7 @@ pub fn include_dirs(given: &[PathBuf]) -> Vec<PathBuf> {
 pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
     if let Some(p) = &a.plot {
-        resona::plot::Format::from_path(p)?;
+        resona::plot::Format::from_path(p).map_err(|e| super::usage(format!("--plot: {e}")))?;
     }
     let el = load_netlist(&a.netlist, &include_dirs(&a.include))?;
     if !a.quiet {
@@ -69,7 +97,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut options = el.options;
     if let Some(m) = &a.max_memory {
-        options.max_memory = parse_bytes(m)?;
+        options.max_memory = parse_bytes(m).map_err(super::usage)?;
     }
     let mut sys = System::new(el.circuit, options)?;
     let n = sys.size();
@@ -78,11 +106,21 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         let names: Vec<&str> = vectors.iter().map(|v| v.name.as_str()).collect();
         eprintln!("  saved vectors: {}", names.join(", "));
     }
+    // When the transient's CSV goes to standard output, the operating point
+    // goes to standard error, so that standard output is one CSV.
+    let csv_on_stdout = a.output.is_none()
+        && analyses
+            .iter()
+            .any(|an| matches!(an, AnalysisRequest::Tran(_)));
     for an in &analyses {
         match an {
             AnalysisRequest::Op => {
                 let op = operating_point(&mut sys, None)?;
-                let mut out = std::io::stdout().lock();
+                let mut out: Box<dyn Write> = if csv_on_stdout {
+                    Box::new(std::io::stderr().lock())
+                } else {
+                    Box::new(std::io::stdout().lock())
+                };
                 writeln!(
                     out,
                     "# operating point ({}, {} iterations)",
@@ -101,21 +139,44 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                         .map_err(|e| format!("{}: {e}", a.netlist.display()))?;
                 }
                 let mut kept = Waveforms::new(vectors.len());
+                let raw_format = match a.raw_format {
+                    RawFormatArg::Ascii => RawFormat::Ascii,
+                    RawFormatArg::Binary => RawFormat::Binary,
+                };
                 let mut raw = match &a.raw {
-                    Some(p) => Some(RawFileWriter::create(
+                    Some(p) => Some(RawFileWriter::create_as(
                         p,
                         &title,
                         "Transient Analysis",
                         &vectors,
+                        raw_format,
                     )?),
                     None => None,
                 };
-                let writer: Box<dyn Write> = match &a.output {
+                // The CSV's size, before the run: warn when it will be large.
+                let estimate = CsvEstimate::new(t, vectors.len() + 1);
+                if a.verbose {
+                    eprintln!("  CSV: {}", estimate.describe());
+                }
+                let mut warned = estimate.bytes > CSV_WARN_BYTES;
+                if warned && !a.quiet {
+                    eprintln!(
+                        "run: warning: the CSV will take {};{}",
+                        estimate.describe(),
+                        SMALLER_OUTPUT
+                    );
+                }
+                let written = Rc::new(Cell::new(0u64));
+                let inner: Box<dyn Write> = match &a.output {
                     Some(p) => Box::new(std::io::BufWriter::new(
                         std::fs::File::create(p)
                             .map_err(|e| format!("cannot create {}: {e}", p.display()))?,
                     )),
                     None => Box::new(std::io::BufWriter::new(std::io::stdout())),
+                };
+                let writer = CountingWriter {
+                    inner,
+                    count: written.clone(),
                 };
                 let mut sink = CsvSink::new(writer, vectors.clone(), "time")?;
                 if a.verbose {
@@ -137,6 +198,22 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                         progress.set_position(pct);
                     }
                     sink.push(time, x)?;
+                    // Steps shorter than TMAX make more rows than estimated:
+                    // say so once the CSV passes the limit.
+                    if !warned && written.get() as f64 > CSV_WARN_BYTES && time > t.tstart {
+                        warned = true;
+                        if !a.quiet {
+                            let end =
+                                written.get() as f64 * (t.tstop - t.tstart) / (time - t.tstart);
+                            eprintln!(
+                                "run: warning: the CSV has passed {} at t = {time:e} s ({:.1} % of the run): about {} at TSTOP;{}",
+                                format_bytes(CSV_WARN_BYTES),
+                                100.0 * (time - t.tstart) / (t.tstop - t.tstart),
+                                format_bytes(end),
+                                SMALLER_OUTPUT
+                            );
+                        }
+                    }
                     if let Some(r) = &mut raw {
                         r.push(time, x).map_err(SimError::Analysis)?;
                     }
@@ -194,6 +271,63 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     Ok(())
+}
+
+/// How to write less than a large CSV.
+const SMALLER_OUTPUT: &str = "\n  keep fewer vectors with .save, or write a binary raw file instead: -r FILE.raw --raw-format binary -o /dev/null (8 B per value)";
+
+/// The size of a transient's CSV, estimated before the run: at least
+/// ⌈(TSTOP − TSTART)/TMAX⌉ + 1 rows (every step is at most TMAX; error
+/// control can take more, shorter steps), each of `columns` fields of
+/// [`CSV_FIELD_BYTES`].
+struct CsvEstimate {
+    rows: f64,
+    columns: usize,
+    bytes: f64,
+    tstop: f64,
+    tmax: f64,
+}
+
+impl CsvEstimate {
+    fn new(t: &TransientOptions, columns: usize) -> CsvEstimate {
+        // (Less a round-off's worth, so that 1e-4/1e-6 counts 100 steps.)
+        let rows = ((t.tstop - t.tstart) / t.max_step() * (1.0 - 1e-12)).ceil() + 1.0;
+        CsvEstimate {
+            rows,
+            columns,
+            bytes: rows * columns as f64 * CSV_FIELD_BYTES,
+            tstop: t.tstop,
+            tmax: t.max_step(),
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "at least {}: {:.0} rows ((TSTOP − TSTART)/TMAX + 1 with TSTOP = {:e} s, TMAX = {:e} s) × {} columns × ≈ {CSV_FIELD_BYTES} B",
+            format_bytes(self.bytes),
+            self.rows,
+            self.tstop,
+            self.tmax,
+            self.columns
+        )
+    }
+}
+
+/// A writer that counts the bytes written through it.
+struct CountingWriter<W: Write> {
+    inner: W,
+    count: Rc<Cell<u64>>,
+}
+
+impl<W: Write> Write for CountingWriter<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.count.set(self.count.get() + n as u64);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 /// Time points and vector values kept in memory for the plot, one column

@@ -259,9 +259,9 @@ fn submit(a: &SubmitArgs) -> Result<(), Box<dyn std::error::Error>> {
     check_command(&a.command)?;
     let size = campaign_size(&a.command)?;
     let shards = match (a.shards, a.points_per_task) {
-        (Some(0), _) => return Err("--shards must be at least 1".into()),
+        (Some(0), _) => return Err(super::usage("--shards must be at least 1")),
         (Some(n), _) => n,
-        (None, Some(0)) => return Err("--points-per-task must be at least 1".into()),
+        (None, Some(0)) => return Err(super::usage("--points-per-task must be at least 1")),
         (None, Some(p)) => {
             let s = size.ok_or_else(|| {
                 format!(

@@ -14,7 +14,7 @@ pub mod measure;
 pub mod stats;
 pub mod worst;
 
-use crate::analysis::{System, transient};
+use crate::analysis::{Cancel, System, transient};
 use crate::elaborate::tolerance::{
     Draws, KindTolerance, Sampled, ToleranceSettings, Variable, elaborate_toleranced,
 };
@@ -190,6 +190,12 @@ impl Campaign {
 
     /// Runs one unit with the given variates.
     pub fn evaluate(&self, draws: &Draws) -> Outcome {
+        self.evaluate_with(draws, &Cancel::new())
+    }
+
+    /// [`Campaign::evaluate`] under a cancellation request (e.g. the unit's
+    /// deadline): when it fires, the unit fails with its reason as the error.
+    pub fn evaluate_with(&self, draws: &Draws, cancel: &Cancel) -> Outcome {
         let mut out = Outcome {
             values: vec![None; self.columns.len()],
             measures: vec![None; self.measures.len()],
@@ -205,14 +211,14 @@ impl Campaign {
         for (i, c) in self.columns.iter().enumerate() {
             out.values[i] = s.passives.iter().find(|p| &p.name == c).map(|p| p.value);
         }
-        match self.simulate(s) {
+        match self.simulate(s, cancel) {
             Ok(m) => out.measures = m,
             Err(e) => out.error = Some(one_line(&e)),
         }
         out
     }
 
-    fn simulate(&self, s: Sampled) -> Result<Vec<Option<f64>>, String> {
+    fn simulate(&self, s: Sampled, cancel: &Cancel) -> Result<Vec<Option<f64>>, String> {
         let el = s.elaborated;
         let vectors: Vec<String> = self.measures.iter().map(|m| m.vector.clone()).collect();
         let probes = resolve_vectors(&el.circuit, &vectors)?;
@@ -227,6 +233,7 @@ impl Campaign {
                     })
                     .ok_or("the netlist has no .tran analysis")?;
                 let mut sys = System::new(el.circuit, el.options).map_err(|e| e.to_string())?;
+                sys.set_cancel(cancel.clone());
                 let mut t = Vec::new();
                 let mut y: Vec<Vec<f64>> = vec![Vec::new(); probes.len()];
                 transient(&mut sys, &tran, &mut |time, x| {
@@ -246,6 +253,7 @@ impl Campaign {
             }
             Analysis::Fresp(f) => {
                 let mut sys = System::new(el.circuit, el.options).map_err(|e| e.to_string())?;
+                sys.set_cancel(cancel.clone());
                 let o = SweepOptions {
                     source: f.source.clone(),
                     omegas: f.omegas.clone(),

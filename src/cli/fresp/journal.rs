@@ -8,12 +8,15 @@
 //! p<TAB><unit><TAB><index><TAB><csv row><TAB><x0><TAB><state0><TAB><checksum>
 //! ```
 //!
-//! `<hash>` is the 64-bit FNV-1a hash of the netlist file's bytes and
-//! `<options>` every setting that decides the rows. A point record holds the
-//! work unit, the point's sweep-order index, its output row (fields joined by
-//! `,`; no field contains a comma) and the start of the next point — the
-//! orbit's solution and device state at t = 0, each f64 as the 16 hex digits
-//! of its bits so that it reads back exactly. `<checksum>` is the FNV-1a hash
+//! `<hash>` is [`Deck::input_hash`](resona::netlist::Deck::input_hash): the
+//! content of the netlist and of every file it includes, and the version of
+//! resona. `<options>` is every setting that decides the rows. A point
+//! record holds the work unit, the point's sweep-order index, its output row
+//! (fields joined by `,`; no field contains a comma) and the start of the
+//! next point — the orbit's solution and device state at t = 0, each f64 as
+//! the 16 hex digits of its bits so that it reads back exactly; both empty
+//! when the next point starts from the operating point (a failed first
+//! point). `<checksum>` is the FNV-1a hash
 //! of the line before it. A last line without its newline or with a wrong
 //! checksum is a torn write: resuming drops it and continues from the record
 //! before.
@@ -36,7 +39,7 @@ pub fn hash_hex(bytes: &[u8]) -> String {
 /// What identifies a run: the netlist's content and the options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunIdentity {
-    /// [`hash_hex`] of the netlist file.
+    /// [`Deck::input_hash`](resona::netlist::Deck::input_hash) of the netlist.
     pub netlist_hash: String,
     /// Settings that decide the rows, one line without tabs.
     pub options: String,
@@ -57,8 +60,8 @@ pub struct Entry {
     pub index: usize,
     /// The point's CSV row.
     pub row: Vec<String>,
-    /// The guess of the sweep's next point.
-    pub start: OrbitStart,
+    /// The guess of the sweep's next point (`None`: the operating point).
+    pub start: Option<OrbitStart>,
 }
 
 fn hex_list(v: &[f64]) -> String {
@@ -81,16 +84,18 @@ fn parse_hex_list(s: &str) -> Option<Vec<f64>> {
 
 impl Entry {
     fn line(&self) -> String {
+        let (x0, state0) = match &self.start {
+            Some(s) => (hex_list(&s.x0), hex_list(&s.state0)),
+            None => (String::new(), String::new()),
+        };
         let mut body = format!(
-            "p\t{}\t{}\t{}\t{}\t{}",
+            "p\t{}\t{}\t{}\t{x0}\t{state0}",
             self.unit,
             self.index,
             self.row.join(","),
-            hex_list(&self.start.x0),
-            hex_list(&self.start.state0)
         );
         // Harmonic balance: the spectrum as "K n coefficients…".
-        if let Some(sp) = &self.start.spectrum {
+        if let Some(sp) = self.start.as_ref().and_then(|s| s.spectrum.as_ref()) {
             body.push_str(&format!(
                 "\t{} {} {}",
                 sp.harmonics(),
@@ -123,15 +128,18 @@ impl Entry {
                 Some(Spectrum::from_coefficients(k, n, coef)?)
             }
         };
+        let (x0, state0) = (parse_hex_list(f[4])?, parse_hex_list(f[5])?);
+        // A solution always holds the ground: none means no start.
+        let start = (!x0.is_empty()).then_some(OrbitStart {
+            x0,
+            state0,
+            spectrum,
+        });
         Some(Entry {
             unit: f[1].parse().ok()?,
             index: f[2].parse().ok()?,
             row: f[3].split(',').map(String::from).collect(),
-            start: OrbitStart {
-                x0: parse_hex_list(f[4])?,
-                state0: parse_hex_list(f[5])?,
-                spectrum,
-            },
+            start,
         })
     }
 }
@@ -180,7 +188,7 @@ impl Journal {
         }
         if hash != Some(format!("netlist={}", id.netlist_hash).as_str()) {
             return Err(bad(
-                "it was written for a different netlist (the netlist file's content has changed)",
+                "it was written for a different netlist (the netlist, a file it includes, or the version of resona has changed)",
             ));
         }
         if options != Some(id.options.as_str()) {
@@ -256,13 +264,14 @@ mod tests {
             unit,
             index,
             row: vec!["up".into(), "1.5e3".into(), "true".into()],
-            start: OrbitStart {
+            // No start (a failed first point) on unit 2.
+            start: (unit != 2).then(|| OrbitStart {
                 x0: vec![0.0, -1.0 / 3.0, 1e-300, f64::MIN_POSITIVE],
                 state0: vec![std::f64::consts::PI, -0.0],
                 // Harmonic balance's spectrum on one unit, none on the other.
                 spectrum: (unit == 1)
                     .then(|| Spectrum::from_coefficients(1, 1, vec![0.5, -1e-300, 3.0]).unwrap()),
-            },
+            }),
         }
     }
 
@@ -278,6 +287,7 @@ mod tests {
         let mut j = Journal::create(&path, &id).unwrap();
         j.append(&entry(0, 0)).unwrap();
         j.append(&entry(1, 4)).unwrap();
+        j.append(&entry(2, 0)).unwrap();
         drop(j);
         // A torn third record: half a line, no newline.
         let third = entry(0, 1).line();
@@ -288,14 +298,16 @@ mod tests {
         f.write_all(&third.as_bytes()[..third.len() / 2]).unwrap();
         drop(f);
         let (mut j, got) = Journal::resume(&path, &id).unwrap();
-        assert_eq!(got, [entry(0, 0), entry(1, 4)]);
-        for (a, b) in got[0].start.x0.iter().zip(&entry(0, 0).start.x0) {
+        assert_eq!(got, [entry(0, 0), entry(1, 4), entry(2, 0)]);
+        let x0 = |e: &Entry| e.start.as_ref().unwrap().x0.clone();
+        for (a, b) in x0(&got[0]).iter().zip(&x0(&entry(0, 0))) {
             assert_eq!(a.to_bits(), b.to_bits());
         }
+        assert_eq!(got[2].start, None);
         j.append(&entry(0, 1)).unwrap();
         drop(j);
         let (_, got) = Journal::resume(&path, &id).unwrap();
-        assert_eq!(got, [entry(0, 0), entry(1, 4), entry(0, 1)]);
+        assert_eq!(got, [entry(0, 0), entry(1, 4), entry(2, 0), entry(0, 1)]);
         // Another run's options or netlist: refused, saying what differs.
         let other = RunIdentity {
             options: "steps=20".into(),
