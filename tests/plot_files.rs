@@ -40,6 +40,7 @@ fn duffing_sweeps() -> Vec<ResponseCurve> {
             omega: w,
             amplitude: up,
             stable: Some(stable),
+            non_periodic: None,
         },
         ResponseCurve {
             label: "A(v(x1.v)), down sweep".into(),
@@ -47,6 +48,7 @@ fn duffing_sweeps() -> Vec<ResponseCurve> {
             omega: wd,
             amplitude: down,
             stable: None,
+            non_periodic: None,
         },
     ]
 }
@@ -182,12 +184,14 @@ fn overlay_draws_lines_and_markers() {
             x: t.clone(),
             y,
             style: CurveStyle::Line,
+            non_periodic: None,
         },
         OverlayCurve {
             label: "ODE".into(),
             x: t.iter().step_by(5).copied().collect(),
             y: ode.iter().step_by(5).copied().collect(),
             style: CurveStyle::Markers,
+            non_periodic: None,
         },
     ];
     let p = d.join("o.svg");

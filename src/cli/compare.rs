@@ -211,12 +211,14 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
                 x: x.clone(),
                 y: pts.iter().map(|p| p.q_circuit[i]).collect(),
                 style: CurveStyle::Line,
+                non_periodic: None,
             });
             curves.push(OverlayCurve {
                 label: format!("Q{} equations ({})", i + 1, d.as_str()),
                 x,
                 y: pts.iter().map(|p| p.q_ode[i]).collect(),
                 style: CurveStyle::Markers,
+                non_periodic: None,
             });
         }
     }

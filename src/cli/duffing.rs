@@ -239,6 +239,7 @@ pub fn plot_sweep(
                     .map(|p| if p.periodic { p.q[i] } else { f64::NAN })
                     .collect(),
                 stable: Some(v.iter().map(|p| p.stable).collect()),
+                non_periodic: Some(v.iter().map(|p| !p.periodic).collect()),
             });
         }
     }

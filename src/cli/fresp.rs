@@ -700,6 +700,11 @@ fn plot_response(
                     })
                     .collect(),
                 stable: Some(pts.iter().map(|p| p.stable).collect()),
+                non_periodic: Some(
+                    pts.iter()
+                        .map(|p| !p.periodic && p.error.is_none())
+                        .collect(),
+                ),
             });
         }
     }

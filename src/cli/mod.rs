@@ -71,7 +71,7 @@ enum Command {
     Fourier(fourier::FourierArgs),
     /// Plot CSV results (frequency responses, waveforms, overlays) as PNG or SVG.
     #[command(
-        after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot circuit.csv ode.csv -o overlay.png"
+        after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot pair.csv --last-periods 5 --omega 1120.3 -o steady.png\n  resona plot circuit.csv ode.csv -o overlay.png"
     )]
     Plot(plot::PlotArgs),
     /// A circuit's frequency response against the ideal Duffing equations (ω·RC grid).

@@ -1,7 +1,7 @@
 //! `resona plot`: plots of the CSV files that `resona` writes.
 
 use resona::plot::PlotOptions;
-use resona::plot::table::{CsvPlot, default_output, plot_csv};
+use resona::plot::table::{CsvPlot, TimeWindow, default_output, plot_csv};
 use std::path::PathBuf;
 
 /// Arguments of `resona plot`.
@@ -33,9 +33,79 @@ pub struct PlotArgs {
     /// Image height (pixels).
     #[arg(long, default_value_t = 800)]
     pub height: u32,
+    /// Waveforms: plot from this time on (seconds).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// Waveforms: plot up to this time (seconds).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// Waveforms: plot only the last K drive periods (the steady state); the
+    /// period comes from --omega or --period.
+    #[arg(long, value_name = "K", conflicts_with_all = ["from", "to"],
+          requires = "drive")]
+    pub last_periods: Option<f64>,
+    /// The drive's angular frequency, rad/s (for --last-periods).
+    #[arg(
+        long,
+        value_name = "RAD_PER_S",
+        group = "drive",
+        requires = "last_periods"
+    )]
+    pub omega: Option<f64>,
+    /// The drive's period, seconds (for --last-periods).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        group = "drive",
+        requires = "last_periods"
+    )]
+    pub period: Option<f64>,
     /// Print nothing but errors on standard error.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// The time window of `a`.
+fn window(a: &PlotArgs) -> Result<TimeWindow, Box<dyn std::error::Error>> {
+    for (name, v) in [("--from", a.from), ("--to", a.to)] {
+        if let Some(v) = v
+            && !v.is_finite()
+        {
+            return Err(super::usage(format!(
+                "{name} must be a finite time, got {v}"
+            )));
+        }
+    }
+    if let (Some(f), Some(t)) = (a.from, a.to)
+        && f >= t
+    {
+        return Err(super::usage(format!("--from {f} must be below --to {t}")));
+    }
+    let last = match a.last_periods {
+        None => None,
+        Some(k) if !(k > 0.0 && k.is_finite()) => {
+            return Err(super::usage(format!(
+                "--last-periods must be positive, got {k}"
+            )));
+        }
+        Some(k) => {
+            let period = match (a.omega, a.period) {
+                (Some(w), _) if w > 0.0 && w.is_finite() => 2.0 * std::f64::consts::PI / w,
+                (_, Some(t)) if t > 0.0 && t.is_finite() => t,
+                _ => {
+                    return Err(super::usage(
+                        "--last-periods needs a positive --omega (rad/s) or --period (s)",
+                    ));
+                }
+            };
+            Some(k * period)
+        }
+    };
+    Ok(TimeWindow {
+        from: a.from,
+        to: a.to,
+        last,
+    })
 }
 
 pub fn run(a: &PlotArgs) -> Result<(), Box<dyn std::error::Error>> {
@@ -43,6 +113,7 @@ pub fn run(a: &PlotArgs) -> Result<(), Box<dyn std::error::Error>> {
         .output
         .clone()
         .unwrap_or_else(|| default_output(&a.files[0]));
+    resona::plot::Format::from_path(&out).map_err(|e| super::usage(format!("-o: {e}")))?;
     let req = CsvPlot {
         x: a.x.clone(),
         y: a.y.clone(),
@@ -52,6 +123,7 @@ pub fn run(a: &PlotArgs) -> Result<(), Box<dyn std::error::Error>> {
             height: a.height,
             log_y: a.logy,
         },
+        window: window(a)?,
     };
     plot_csv(&a.files, &out, &req)?;
     if !a.quiet {

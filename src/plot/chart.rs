@@ -94,6 +94,12 @@ impl Range1 {
             self.hi = self.hi.max(v);
         }
     }
+    /// The range of the finite values in `v`.
+    pub fn of(v: &[f64]) -> Range1 {
+        let mut r = Range1::default();
+        v.iter().for_each(|&x| r.add(x));
+        r
+    }
     /// The smallest and largest value seen.
     pub fn bounds(&self) -> (f64, f64) {
         (self.lo, self.hi)

@@ -13,14 +13,19 @@
 //! these plots.
 
 mod chart;
+mod envelope;
 mod histogram;
 mod response;
 pub mod table;
 
 use std::path::{Path, PathBuf};
 
+pub use envelope::min_max_envelope;
 pub use histogram::{bin_counts, histogram};
-pub use response::{Direction, FreqAxis, ResponseCurve, find_jumps, frequency_response};
+pub use response::{
+    Direction, FreqAxis, NON_PERIODIC_LABEL, ResponseCurve, find_jumps, frequency_response,
+    non_periodic_spans,
+};
 
 use chart::{Body, Chart, Layout, Range1, palette};
 use plotters::prelude::*;
@@ -130,12 +135,17 @@ pub struct OverlayCurve {
     pub y: Vec<f64>,
     /// Line or markers.
     pub style: CurveStyle,
+    /// Points without a periodic orbit (frequency responses), if known: each
+    /// stretch of them is shaded (see [`non_periodic_spans`]).
+    pub non_periodic: Option<Vec<bool>>,
 }
 
 /// Plots `series` (label, values) against `x` (seconds by default).
 ///
 /// Labels default to [`TIME_LABEL`] and [`VOLTAGE_LABEL`]. Every series must
-/// have `x.len()` values; non-finite values are skipped.
+/// have `x.len()` values; non-finite values are skipped. A series with more
+/// points than two per pixel column is drawn as its min/max envelope
+/// ([`min_max_envelope`]).
 pub fn waveforms(
     path: &Path,
     title: &str,
@@ -166,6 +176,7 @@ pub fn waveforms(
                 x: x.to_vec(),
                 y: y.to_vec(),
                 style: CurveStyle::Line,
+                non_periodic: None,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -182,7 +193,9 @@ pub fn waveforms(
 /// Plots two or more labelled curves on shared axes, e.g. the circuit as a
 /// line and the ODE as markers.
 ///
-/// Labels default to [`TIME_LABEL`] and [`VOLTAGE_LABEL`].
+/// Labels default to [`TIME_LABEL`] and [`VOLTAGE_LABEL`]. Lines through more
+/// points than two per pixel column are drawn as their min/max envelope
+/// ([`min_max_envelope`]); non-periodic stretches are shaded.
 pub fn overlay(
     path: &Path,
     title: &str,
@@ -246,6 +259,22 @@ impl Body for OverlayBody<'_> {
     ) -> Result<(), String> {
         let w = layout.line_width;
         let r = layout.marker;
+        // Shading under the curves, each stretch once (curves of one sweep
+        // share it), in the colour of the first curve that has it.
+        let mut shaded: Vec<(f64, f64)> = Vec::new();
+        for (i, c) in self.curves.iter().enumerate() {
+            if let Some(flags) = &c.non_periodic {
+                let spans: Vec<(f64, f64)> = non_periodic_spans(&c.x, flags)
+                    .into_iter()
+                    .filter(|s| !shaded.contains(s))
+                    .collect();
+                response::draw_spans(chart, &spans, palette(i))?;
+                shaded.extend(spans);
+            }
+        }
+        // Dense lines are drawn through their envelope over the pixel columns.
+        let columns = chart.plotting_area().dim_in_pixel().0 as usize;
+        let x_range = chart.x_range();
         for (i, c) in self.curves.iter().enumerate() {
             let color = palette(i);
             let ok = |y: f64| y.is_finite() && (!log_y || y > 0.0);
@@ -268,11 +297,10 @@ impl Body for OverlayBody<'_> {
             let mut labelled = false;
             if line {
                 for run in &runs {
+                    let (xs, ys): (Vec<f64>, Vec<f64>) = run.iter().copied().unzip();
+                    let drawn = min_max_envelope(&xs, &ys, (x_range.start, x_range.end), columns);
                     let ann = chart
-                        .draw_series(LineSeries::new(
-                            run.iter().copied(),
-                            color.stroke_width(line_w),
-                        ))
+                        .draw_series(LineSeries::new(drawn, color.stroke_width(line_w)))
                         .map_err(|e| e.to_string())?;
                     if !labelled {
                         labelled = true;
@@ -299,6 +327,9 @@ impl Body for OverlayBody<'_> {
                         .legend(move |(x, y)| Circle::new((x, y), r, color.stroke_width(w)));
                 }
             }
+        }
+        if !shaded.is_empty() {
+            response::legend_spans(chart, r, NON_PERIODIC_LABEL, RGBColor(90, 90, 90))?;
         }
         Ok(())
     }

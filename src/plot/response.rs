@@ -32,6 +32,93 @@ pub struct ResponseCurve {
     pub amplitude: Vec<f64>,
     /// Stability of each point, if known; unstable points are drawn hollow.
     pub stable: Option<Vec<bool>>,
+    /// Points where the sweep found no periodic orbit (a quasi-periodic or
+    /// chaotic response), if known; each stretch of them is shaded.
+    pub non_periodic: Option<Vec<bool>>,
+}
+
+/// Legend text of the shading of stretches without a periodic orbit
+/// (quasi-periodic or chaotic responses).
+pub const NON_PERIODIC_LABEL: &str = "not periodic";
+
+/// Opacity of the shading of non-periodic stretches.
+pub(crate) const NON_PERIODIC_OPACITY: f64 = 0.15;
+
+/// The x extents of the stretches of consecutive flagged points of a
+/// sweep (`x` in sweep order, up or down): each from halfway to the point
+/// before the stretch to halfway to the point after it (half the
+/// neighbouring spacing at an end of the sweep), low end first.
+pub fn non_periodic_spans(x: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
+    let n = x.len().min(flagged.len());
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if !flagged[i] || !x[i].is_finite() {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < n && flagged[j + 1] && x[j + 1].is_finite() {
+            j += 1;
+        }
+        let half = |a: usize, b: usize| 0.5 * (x[b] - x[a]);
+        let before = if i > 0 && x[i - 1].is_finite() {
+            half(i, i - 1)
+        } else if i + 1 < n && x[i + 1].is_finite() {
+            -half(i, i + 1)
+        } else {
+            0.0
+        };
+        let after = if j + 1 < n && x[j + 1].is_finite() {
+            half(j, j + 1)
+        } else if j > 0 && x[j - 1].is_finite() {
+            -half(j, j - 1)
+        } else {
+            0.0
+        };
+        let (a, b) = (x[i] + before, x[j] + after);
+        spans.push((a.min(b), a.max(b)));
+        i = j + 1;
+    }
+    spans
+}
+
+/// Shades `spans` (x extents) over the whole height of the chart in `color`.
+pub(crate) fn draw_spans<'a, DB: DrawingBackend + 'a, Y: YCoord>(
+    chart: &mut Ctx<'a, DB, Y>,
+    spans: &[(f64, f64)],
+    color: RGBColor,
+) -> Result<(), String> {
+    let y = chart.y_range();
+    chart
+        .draw_series(spans.iter().map(|&(a, b)| {
+            Rectangle::new(
+                [(a, y.start), (b, y.end)],
+                color.mix(NON_PERIODIC_OPACITY).filled(),
+            )
+        }))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The legend entry `label` of the shading in `color` (a shaded square).
+pub(crate) fn legend_spans<'a, DB: DrawingBackend + 'a, Y: YCoord>(
+    chart: &mut Ctx<'a, DB, Y>,
+    r: i32,
+    label: &str,
+    color: RGBColor,
+) -> Result<(), String> {
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(|e| e.to_string())?
+        .label(label)
+        .legend(move |(x, y)| {
+            Rectangle::new(
+                [(x - 2 * r, y - 2 * r), (x + 2 * r, y + 2 * r)],
+                color.mix(2.0 * NON_PERIODIC_OPACITY).filled(),
+            )
+        });
+    Ok(())
 }
 
 /// What the frequency axis holds (sets its label).
@@ -104,7 +191,8 @@ pub fn find_jumps(amplitude: &[f64]) -> Vec<usize> {
 /// Plots frequency responses: each curve's points joined by lines in sweep
 /// order, the line broken at jumps (see [`find_jumps`]) and each jump drawn
 /// as a dashed vertical arrow; up sweeps ▲ in blue/green, down sweeps ▼ in
-/// red/orange, unstable points hollow.
+/// red/orange, unstable points hollow, stretches without a periodic orbit
+/// shaded in the curve's colour (see [`non_periodic_spans`]).
 ///
 /// `y_label` defaults to [`AMPLITUDE_LABEL`]; with `opts.log_y` amplitudes
 /// ≤ 0 are left out.
@@ -144,6 +232,16 @@ pub fn frequency_response(
                 c.omega.len()
             )));
         }
+        if let Some(s) = &c.non_periodic
+            && s.len() != c.omega.len()
+        {
+            return Err(PlotError::Data(format!(
+                "curve '{}' has {} periodicity flags for {} points",
+                c.label,
+                s.len(),
+                c.omega.len()
+            )));
+        }
         for (&x, &y) in c.omega.iter().zip(&c.amplitude) {
             if x.is_finite() && y.is_finite() && (!opts.log_y || y > 0.0) {
                 xr.add(x);
@@ -168,6 +266,15 @@ pub fn frequency_response(
 
 struct ResponseBody<'a> {
     curves: &'a [ResponseCurve],
+}
+
+/// The index of a direction among the colour families.
+fn direction_slot(dir: Direction) -> usize {
+    match dir {
+        Direction::Up => 0,
+        Direction::Down => 1,
+        Direction::None => 2,
+    }
 }
 
 /// The colour of the `k`-th curve of a direction.
@@ -254,12 +361,26 @@ impl Body for ResponseBody<'_> {
         let mut any_jump = false;
         let mut any_unstable = false;
         let ok = |x: f64, y: f64| x.is_finite() && y.is_finite() && (!log_y || y > 0.0);
+        // The shading first, under every curve: one band per stretch of a
+        // sweep (the curves of one sweep share its points), in the colour of
+        // the sweep's first curve.
+        let mut shaded: [Vec<(f64, f64)>; 3] = Default::default();
         for c in self.curves {
-            let slot = match c.direction {
-                Direction::Up => 0,
-                Direction::Down => 1,
-                Direction::None => 2,
-            };
+            if let Some(flags) = &c.non_periodic {
+                let slot = direction_slot(c.direction);
+                for span in non_periodic_spans(&c.omega, flags) {
+                    if !shaded[slot].contains(&span) {
+                        shaded[slot].push(span);
+                    }
+                }
+            }
+        }
+        let dirs = [Direction::Up, Direction::Down, Direction::None];
+        for (spans, dir) in shaded.iter().zip(dirs) {
+            draw_spans(chart, spans, colour(dir, 0))?;
+        }
+        for c in self.curves {
+            let slot = direction_slot(c.direction);
             let color = colour(c.direction, counts[slot]);
             counts[slot] += 1;
             let jumps = find_jumps(&c.amplitude);
@@ -338,6 +459,16 @@ impl Body for ResponseBody<'_> {
                 .label("unstable (hollow)")
                 .legend(move |(x, y)| marker((x, y), Direction::None, r, grey, false, w));
         }
+        for (spans, dir) in shaded.iter().zip(dirs) {
+            if !spans.is_empty() {
+                let label = match dir {
+                    Direction::Up => format!("{NON_PERIODIC_LABEL}, up sweep"),
+                    Direction::Down => format!("{NON_PERIODIC_LABEL}, down sweep"),
+                    Direction::None => NON_PERIODIC_LABEL.to_string(),
+                };
+                legend_spans(chart, r, &label, colour(dir, 0))?;
+            }
+        }
         if any_jump {
             let (dash, gap) = (layout.px(5.0), layout.px(4.0));
             chart
@@ -376,5 +507,31 @@ mod tests {
             .collect();
         assert!(find_jumps(&peak).is_empty(), "{:?}", find_jumps(&peak));
         assert!(find_jumps(&[1.0, 1.0, 1.0, 1.0]).is_empty());
+    }
+
+    #[test]
+    fn non_periodic_stretches_span_halfway_to_their_neighbours() {
+        // An up sweep on a grid of 0.1 with points 3..=5 flagged, and the
+        // last point alone.
+        let x: Vec<f64> = (0..10).map(|k| 1.0 + 0.1 * f64::from(k)).collect();
+        let mut f = vec![false; 10];
+        f[3..=5].iter_mut().for_each(|v| *v = true);
+        f[9] = true;
+        let spans = non_periodic_spans(&x, &f);
+        assert_eq!(spans.len(), 2);
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+        assert!(close(spans[0], (1.25, 1.55)), "{spans:?}");
+        assert!(close(spans[1], (1.85, 1.95)), "{spans:?}");
+        // The same points in down-sweep order give the same spans.
+        let xr: Vec<f64> = x.iter().rev().copied().collect();
+        let fr: Vec<bool> = f.iter().rev().copied().collect();
+        let mut down = non_periodic_spans(&xr, &fr);
+        down.reverse();
+        assert!(
+            close(down[0], spans[0]) && close(down[1], spans[1]),
+            "{down:?}"
+        );
+        assert!(non_periodic_spans(&x, &[false; 10]).is_empty());
     }
 }

@@ -3,6 +3,9 @@
 //! Column names are the contract:
 //! - frequency responses: `sweep,omega,freq_hz,A(<probe>)…,stable` (circuit)
 //!   or `sweep,omega,Q1…Qn,stable` (ODE), `sweep` being `up` or `down`;
+//!   an optional `periodic` column (`false`: no periodic orbit there, drawn
+//!   as a shaded stretch without an amplitude) and `error` column (a failed
+//!   point, left out);
 //! - transients: `time,v(…),…`.
 
 use super::{
@@ -173,6 +176,24 @@ impl Table {
             Some(_) => Some(self.flags("stable")?),
             None => None,
         };
+        // Not periodic, and not failed (a failed point is only left out).
+        let non_periodic: Option<Vec<bool>> = match self.find("periodic") {
+            Some(_) => {
+                let periodic = self.flags("periodic")?;
+                let failed: Vec<bool> = match self.find("error") {
+                    Some(_) => self.text("error")?.iter().map(|e| !e.is_empty()).collect(),
+                    None => vec![false; self.rows()],
+                };
+                Some(
+                    periodic
+                        .iter()
+                        .zip(&failed)
+                        .map(|(p, f)| !p && !f)
+                        .collect(),
+                )
+            }
+            None => None,
+        };
         // Sweep names in order of first appearance.
         let mut names: Vec<&str> = Vec::new();
         for s in sweep {
@@ -199,14 +220,22 @@ impl Table {
                     Direction::None if name.is_empty() => col.clone(),
                     Direction::None => format!("{col}, {name}"),
                 };
+                let flagged = |r: usize| non_periodic.as_ref().is_some_and(|f| f[r]);
                 curves.push(ResponseCurve {
                     label,
                     direction,
                     omega: rows.iter().map(|&r| omega[r]).collect(),
-                    amplitude: rows.iter().map(|&r| amp[r]).collect(),
+                    // A non-periodic response has no steady-state amplitude.
+                    amplitude: rows
+                        .iter()
+                        .map(|&r| if flagged(r) { f64::NAN } else { amp[r] })
+                        .collect(),
                     stable: stable
                         .as_ref()
                         .map(|s| rows.iter().map(|&r| s[r]).collect()),
+                    non_periodic: non_periodic
+                        .as_ref()
+                        .map(|f| rows.iter().map(|&r| f[r]).collect()),
                 });
             }
         }
@@ -263,6 +292,60 @@ pub fn vector_label<S: AsRef<str>>(names: &[S]) -> &'static str {
     }
 }
 
+/// The stretch of waveforms to plot, in seconds of their `time` column.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TimeWindow {
+    /// Rows from this time on, s.
+    pub from: Option<f64>,
+    /// Rows up to this time, s.
+    pub to: Option<f64>,
+    /// Only the last this many seconds of each file (its largest time minus
+    /// this, on); not with `from`/`to`.
+    pub last: Option<f64>,
+}
+
+impl TimeWindow {
+    /// Whether it selects anything less than the whole file.
+    pub fn is_whole(&self) -> bool {
+        *self == TimeWindow::default()
+    }
+
+    /// The rows of `t` (times, s) it keeps: a range of times, low end first.
+    fn bounds(&self, t: &[f64]) -> (f64, f64) {
+        let end = t
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        match self.last {
+            Some(d) => (end - d, f64::INFINITY),
+            None => (
+                self.from.unwrap_or(f64::NEG_INFINITY),
+                self.to.unwrap_or(f64::INFINITY),
+            ),
+        }
+    }
+}
+
+/// The rows of `t` whose x (column `x`, seconds) lies in `w`; an error when
+/// there are none.
+fn window_rows(t: &Table, x: &str, w: &TimeWindow) -> Result<Vec<usize>, PlotError> {
+    let xs = t.numbers(x)?;
+    let (lo, hi) = w.bounds(&xs);
+    let rows: Vec<usize> = (0..xs.len())
+        .filter(|&r| xs[r] >= lo && xs[r] <= hi)
+        .collect();
+    if rows.is_empty() {
+        let span = super::chart::Range1::of(&xs);
+        let (a, b) = span.bounds();
+        return Err(PlotError::Data(format!(
+            "{}: no rows between {lo:e} s and {hi:e} s (its {x} runs from {a:e} to {b:e} s)",
+            t.path.display()
+        )));
+    }
+    Ok(rows)
+}
+
 /// What to plot from CSV files (the options of `resona plot`).
 #[derive(Debug, Clone, Default)]
 pub struct CsvPlot {
@@ -276,6 +359,8 @@ pub struct CsvPlot {
     pub title: Option<String>,
     /// Size and axis options.
     pub opts: PlotOptions,
+    /// The stretch of time to plot (waveforms only).
+    pub window: TimeWindow,
 }
 
 /// The default plot file for a CSV: the same path ending in `.png`.
@@ -365,6 +450,26 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
             .collect::<Vec<_>>()
             .join(" vs ")
     });
+    if !req.window.is_whole() {
+        for t in &tables {
+            if t.kind() != TableKind::Transient {
+                return Err(PlotError::Data(format!(
+                    "{}: a time window (--from, --to, --last-periods) applies to waveforms (a 'time' column), not to this file",
+                    t.path.display()
+                )));
+            }
+        }
+    }
+    // The rows of a table in the window (all of them without one).
+    let select = |t: &Table, x: &str, v: Vec<f64>| -> Result<Vec<f64>, PlotError> {
+        if req.window.is_whole() {
+            return Ok(v);
+        }
+        Ok(window_rows(t, x, &req.window)?
+            .into_iter()
+            .map(|r| v[r])
+            .collect())
+    };
     if tables.len() == 1 {
         let (x, ys) = columns(first, req)?;
         return match first.kind() {
@@ -380,10 +485,10 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
                 )
             }
             kind => {
-                let xs = first.numbers(&x)?;
+                let xs = select(first, &x, first.numbers(&x)?)?;
                 let data = ys
                     .iter()
-                    .map(|y| first.numbers(y))
+                    .map(|y| select(first, &x, first.numbers(y)?))
                     .collect::<Result<Vec<_>, _>>()?;
                 let series: Vec<(&str, &[f64])> = ys
                     .iter()
@@ -441,16 +546,18 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
                     x: c.omega,
                     y: c.amplitude,
                     style,
+                    non_periodic: c.non_periodic,
                 });
             }
         } else {
-            let xs = t.numbers(&x)?;
+            let xs = select(t, &x, t.numbers(&x)?)?;
             for y in &ys {
                 curves.push(OverlayCurve {
                     label: format!("{name}: {y}"),
                     x: xs.clone(),
-                    y: t.numbers(y)?,
+                    y: select(t, &x, t.numbers(y)?)?,
                     style,
+                    non_periodic: None,
                 });
             }
         }
