@@ -256,8 +256,9 @@ fn gen_chain_integration_options() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("\n.options method=gear maxord=2\n"));
     let o = resona(&["gen", "chain", "--n", "2"]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("method="));
+    // Options that do not go together: a usage error.
     let o = resona(&["gen", "chain", "--n", "2", "--maxord", "4"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("--maxord applies to --method gear"),
         "{}",

@@ -389,9 +389,9 @@ fn assert_exit_codes_and_missing_measures() {
         rows.iter()
             .all(|r| r[col(&h, "never")].is_empty() && !r[col(&h, "top")].is_empty())
     );
-    // Bad input: an unknown assertion name, a bad measure.
+    // A mistake in the command line (an --assert naming no measure): exit 2.
     let o = rc_campaign(&tmp("bad.csv"), &["--assert", "nope in [1, 2]"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
 }
 
 /// Samples whose elaboration fails (a square root of a negative value) keep their row with

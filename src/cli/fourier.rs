@@ -48,7 +48,7 @@ pub fn run(args: &FourierArgs) -> Result<(), Box<dyn std::error::Error>> {
     let omega = match (args.omega, args.freq) {
         (Some(w), _) => w,
         (None, Some(f)) => 2.0 * PI * f,
-        (None, None) => return Err("give --omega or --freq".into()),
+        (None, None) => return Err(super::usage("give --omega or --freq")),
     };
     let mut rd = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)

@@ -38,7 +38,7 @@ pub struct HbArgs {
 /// Solve at every ω of the grid and write one row per solution.
 pub fn run(args: &HbArgs) -> Result<(), Box<dyn std::error::Error>> {
     if !(args.d > 0.0 && args.delta != 0.0 && args.f != 0.0) {
-        return Err("hb needs d > 0, delta != 0 and f != 0".into());
+        return Err(super::usage("hb needs d > 0, delta != 0 and f != 0"));
     }
     let p = HbParams {
         d: args.d,

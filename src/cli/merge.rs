@@ -24,11 +24,10 @@ pub fn run(a: &MergeArgs) -> Result<(), Box<dyn std::error::Error>> {
     let out_abs = std::path::absolute(&a.output)?;
     for f in &files {
         if std::path::absolute(f)? == out_abs {
-            return Err(format!(
+            return Err(super::usage(format!(
                 "the output {} is also an input; write the merged file elsewhere",
                 a.output.display()
-            )
-            .into());
+            )));
         }
     }
     let m = merge_files(
