@@ -1375,6 +1375,9 @@ fn apply_options(
                                 OptionValue::Word(w) => w.as_str(),
                                 _ => "",
                             };
+                            // An explicit method is followed exactly: no
+                            // automatic switch away from it.
+                            o.auto_switch = false;
                             o.method = match w {
                                 "trap" | "trapezoidal" => Method::Trapezoidal,
                                 "gear" => Method::Gear,

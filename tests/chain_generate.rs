@@ -11,9 +11,17 @@
 //! - The vendor pair at TMAX = T/400 at ω·RC = 1.75 and 2.1 (where ngspice 39
 //!   stops with "timestep too small") completes, with the drive-frequency
 //!   amplitude of V1 consistent with the T/100 run.
+//! - With default options the vendor pair at ω·RC = 1.75 and 2.1 completes
+//!   100 periods at T/400 and T/1000 (automatic switch to Gear-2 where the
+//!   trapezoidal rule's ringing collapses the step) and agrees with Gear-4;
+//!   `.options method=trap` still stops there; on the ideal pair the
+//!   default is the trapezoidal rule, point for point.
 
-use resona::analysis::{System, TransientOptions, operating_point, transient};
+use resona::analysis::{
+    MAX_SWITCHES, MethodSwitch, System, TransientOptions, operating_point, transient,
+};
 use resona::elaborate::Elaborated;
+use resona::error::SimError;
 use resona::fourier::fourier_amplitude;
 use resona::generate::{ChainModel, ChainSpec, chain_netlist};
 use resona::load::{load_netlist, load_str};
@@ -254,9 +262,10 @@ fn gear4_at_t_over_100_is_closer_than_the_trapezoidal_rule() {
 }
 
 /// Gear-4 on the vendor pair (d = 0.1) over 200 periods at TMAX = T/400 and
-/// ω·RC = 1.75 and 2.1, where the trapezoidal rule stops after 0.2–0.3 s
-/// (a fast mode of the AD633 macromodel that the trapezoidal rule lets
-/// grow; docs/performance.md): completes, with A1 within 1e-4 of the T/100
+/// ω·RC = 1.75 and 2.1, where the trapezoidal rule alone (`.options
+/// method=trap`) stops after 0.2–0.3 s (a fast mode of the AD633
+/// macromodel that the trapezoidal rule lets grow; docs/analyses.md,
+/// automatic switch): completes, with A1 within 1e-4 of the T/100
 /// run (measured 2.2e-5 and 1.7e-5).
 #[test]
 fn gear4_vendor_pair_completes_200_periods_at_t_over_400() {
@@ -268,4 +277,133 @@ fn gear4_vendor_pair_completes_200_periods_at_t_over_400() {
         eprintln!("ω·RC = {wn}: Gear-4 A1 {fine:.7} at T/400, {coarse:.7} at T/100 ({rel:.1e})");
         assert!(rel < 1e-4, "ω·RC = {wn}: {fine} vs {coarse}");
     }
+}
+
+/// The vendor pair (d = 0.1) at ω·RC = `wn` with `extra` appended to its
+/// netlist (an `.options` line or nothing): `periods` periods from the
+/// operating point at TMAX = T/`steps`. Returns A1 over the last 10 periods
+/// and the run's automatic method switches, or the run's error.
+fn vendor_pair_run(
+    wn: f64,
+    steps: usize,
+    periods: usize,
+    extra: &str,
+) -> Result<(f64, Vec<MethodSwitch>), SimError> {
+    let spec = ChainSpec {
+        n: 2,
+        d: 0.1,
+        model: ChainModel::Vendor,
+        omega: wn,
+        periods: 0,
+        ..ChainSpec::default()
+    };
+    let text = chain_netlist(&spec).unwrap();
+    let text = format!(
+        "{}\n{extra}\n.end\n",
+        text.trim_end().trim_end_matches(".end")
+    );
+    let el = load_str(&text, "pair.cir", &includes()).unwrap_or_else(|e| panic!("{e}"));
+    let i1 = el.circuit.node("v1").unwrap();
+    let mut sys = System::new(el.circuit, el.options).unwrap();
+    let t = period(wn);
+    let mut opts = TransientOptions::new(t / steps as f64, periods as f64 * t);
+    opts.tmax = Some(t / steps as f64);
+    let (mut ts, mut vs) = (Vec::new(), Vec::new());
+    let r = transient(&mut sys, &opts, &mut |tt, x| {
+        ts.push(tt);
+        vs.push(x[i1]);
+        Ok(())
+    })?;
+    let w = std::f64::consts::TAU / t;
+    let a1 = fourier_amplitude(&ts, &vs, w, (periods - 10) as f64 * t, 10, 1).unwrap();
+    Ok((a1, r.switches))
+}
+
+/// With default options the vendor pair at ω·RC = 1.75 and 2.1 completes
+/// 100 periods at TMAX = T/`steps`, switching to Gear-2 where the
+/// trapezoidal rule's ringing of the AD633 common-mode loop collapses the
+/// step, and its A1 agrees with Gear-4 at T/100 within 1e-3 relative (the
+/// trapezoidal error at T/400 is ≈ 1e-4; Gear-4 at T/100 is within 2e-5 of
+/// Gear-4 at T/1000, examples/bench_integration.rs). `.options method=trap`
+/// is followed exactly: it stops with "timestep too small", as the
+/// trapezoidal rule did before the automatic switch.
+fn default_options_complete_the_vendor_pair(steps: usize) {
+    for wn in [1.75, 2.1] {
+        let (a1, switches) = vendor_pair_run(wn, steps, 100, "")
+            .unwrap_or_else(|e| panic!("ω·RC = {wn}, T/{steps}, default options: {e}"));
+        let (gear4, none) = vendor_pair_run(wn, 100, 100, ".options method=gear maxord=4").unwrap();
+        assert!(none.is_empty(), "Gear-4 given explicitly must not switch");
+        let rel = (a1 / gear4 - 1.0).abs();
+        eprintln!(
+            "ω·RC = {wn}, T/{steps}: A1 {a1:.7} (Gear-4 T/100 {gear4:.7}, {rel:.1e}), {} switches",
+            switches.len()
+        );
+        for s in &switches {
+            eprintln!("  {}", s.describe());
+        }
+        assert!(
+            rel < 1e-3,
+            "ω·RC = {wn}, T/{steps}: A1 {a1} vs Gear-4 {gear4}"
+        );
+        assert!(
+            !switches.is_empty() && switches.len() < MAX_SWITCHES,
+            "ω·RC = {wn}, T/{steps}: {} switches",
+            switches.len()
+        );
+        for s in &switches {
+            // The ringing unknown is inside a multiplier (`x1.xm1.…`).
+            assert!(s.unknown.contains(".xm"), "switch at {}", s.unknown);
+            assert!(s.back_at.is_some_and(|b| b > s.at), "{}", s.describe());
+        }
+        match vendor_pair_run(wn, steps, 100, ".options method=trap") {
+            Err(SimError::TimestepTooSmall { .. }) => {}
+            other => panic!("ω·RC = {wn}, T/{steps}, method=trap: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn default_options_complete_the_vendor_pair_at_t_over_400() {
+    needs_vendor_models!();
+    default_options_complete_the_vendor_pair(400);
+}
+
+#[test]
+#[ignore = "about a minute in release: 100 periods at T/1000, twice"]
+fn default_options_complete_the_vendor_pair_at_t_over_1000() {
+    needs_vendor_models!();
+    default_options_complete_the_vendor_pair(1000);
+}
+
+/// On the ideal pair (no fast modes) the automatic switch never fires, so
+/// the default options give exactly the trapezoidal rule's waveform, point
+/// for point.
+#[test]
+fn default_options_are_the_trapezoidal_rule_on_the_ideal_pair() {
+    let run = |extra: &str| {
+        let text = std::fs::read_to_string(root().join("netlists/duffing_pair.cir")).unwrap();
+        let text = format!(
+            "{}\n{extra}\n.end\n",
+            text.trim_end().trim_end_matches(".end")
+        );
+        let el = load_str(&text, "pair.cir", &includes()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(el.options.auto_switch, extra.is_empty());
+        let i1 = el.circuit.node("v1").unwrap();
+        let mut sys = System::new(el.circuit, el.options).unwrap();
+        let t = period(1.08);
+        let mut opts = TransientOptions::new(t / 100.0, 20.0 * t);
+        opts.tmax = Some(t / 100.0);
+        let mut w = Vec::new();
+        let r = transient(&mut sys, &opts, &mut |tt, x| {
+            w.push((tt, x[i1]));
+            Ok(())
+        })
+        .unwrap();
+        (w, r.switches)
+    };
+    let (auto, switches) = run("");
+    let (trap, _) = run(".options method=trap");
+    assert!(switches.is_empty(), "{switches:?}");
+    assert!(auto.len() > 2000);
+    assert_eq!(auto, trap);
 }

@@ -18,5 +18,6 @@ pub use pss::{
 };
 pub use system::{NewtonFailure, NewtonParams, SplitEvaluation, Stats, System};
 pub use tran::{
-    TransientOptions, TransientResult, TransientSink, TransientStart, transient, transient_from,
+    GEAR_WINDOW_STEPS, MAX_SWITCHES, MethodSwitch, TransientOptions, TransientResult,
+    TransientSink, TransientStart, transient, transient_from,
 };

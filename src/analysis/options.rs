@@ -39,6 +39,12 @@ pub struct SimOptions {
     pub gmin: f64,
     /// Integration method (default trapezoidal).
     pub method: Method,
+    /// Whether an error-controlled trapezoidal transient may switch to
+    /// Gear-2 for a few steps where it detects the trapezoidal rule's
+    /// growing ringing, then back (see [`crate::analysis::MethodSwitch`]).
+    /// On by default; `.options method=…` turns it off, so an explicit
+    /// method is followed exactly.
+    pub auto_switch: bool,
     /// Highest integration order (`.options maxord`, default 2): 1 or 2 for
     /// the trapezoidal rule (1 = backward Euler throughout), 1..=6 for Gear.
     pub maxord: usize,
@@ -136,6 +142,7 @@ impl Default for SimOptions {
             trtol: 7.0,
             gmin: 1e-12,
             method: Method::Trapezoidal,
+            auto_switch: true,
             maxord: 2,
             itl1: 100,
             itl2: 50,

@@ -10,6 +10,16 @@
 //! LTE ≤ trtol·(reltol·|x| + tol) for each of them (tol = vntol for
 //! voltages, abstol for currents); the next step is chosen from the same
 //! estimate.
+//!
+//! The trapezoidal rule maps a fast mode λ with λ·h ≫ 1 to a sign-alternating
+//! one whose amplitude changes by (1 + λh/2)/(1 − λh/2) ≈ −(1 + 4/(λh)) per
+//! step: it grows when λ > 0 (the AD633 macromodel's common-mode loop has
+//! such a mode, λ ≈ +8.8e8 /s) and barely decays when λ < 0. Once that
+//! ringing limits the step, each smaller step makes it grow faster and the
+//! step collapses. Unless `.options method=` is given, an error-controlled
+//! trapezoidal run that sees it switches to Gear-2 (which damps such modes
+//! by ≈ 1/(λh) per step) for [`GEAR_WINDOW_STEPS`] steps, then back; the
+//! switches are reported in [`TransientResult::switches`].
 
 use super::{Method, OperatingPoint};
 use super::{NewtonParams, System, operating_point};
@@ -69,6 +79,73 @@ pub struct TransientResult {
     pub final_x: Vec<f64>,
     /// Accepted time points (including t = 0).
     pub points: usize,
+    /// Automatic switches from the trapezoidal rule to Gear-2 and back, in
+    /// time order (empty when none was needed or the method was given).
+    pub switches: Vec<MethodSwitch>,
+}
+
+/// One automatic switch of a trapezoidal transient to Gear-2 and back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodSwitch {
+    /// Time of the last trapezoidal point, s; Gear-2 steps follow it.
+    pub at: f64,
+    /// The unknown whose sign-alternating differences limited the step, as
+    /// a vector name (`v(x1.xm1.16)`, `i(vdd)`).
+    pub unknown: String,
+    /// Time at which the trapezoidal rule resumed, s; `None` when the run
+    /// kept Gear-2 to TSTOP (after [`MAX_SWITCHES`] switches).
+    pub back_at: Option<f64>,
+}
+
+impl MethodSwitch {
+    /// One line for a run summary: `switched to Gear-2 at t = … s (…), back
+    /// to trapezoidal at t = … s`.
+    pub fn describe(&self) -> String {
+        let back = match self.back_at {
+            Some(b) => format!("back to trapezoidal at t = {b:.6e} s"),
+            None => format!("kept to TSTOP (limit of {MAX_SWITCHES} switches reached)"),
+        };
+        format!(
+            "switched to Gear-2 at t = {:.6e} s (growing trapezoidal ringing at {} shrinking the step), {back}",
+            self.at, self.unknown
+        )
+    }
+}
+
+/// Accepted Gear-2 steps after an automatic switch (the first one backward
+/// Euler) before the trapezoidal rule resumes. The mode that forced the
+/// switch is damped by ≈ 1/(λh) per step, to round-off within a few.
+pub const GEAR_WINDOW_STEPS: usize = 20;
+
+/// Automatic switches per run; after the last one the run keeps Gear-2.
+pub const MAX_SWITCHES: usize = 50;
+
+/// Consecutive accepted trapezoidal steps that must show the ringing
+/// before a switch: each shrinks the step, and the third differences of its
+/// step-limiting unknown over the last `MAX_ORDER + 1` points alternate in
+/// sign.
+const RINGING_CONFIRM: usize = 3;
+
+/// Where the automatic switch stands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase {
+    /// The method of the options.
+    Given,
+    /// Gear-2 after a switch, with this many steps left in the window.
+    Window(usize),
+    /// Gear-2 to TSTOP (the switch limit was reached).
+    GearToEnd,
+}
+
+/// Whether the third differences of unknown `i` over the accepted points
+/// `hist` (newest first) alternate in sign at every step: the pattern of a
+/// component (−1)^k·a, whose third difference ±8a is what the trapezoidal
+/// rule's error estimate reads, over a smooth part whose third difference
+/// keeps its sign.
+fn alternates(hist: &[Vec<f64>], i: usize) -> bool {
+    let third = |w: &[Vec<f64>]| w[0][i] - 3.0 * w[1][i] + 3.0 * w[2][i] - w[3][i];
+    let d: Vec<f64> = hist.windows(4).map(third).collect();
+    d.len() >= 2 && d.windows(2).all(|p| p[0] * p[1] < 0.0)
 }
 
 /// Receives each accepted time point: time (s) and the solution vector.
@@ -249,6 +326,11 @@ pub fn transient_from(
     // transient's: choose it afresh at the first step.
     sys.forget_pivots();
     let method = sys.options.method;
+    let auto_switch =
+        sys.options.auto_switch && method == Method::Trapezoidal && opts.grid.is_empty();
+    let mut phase = Phase::Given;
+    let mut switches: Vec<MethodSwitch> = Vec::new();
+    let mut ringing_steps = 0usize;
     let (reltol, vntol, abstol, trtol) = (
         sys.options.reltol,
         sys.options.vntol,
@@ -350,7 +432,12 @@ pub fn transient_from(
         } else if t + 1.5 * h > bp {
             h = 0.5 * (bp - t);
         }
-        let integration = step_integration(method, order, t + h, &hist_t);
+        let step_method = if phase == Phase::Given {
+            method
+        } else {
+            Method::Gear
+        };
+        let integration = step_integration(step_method, order, t + h, &hist_t);
         // Predictor: extrapolation through the last p + 1 accepted points
         // (error O(h^(p+1)), as order p needs), or fewer right after the
         // start or a corner.
@@ -420,11 +507,13 @@ pub fn transient_from(
         // while the order ramps up).
         let growth = step_growth_limit((p + 1).min(max_order).max(p));
         let mut h_new = h * growth;
+        // The unknown that limits the next step (0: none).
+        let mut limiting = 0usize;
         if hist_x.len() > p && opts.grid.is_empty() {
             let npts = p + 2;
             tt[0] = t + h;
             tt[1..npts].copy_from_slice(&hist_t[..(npts - 1)]);
-            let factor = lte_factor(method, p) * h.powi(p as i32 + 1);
+            let factor = lte_factor(step_method, p) * h.powi(p as i32 + 1);
             let mut worst = f64::INFINITY;
             for i in 1..=n {
                 if !lte_mask[i] {
@@ -445,6 +534,7 @@ pub fn transient_from(
                     let r = tol / lte;
                     if r < worst {
                         worst = r;
+                        limiting = i;
                     }
                 }
             }
@@ -481,8 +571,47 @@ pub fn transient_from(
                 spare.push(v);
             }
         }
-        if hit_bp {
-            // Restart at order 1 after a corner, with history from here only.
+        // The automatic switch: to Gear-2 when the trapezoidal rule's ringing
+        // has limited and shrunk the step for RINGING_CONFIRM steps; back
+        // after GEAR_WINDOW_STEPS.
+        let mut switched = false;
+        if auto_switch {
+            match phase {
+                Phase::Given => {
+                    let ringing = p == 2
+                        && limiting > 0
+                        && h_new < h
+                        && hist_x.len() == DEPTH
+                        && alternates(&hist_x, limiting);
+                    ringing_steps = if ringing { ringing_steps + 1 } else { 0 };
+                    if ringing_steps >= RINGING_CONFIRM {
+                        ringing_steps = 0;
+                        switched = true;
+                        phase = if switches.len() + 1 < MAX_SWITCHES {
+                            Phase::Window(GEAR_WINDOW_STEPS)
+                        } else {
+                            Phase::GearToEnd
+                        };
+                        switches.push(MethodSwitch {
+                            at: t,
+                            unknown: sys.circuit().unknowns()[limiting - 1].vector_name(),
+                            back_at: None,
+                        });
+                    }
+                }
+                Phase::Window(left) if left > 1 => phase = Phase::Window(left - 1),
+                Phase::Window(_) => {
+                    phase = Phase::Given;
+                    if let Some(s) = switches.last_mut() {
+                        s.back_at = Some(t);
+                    }
+                }
+                Phase::GearToEnd => {}
+            }
+        }
+        if hit_bp || switched {
+            // Restart at order 1 after a corner or a switch to Gear-2, with
+            // history from here only (the ringing points are not read again).
             order = 1;
             hist_t.truncate(1);
             while hist_x.len() > 1 {
@@ -490,8 +619,12 @@ pub fn transient_from(
                     spare.push(v);
                 }
             }
-            let gap = bps.get(next_bp + 1).map(|b| b - t).unwrap_or(hmax);
-            h = h_new.min(hmax).min(0.1 * gap).max(hmin * 10.0);
+            if hit_bp {
+                let gap = bps.get(next_bp + 1).map(|b| b - t).unwrap_or(hmax);
+                h = h_new.min(hmax).min(0.1 * gap).max(hmin * 10.0);
+            } else {
+                h = h_new.min(hmax);
+            }
         } else {
             order = next_order(order, hist_x.len(), max_order);
             h = h_new.min(hmax);
@@ -501,5 +634,51 @@ pub fn transient_from(
         op,
         final_x: x,
         points,
+        switches,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seven points newest first: a smooth ramp-and-curve plus `a`·(−1)^k.
+    fn points(a: f64) -> Vec<Vec<f64>> {
+        (0..7)
+            .map(|k| {
+                let t = -(k as f64) * 1e-3;
+                vec![0.0, 1.0 + 2.0 * t + 30.0 * t * t * t + a * (-1f64).powi(k)]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn ringing_shows_in_alternating_third_differences() {
+        // Smooth part: third difference 6·30·(1e-3)³ = 1.8e-7 of one sign.
+        assert!(!alternates(&points(0.0), 1));
+        // A ringing part of 1e-7 gives ±8e-7, which dominates it.
+        assert!(alternates(&points(1e-7), 1));
+        // A small one (third difference 8e-10) does not.
+        assert!(!alternates(&points(1e-10), 1));
+        // Too few points to tell.
+        assert!(!alternates(&points(1e-7)[..4], 1));
+    }
+
+    #[test]
+    fn a_switch_is_described_with_both_times() {
+        let mut s = MethodSwitch {
+            at: 0.25,
+            unknown: "v(x1.xm1.16)".into(),
+            back_at: Some(0.2501),
+        };
+        assert_eq!(
+            s.describe(),
+            "switched to Gear-2 at t = 2.500000e-1 s (growing trapezoidal ringing at v(x1.xm1.16) shrinking the step), back to trapezoidal at t = 2.501000e-1 s"
+        );
+        s.back_at = None;
+        assert!(
+            s.describe()
+                .ends_with("kept to TSTOP (limit of 50 switches reached)")
+        );
+    }
 }

@@ -179,6 +179,20 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                         started.elapsed().as_secs_f64()
                     );
                 }
+                if !a.quiet
+                    && let Ok(r) = &result
+                {
+                    const SHOWN: usize = 10;
+                    for sw in r.switches.iter().take(SHOWN) {
+                        eprintln!("transient: {}", sw.describe());
+                    }
+                    if r.switches.len() > SHOWN {
+                        eprintln!(
+                            "transient: … {} more switches to Gear-2 and back",
+                            r.switches.len() - SHOWN
+                        );
+                    }
+                }
                 if let Err(e) = result {
                     let kept = match &a.output {
                         Some(p) => format!(
