@@ -2,6 +2,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn resona() -> Command {
     Command::new(env!("CARGO_BIN_EXE_resona"))
 }
@@ -77,4 +79,61 @@ fn bad_netlist_fails_with_location() {
     );
     assert!(!s.contains("panicked"));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `resona run` on the vendor pair at ω·RC = 1.75 with TMAX = T/1000 for 15
+/// periods (0.052 s): the trapezoidal rule's ringing collapses the step at
+/// t ≈ 0.0442 s; with default options the run completes and its summary
+/// names the switch to Gear-2 and the return, and with `.options
+/// method=trap` it stops there, exit status non-zero.
+#[test]
+fn run_reports_the_automatic_switch_to_gear() {
+    needs_vendor_models!();
+    let dir = std::env::temp_dir().join(format!("resona-cli-switch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string("netlists/duffing_pair_vendor.cir").unwrap();
+    assert!(text.contains("WN=1.08") && text.contains("\n.tran {T/100} {100*T} 0 {T/100}\n"));
+    let text = text.replace("WN=1.08", "WN=1.75").replace(
+        ".tran {T/100} {100*T} 0 {T/100}",
+        ".tran {T/1000} {15*T} 0 {T/1000}",
+    );
+    let run = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        resona()
+            .arg("run")
+            .arg(&p)
+            .arg("-I")
+            .arg(common::vendor_dir())
+            .arg("-o")
+            .arg(dir.join("out.csv"))
+            .output()
+            .unwrap()
+    };
+    let out = run("pair.cir", &text);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("transient: switched to Gear-2 at t = 4.41"))
+        .unwrap_or_else(|| panic!("no switch reported:\n{stderr}"));
+    assert!(
+        line.contains("growing trapezoidal ringing at v(x")
+            && line.contains("back to trapezoidal at t = "),
+        "{line}"
+    );
+    let trap = text.replace(
+        ".options reltol=1e-4 abstol=1e-6",
+        ".options reltol=1e-4 abstol=1e-6 method=trap",
+    );
+    assert_ne!(trap, text);
+    let out = run("pair_trap.cir", &trap);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "method=trap completed:\n{stderr}");
+    assert!(
+        stderr.contains("timestep too small at t = 4.41"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("switched to Gear-2"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -126,6 +126,12 @@ pub const MAX_SWITCHES: usize = 50;
 /// sign.
 const RINGING_CONFIRM: usize = 3;
 
+/// The factor by which the step must have shrunk since the ringing began
+/// before a switch: a ringing that limits the step but does not collapse
+/// it (the trapezoidal rule's undamped, non-growing ringing of an
+/// algebraic loop at tight tolerances) is left alone.
+const COLLAPSE_FACTOR: f64 = 4.0;
+
 /// Where the automatic switch stands.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase {
@@ -331,6 +337,7 @@ pub fn transient_from(
     let mut phase = Phase::Given;
     let mut switches: Vec<MethodSwitch> = Vec::new();
     let mut ringing_steps = 0usize;
+    let mut ringing_onset_h = 0.0f64;
     let (reltol, vntol, abstol, trtol) = (
         sys.options.reltol,
         sys.options.vntol,
@@ -572,8 +579,8 @@ pub fn transient_from(
             }
         }
         // The automatic switch: to Gear-2 when the trapezoidal rule's ringing
-        // has limited and shrunk the step for RINGING_CONFIRM steps; back
-        // after GEAR_WINDOW_STEPS.
+        // has limited and shrunk the step for RINGING_CONFIRM steps or more,
+        // by COLLAPSE_FACTOR since it began; back after GEAR_WINDOW_STEPS.
         let mut switched = false;
         if auto_switch {
             match phase {
@@ -583,8 +590,15 @@ pub fn transient_from(
                         && h_new < h
                         && hist_x.len() == DEPTH
                         && alternates(&hist_x, limiting);
-                    ringing_steps = if ringing { ringing_steps + 1 } else { 0 };
-                    if ringing_steps >= RINGING_CONFIRM {
+                    if !ringing {
+                        ringing_steps = 0;
+                    } else {
+                        if ringing_steps == 0 {
+                            ringing_onset_h = h;
+                        }
+                        ringing_steps += 1;
+                    }
+                    if ringing_steps >= RINGING_CONFIRM && h * COLLAPSE_FACTOR <= ringing_onset_h {
                         ringing_steps = 0;
                         switched = true;
                         phase = if switches.len() + 1 < MAX_SWITCHES {
