@@ -323,7 +323,7 @@ fn vendor_pair_run(
 /// 100 periods at TMAX = T/`steps`, switching to Gear-2 where the
 /// trapezoidal rule's ringing of the AD633 common-mode loop collapses the
 /// step, and its A1 agrees with Gear-4 at T/100 within 1e-3 relative (the
-/// trapezoidal error at T/400 is ≈ 1e-4; Gear-4 at T/100 is within 2e-5 of
+/// trapezoidal error at T/400 is ≈ 1e-4; Gear-4 at T/100 is within 2.2e-5 of
 /// Gear-4 at T/1000, examples/bench_integration.rs). `.options method=trap`
 /// is followed exactly: it stops with "timestep too small", as the
 /// trapezoidal rule did before the automatic switch.
