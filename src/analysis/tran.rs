@@ -17,7 +17,9 @@
 //! such a mode, λ ≈ +8.8e8 /s) and barely decays when λ < 0. Once that
 //! ringing limits the step, each smaller step makes it grow faster and the
 //! step collapses. Unless `.options method=` is given, an error-controlled
-//! trapezoidal run that sees it switches to Gear-2 (which damps such modes
+//! trapezoidal run that sees it (alternating third differences on the
+//! step-limiting unknown while the step falls fourfold) switches to Gear-2
+//! (which damps such modes
 //! by ≈ 1/(λh) per step) for [`GEAR_WINDOW_STEPS`] steps, then back; the
 //! switches are reported in [`TransientResult::switches`].
 
