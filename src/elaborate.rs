@@ -55,6 +55,84 @@ pub struct Elaborated {
     pub params: HashMap<String, f64>,
     /// Warnings from parsing and elaboration.
     pub warnings: Vec<Warning>,
+    /// What the netlist asks for that Resona does not run (see [`check_supported`]
+    /// (Elaborated::check_supported)), in netlist order.
+    pub unsupported: Vec<Unsupported>,
+}
+
+/// Something a netlist asks for that Resona reads but does not run: an analysis or
+/// output directive (`.ac`, `.dc`, `.step`, `.meas`, `.four`, `.noise`, ...), a `.temp`
+/// list, a `.control` block.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Unsupported {
+    /// The directive as written in a deck (`.ac`, `.control`, ...).
+    pub directive: String,
+    /// What is not run, for messages.
+    pub message: String,
+    /// Where.
+    pub loc: Loc,
+}
+
+/// What to do with a netlist that asks for something Resona does not run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UnsupportedPolicy {
+    /// Refuse the netlist: every analysis it asks for must run (the default).
+    #[default]
+    Error,
+    /// Run what is supported; what is not stays a warning.
+    Warn,
+}
+
+impl Elaborated {
+    /// Applies `policy` to [`unsupported`](Self::unsupported): under
+    /// [`UnsupportedPolicy::Error`] the first item is an error at its location (with the
+    /// number of others), under [`UnsupportedPolicy::Warn`] nothing happens (the reader and
+    /// elaboration have already warned about each).
+    pub fn check_supported(&self, policy: UnsupportedPolicy) -> Result<(), NetlistError> {
+        let Some(first) = self.unsupported.first() else {
+            return Ok(());
+        };
+        if policy == UnsupportedPolicy::Warn {
+            return Ok(());
+        }
+        let more = match self.unsupported.len() - 1 {
+            0 => String::new(),
+            1 => " (and 1 more unsupported directive)".to_string(),
+            n => format!(" (and {n} more unsupported directives)"),
+        };
+        Err(NetlistError::new(first.loc.clone(), format!("{}{more}", first.message))
+            .with_hint(
+                "Resona runs .op and .tran; to run those and only warn about the rest, allow unsupported directives (resona run --allow-unsupported)",
+            ))
+    }
+}
+
+/// The unsupported directives of `body` and the subcircuits in it, in order.
+fn collect_unsupported(body: &Body, out: &mut Vec<Unsupported>) {
+    for d in &body.directives {
+        let directive = d.name().to_string();
+        let message = match d {
+            Directive::Ac { .. }
+            | Directive::Dc { .. }
+            | Directive::Step { .. }
+            | Directive::Meas(_)
+            | Directive::Four { .. }
+            | Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
+            Directive::Temp { more, .. } if !more.is_empty() => format!(
+                "'.temp' with {} temperatures is not run by Resona (only one temperature is)",
+                more.len() + 1
+            ),
+            _ => continue,
+        };
+        out.push(Unsupported {
+            directive,
+            message,
+            loc: d.loc().clone(),
+        });
+    }
+    for s in &body.subckts {
+        collect_unsupported(&s.body, out);
+    }
 }
 
 /// Overrides applied while elaborating (used by sweeps and tolerance analysis).
@@ -238,6 +316,31 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         }
     }
     let params = global.values.clone();
+    let mut unsupported = Vec::new();
+    collect_unsupported(top, &mut unsupported);
+    for d in &top.directives {
+        if let Directive::Temp { more, loc, .. } = d
+            && !more.is_empty()
+        {
+            warnings.push(Warning {
+                loc: loc.clone(),
+                message: format!(
+                    "'.temp' lists {} temperatures; only the first is used",
+                    more.len() + 1
+                ),
+            });
+        }
+    }
+    for c in &deck.control {
+        unsupported.push(Unsupported {
+            directive: ".control".into(),
+            message: format!(
+                "the .control block ({} commands) is not run by Resona",
+                c.commands.len()
+            ),
+            loc: c.loc.clone(),
+        });
+    }
     Ok(Elaborated {
         circuit,
         options,
@@ -245,6 +348,7 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         saves,
         params,
         warnings,
+        unsupported,
     })
 }
 
@@ -1317,7 +1421,7 @@ fn apply_options(
 ) -> Result<(), NetlistError> {
     for d in directives {
         match d {
-            Directive::Temp { value, loc } => o.temp = scope.eval(value, loc)?,
+            Directive::Temp { value, loc, .. } => o.temp = scope.eval(value, loc)?,
             Directive::Options { items, loc } => {
                 for (k, v) in items {
                     let num = |v: &OptionValue| -> Result<f64, NetlistError> {

@@ -701,9 +701,9 @@ fn directives() {
     assert!(matches!(&ds[8], Directive::Temp { value, .. } if n(value) == 27.0));
     assert!(matches!(&ds[9], Directive::Global { nodes, .. } if nodes == &["vcc", "vee"]));
     assert!(
-        matches!(&ds[10], Directive::Other { name, args, .. } if name == ".four" && args == "1k v(out)")
+        matches!(&ds[10], Directive::Four { freq, vectors, .. } if n(freq) == 1e3 && vectors == &["v(out)"])
     );
-    assert!(matches!(&ds[11], Directive::Other { name, .. } if name == ".meas"));
+    assert!(matches!(&ds[11], Directive::Meas(m) if m.name == "vmax"));
     assert_eq!(ds.len(), 12);
     let w: Vec<&str> = d.warnings.iter().map(|w| w.message.as_str()).collect();
     assert_eq!(w.len(), 3, "{w:?}");

@@ -1,9 +1,9 @@
 //! `resona run`: operating point and transient of a netlist.
 
 use resona::analysis::{System, TransientOptions, format_bytes, operating_point, transient};
-use resona::elaborate::AnalysisRequest;
+use resona::elaborate::{AnalysisRequest, UnsupportedPolicy};
 use resona::error::SimError;
-use resona::load::load_netlist;
+use resona::load::{load_netlist, with_source_line};
 use resona::output::{CsvSink, OutputVector, RawFileWriter, resolve_vectors};
 use resona::progress::Progress;
 use std::io::Write;
@@ -38,6 +38,11 @@ pub struct RunArgs {
     /// Print extra detail: the analyses, their settings and the saved vectors.
     #[arg(short, long)]
     pub verbose: bool,
+    /// Run the analyses Resona supports even when the netlist asks for others
+    /// (.ac, .dc, .step, .meas, .four, .control, ...), warning about those; without it
+    /// such a netlist is an error.
+    #[arg(long = "allow-unsupported")]
+    pub allow_unsupported: bool,
 }
 
 /// Include directories from `-I` plus `RESONA_VENDOR_MODELS`, if set.
@@ -55,6 +60,12 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         resona::plot::Format::from_path(p)?;
     }
     let el = load_netlist(&a.netlist, &include_dirs(&a.include))?;
+    let policy = if a.allow_unsupported {
+        UnsupportedPolicy::Warn
+    } else {
+        UnsupportedPolicy::Error
+    };
+    el.check_supported(policy).map_err(with_source_line)?;
     if !a.quiet {
         for w in &el.warnings {
             eprintln!("{w}");

@@ -3,8 +3,14 @@
 
 use super::stmt::{R, Stmt};
 use super::token::{Kind, Token};
+use super::toks::{PErr, PResult, Toks, any, fail, kind, kw, kw_of, lift, run, word};
 use super::types::*;
 use crate::expr::{Expr, parse_number};
+use nom::branch::alt;
+use nom::combinator::not;
+use nom::multi::many0;
+use nom::sequence::terminated;
+use nom::{Input, Parser};
 
 /// `.param k=v [k2=v2 ...]`.
 pub(crate) fn param(st: &Stmt) -> R<Vec<ParamDef>> {
@@ -119,193 +125,239 @@ pub(crate) fn subckt_header(st: &Stmt) -> R<(String, Vec<String>, Vec<ParamDef>)
     Ok((name, pins, params))
 }
 
-/// `.tran tstep tstop [tstart [tmax]] [uic]`.
-pub(crate) fn tran(st: &Stmt) -> R<Directive> {
-    let mut vals = Vec::new();
-    let mut uic = false;
-    for t in &st.toks[1..] {
-        if t.kind == Kind::Word && st.lower(t) == "uic" {
-            uic = true;
-        } else if t.kind != Kind::Comma {
-            vals.push((t, st.value(t)?));
-        }
+/// The arguments of `.tran` / the `tran` control command: tstep, tstop, tstart, tmax, uic.
+pub(crate) type TranArgs = (Expr, Expr, Option<Expr>, Option<Expr>, bool);
+
+/// `tstep tstop [tstart [tmax]] [uic]` (`uic` anywhere, commas ignored); `what` names the
+/// statement in messages (`.tran`).
+pub(crate) fn tran_args(st: &Stmt, toks: &[Token], what: &str) -> R<TranArgs> {
+    enum Item {
+        Uic,
+        Comma,
+        Value(Token, Expr),
     }
+    let item = alt((
+        kw(st, "uic").map(|_| Item::Uic),
+        kind(Kind::Comma).map(|_| Item::Comma),
+        |i| {
+            let (i, t) = any(i)?;
+            let (i, v) = lift(i, st.value(&t))?;
+            Ok((i, Item::Value(t, v)))
+        },
+    ));
+    let items = run(many0(item), toks, |_| st.err_end("unexpected token"))?;
+    let uic = items.iter().any(|x| matches!(x, Item::Uic));
+    let vals: Vec<(Token, Expr)> = items
+        .into_iter()
+        .filter_map(|x| match x {
+            Item::Value(t, v) => Some((t, v)),
+            _ => None,
+        })
+        .collect();
     if vals.len() < 2 || vals.len() > 4 {
         let e = match vals.get(4) {
-            Some((t, _)) => st.err_tok(t, "too many values in .tran"),
-            None => st.err_end(format!(".tran needs 2 to 4 values, got {}", vals.len())),
+            Some((t, _)) => st.err_tok(t, format!("too many values in {what}")),
+            None => st.err_end(format!("{what} needs 2 to 4 values, got {}", vals.len())),
         };
-        return Err(e.with_hint(".tran tstep tstop [tstart [tmax]] [uic]"));
+        return Err(e.with_hint(format!("{what} tstep tstop [tstart [tmax]] [uic]")));
     }
     let mut it = vals.into_iter().map(|(_, v)| v);
     let tstep = it.next().unwrap_or(Expr::Number(0.0));
     let tstop = it.next().unwrap_or(Expr::Number(0.0));
+    Ok((tstep, tstop, it.next(), it.next(), uic))
+}
+
+/// `.tran tstep tstop [tstart [tmax]] [uic]`.
+pub(crate) fn tran(st: &Stmt) -> R<Directive> {
+    let (tstep, tstop, tstart, tmax, uic) = tran_args(st, &st.toks[1..], ".tran")?;
     Ok(Directive::Tran {
         tstep,
         tstop,
-        tstart: it.next(),
-        tmax: it.next(),
+        tstart,
+        tmax,
         uic,
         loc: st.loc(),
     })
 }
 
+/// `k=v flag ...` of `.options` (and of the `option` control command).
+pub(crate) fn option_items(st: &Stmt, toks: &[Token]) -> R<Vec<(String, OptionValue)>> {
+    let option_value = |key: String| {
+        move |i| {
+            let (i, v) = any(i)?;
+            let value = match v.kind {
+                Kind::Word => {
+                    let s = st.text(&v);
+                    if let Some(x) = parse_number(s) {
+                        OptionValue::Number(Expr::Number(x))
+                    } else if s.chars().all(|c| c.is_alphanumeric() || c == '_') {
+                        OptionValue::Word(s.to_lowercase())
+                    } else {
+                        OptionValue::Number(lift(i, st.value(&v))?.1)
+                    }
+                }
+                Kind::Brace | Kind::Quote => OptionValue::Number(lift(i, st.value(&v))?.1),
+                _ => return fail(st.err_tok(&v, format!("bad value for option '{key}'"))),
+            };
+            Ok((i, (key.clone(), value)))
+        }
+    };
+    let assignment = |i| {
+        let (i, (k, _)) = (word, kind(Kind::Eq)).parse(i)?;
+        let key = st.lower(&k);
+        if i.0.is_empty() {
+            return fail(st.err_tok(&k, format!("missing value for option '{key}'")));
+        }
+        option_value(key)(i)
+    };
+    let flag = |i| word(i).map(|(i, t)| (i, Some((st.lower(&t), OptionValue::Flag))));
+    let item = alt((kind(Kind::Comma).map(|_| None), assignment.map(Some), flag));
+    let items = run(many0(item), toks, |t| match t {
+        Some(t) => st.err_tok(&t, format!("unexpected '{}' in .options", st.text(&t))),
+        None => st.err_end("unexpected end of .options"),
+    })?;
+    Ok(items.into_iter().flatten().collect())
+}
+
 /// `.options k=v flag ...`.
 pub(crate) fn options(st: &Stmt) -> R<Directive> {
-    let toks = &st.toks[1..];
-    let mut items = Vec::new();
-    let mut i = 0;
-    while i < toks.len() {
-        let t = &toks[i];
-        match t.kind {
-            Kind::Comma => i += 1,
-            Kind::Word if st.is_kv_at(toks, i) => {
-                let key = st.lower(t);
-                let Some(v) = toks.get(i + 2) else {
-                    return Err(st.err_tok(t, format!("missing value for option '{key}'")));
-                };
-                let value = match v.kind {
-                    Kind::Word => {
-                        let s = st.text(v);
-                        if let Some(x) = parse_number(s) {
-                            OptionValue::Number(Expr::Number(x))
-                        } else if s.chars().all(|c| c.is_alphanumeric() || c == '_') {
-                            OptionValue::Word(s.to_lowercase())
-                        } else {
-                            OptionValue::Number(st.value(v)?)
-                        }
-                    }
-                    Kind::Brace | Kind::Quote => OptionValue::Number(st.value(v)?),
-                    _ => return Err(st.err_tok(v, format!("bad value for option '{key}'"))),
-                };
-                items.push((key, value));
-                i += 3;
-            }
-            Kind::Word => {
-                items.push((st.lower(t), OptionValue::Flag));
-                i += 1;
-            }
-            _ => return Err(st.err_tok(t, format!("unexpected '{}' in .options", st.text(t)))),
-        }
-    }
     Ok(Directive::Options {
-        items,
+        items: option_items(st, &st.toks[1..])?,
         loc: st.loc(),
     })
 }
 
-/// `.ic` / `.nodeset`: `v(node)=value ...`.
-pub(crate) fn node_values(st: &Stmt) -> R<Vec<(String, Expr)>> {
-    let toks = &st.toks[1..];
-    let mut items = Vec::new();
-    let mut i = 0;
+/// `v(node)=value ...` of `.ic` / `.nodeset` (and the `ic` control command).
+pub(crate) fn node_values_of(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Expr)>> {
     let shape = "expected v(node)=value";
-    while i < toks.len() {
-        let t = &toks[i];
-        if t.kind == Kind::Comma {
-            i += 1;
-            continue;
-        }
-        let ok = t.kind == Kind::Word
-            && st.lower(t) == "v"
-            && toks.get(i + 1).map(|t| t.kind) == Some(Kind::LParen)
-            && toks.get(i + 2).map(|t| t.kind) == Some(Kind::Word)
-            && toks.get(i + 3).map(|t| t.kind) == Some(Kind::RParen)
-            && toks.get(i + 4).map(|t| t.kind) == Some(Kind::Eq);
-        if !ok {
-            return Err(st.err_tok(t, format!("{shape}, found '{}'", st.text(t))));
-        }
-        let node = st.lower(&toks[i + 2]);
-        let Some(v) = toks.get(i + 5) else {
-            return Err(st.err_tok(t, format!("missing value for v({node})")));
+    let item = |i| {
+        let (i, _) = many0(kind(Kind::Comma)).parse(i)?;
+        let Some(head) = Toks::first(&i) else {
+            return Err(nom::Err::Error(PErr::At(None)));
         };
-        items.push((node, st.value(v)?));
-        i += 6;
-    }
+        let (i, (_, _, node, _, _)) = (
+            kw(st, "v"),
+            kind(Kind::LParen),
+            word,
+            kind(Kind::RParen),
+            kind(Kind::Eq),
+        )
+            .parse(i)
+            .or_else(|_| fail(st.err_tok(&head, format!("{shape}, found '{}'", st.text(&head)))))?;
+        let node = st.lower(&node);
+        let Ok((i, v)) = any(i) else {
+            return fail(st.err_tok(&head, format!("missing value for v({node})")));
+        };
+        let (i, v) = lift(i, st.value(&v))?;
+        Ok((i, (node, v)))
+    };
+    let items = run(
+        terminated(many0(item), many0(kind(Kind::Comma))),
+        toks,
+        |_| st.err_end(shape),
+    )?;
     if items.is_empty() {
         return Err(st.err_end(shape.to_string()));
     }
     Ok(items)
 }
 
+/// `.ic` / `.nodeset`: `v(node)=value ...`.
+pub(crate) fn node_values(st: &Stmt) -> R<Vec<(String, Expr)>> {
+    node_values_of(st, &st.toks[1..])
+}
+
+/// One output vector: `f(a[, b])` (lowercase, `v(a,b)`), `all`, `@dev[param]`, or a bare
+/// node name (as `v(name)`).
+pub(crate) fn output_vector<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, String> {
+    move |i| {
+        let (i, f) = word(i)?;
+        if let Ok((mut j, _)) = kind(Kind::LParen)(i) {
+            let fname = st.lower(&f);
+            let mut args = Vec::new();
+            loop {
+                match j.first() {
+                    Some(a) if a.kind == Kind::RParen => break,
+                    Some(a) if a.kind == Kind::Comma => {}
+                    Some(a) if a.kind == Kind::Word => args.push(st.lower(&a)),
+                    Some(a) => return fail(st.err_tok(&a, "bad output vector")),
+                    None => return fail(st.err_tok(&f, "missing ')' in output vector")),
+                }
+                j = j.take_from(1);
+            }
+            if args.is_empty() || args.len() > 2 {
+                return fail(st.err_tok(&f, format!("bad output vector '{fname}(...)'")));
+            }
+            return Ok((j.take_from(1), format!("{fname}({})", args.join(","))));
+        }
+        let w = st.lower(&f);
+        if w == "all" || w.starts_with('@') {
+            Ok((i, w))
+        } else {
+            Ok((i, format!("v({w})")))
+        }
+    }
+}
+
+/// Output vectors separated by blanks or commas.
+pub(crate) fn vectors_of(st: &Stmt, toks: &[Token]) -> R<Vec<String>> {
+    let item = alt((kind(Kind::Comma).map(|_| None), output_vector(st).map(Some)));
+    let v = run(many0(item), toks, |t| match t {
+        Some(t) => st.err_tok(&t, format!("bad output vector '{}'", st.text(&t))),
+        None => st.err_end("missing output vector"),
+    })?;
+    Ok(v.into_iter().flatten().collect())
+}
+
 /// `.save` / `.print` / `.probe` vectors.
 pub(crate) fn save(st: &Stmt) -> R<Directive> {
-    let mut toks: &[Token] = &st.toks[1..];
-    if let Some(t) = toks.first() {
-        let w = st.lower(t);
-        if t.kind == Kind::Word
-            && matches!(
-                w.as_str(),
-                "tran" | "ac" | "dc" | "op" | "noise" | "tf" | "disto"
-            )
-            && toks.get(1).map(|t| t.kind) != Some(Kind::LParen)
-        {
-            toks = &toks[1..];
-        }
-    }
-    let mut vectors = Vec::new();
-    let mut i = 0;
-    while i < toks.len() {
-        let t = &toks[i];
-        match t.kind {
-            Kind::Comma => i += 1,
-            Kind::Word if toks.get(i + 1).map(|t| t.kind) == Some(Kind::LParen) => {
-                let f = st.lower(t);
-                let mut args = Vec::new();
-                let mut j = i + 2;
-                loop {
-                    match toks.get(j) {
-                        Some(a) if a.kind == Kind::RParen => break,
-                        Some(a) if a.kind == Kind::Comma => {}
-                        Some(a) if a.kind == Kind::Word => args.push(st.lower(a)),
-                        Some(a) => return Err(st.err_tok(a, "bad output vector")),
-                        None => return Err(st.err_tok(t, "missing ')' in output vector")),
-                    }
-                    j += 1;
-                }
-                if args.is_empty() || args.len() > 2 {
-                    return Err(st.err_tok(t, format!("bad output vector '{f}(...)'")));
-                }
-                vectors.push(format!("{f}({})", args.join(",")));
-                i = j + 1;
-            }
-            Kind::Word => {
-                let w = st.lower(t);
-                if w == "all" || w.starts_with('@') {
-                    vectors.push(w);
-                } else {
-                    vectors.push(format!("v({w})"));
-                }
-                i += 1;
-            }
-            _ => return Err(st.err_tok(t, format!("bad output vector '{}'", st.text(t)))),
-        }
-    }
+    let toks = &st.toks[1..];
+    let analysis = kw_of(st, &["tran", "ac", "dc", "op", "noise", "tf", "disto"]);
+    let skip = match (analysis, not(kind(Kind::LParen))).parse(Toks(toks)) {
+        Ok(_) => 1,
+        Err(_) => 0,
+    };
     Ok(Directive::Save {
-        vectors,
+        vectors: vectors_of(st, &toks[skip..])?,
         loc: st.loc(),
     })
 }
 
-/// `.temp t`.
+/// `.temp t [t2 ...]` (commas allowed).
 pub(crate) fn temp(st: &Stmt) -> R<Directive> {
-    let Some(t) = st.toks.get(1) else {
+    let item = alt((kind(Kind::Comma).map(|_| None), |i| {
+        let (i, t) = any(i)?;
+        lift(i, st.value(&t).map(Some))
+    }));
+    let values: Vec<Expr> = run(many0(item), &st.toks[1..], |_| {
+        st.err_end("unexpected token")
+    })?
+    .into_iter()
+    .flatten()
+    .collect();
+    let mut it = values.into_iter();
+    let Some(value) = it.next() else {
         return Err(st.err_end(".temp needs a value"));
     };
     Ok(Directive::Temp {
-        value: st.value(t)?,
+        value,
+        more: it.collect(),
         loc: st.loc(),
     })
 }
 
 /// `.global n ...`.
 pub(crate) fn global(st: &Stmt) -> R<Directive> {
-    let mut nodes = Vec::new();
-    for t in &st.toks[1..] {
-        if t.kind != Kind::Comma {
-            nodes.push(st.node(Some(t), "node name")?);
-        }
-    }
+    let item = alt((kind(Kind::Comma).map(|_| None), |i| {
+        let (i, t) = any(i)?;
+        lift(i, st.node(Some(&t), "node name").map(Some))
+    }));
+    let nodes = run(many0(item), &st.toks[1..], |_| {
+        st.err_end("unexpected token")
+    })?
+    .into_iter()
+    .flatten()
+    .collect();
     Ok(Directive::Global {
         nodes,
         loc: st.loc(),

@@ -18,13 +18,17 @@
 //! - `.func` functions must be defined before they are used;
 //! - errors are [`NetlistError`]s whose `Display` quotes the source line with a caret.
 
+mod control;
 mod directive;
 mod element;
 mod error;
+mod measure;
 mod reader;
 mod source;
 mod stmt;
+mod sweep;
 mod token;
+mod toks;
 mod types;
 
 use crate::diag::Loc;
@@ -33,7 +37,7 @@ use std::sync::Arc;
 
 pub use crate::expr::parse_number;
 pub use error::NetlistError;
-pub use reader::MAX_INCLUDE_DEPTH;
+pub use reader::{MAX_INCLUDE_DEPTH, MAX_STEP_DEPTH};
 pub use types::*;
 
 /// Options for reading a netlist.

@@ -1,12 +1,15 @@
 //! The statement loop: includes, library sections, subcircuit nesting, dispatch.
 
 use super::ParseOptions;
+use super::control;
 use super::directive;
 use super::element::parse_element;
 use super::error::{NetlistError, clip};
-use super::source::{Line, SourceFile, build};
+use super::measure;
+use super::source::{Line, SourceFile, build, is_space};
 use super::stmt::{R, Stmt};
-use super::token::{Kind, tokenize};
+use super::sweep;
+use super::token::{Kind, Token, tokenize};
 use super::types::*;
 use crate::diag::Loc;
 use std::collections::HashMap;
@@ -16,7 +19,11 @@ use std::sync::Arc;
 /// Deepest `.include` / `.lib` nesting accepted.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// Directives kept as [`Directive::Other`] with a warning.
+/// Directives read but not run, each reported with a warning (`.ac`, `.dc`, `.step`,
+/// `.meas`, `.four` are parsed into typed [`Directive`]s, the others kept as
+/// [`Directive::Other`]). Elaboration lists them as unsupported too
+/// (`crate::elaborate::Elaborated::unsupported`): a directive that starts to run comes out
+/// of both.
 const NOT_RUN: &[&str] = &[
     ".four",
     ".meas",
@@ -39,6 +46,9 @@ const NOT_RUN: &[&str] = &[
 const KNOWN: &str = ".subckt .ends .param .func .include .inc .lib .endl .model .options \
                      .tran .op .ic .nodeset .save .print .probe .temp .global .title .control \
                      .end, and (not run) .four .meas .ac .dc .step .noise .tf";
+
+/// Most `.step` directives (nested sweeps) a deck may have, as in LTspice.
+pub const MAX_STEP_DEPTH: usize = 3;
 
 struct Scope {
     name: String,
@@ -63,6 +73,8 @@ pub(crate) struct Reader<'o> {
     funcs: HashMap<String, usize>,
     chain: Vec<Frame>,
     title: Option<String>,
+    control: Vec<ControlBlock>,
+    steps: usize,
 }
 
 impl<'o> Reader<'o> {
@@ -81,6 +93,8 @@ impl<'o> Reader<'o> {
             funcs: HashMap::new(),
             chain: Vec::new(),
             title: None,
+            control: Vec::new(),
+            steps: 0,
         }
     }
 
@@ -106,6 +120,7 @@ impl<'o> Reader<'o> {
                 .unwrap_or_default(),
             body: top,
             warnings: self.warnings,
+            control: self.control,
         })
     }
 
@@ -170,17 +185,20 @@ impl<'o> Reader<'o> {
                         j += 1;
                     }
                     if j >= to {
-                        self.warn(
-                            loc,
-                            ".control block without .endc: skipped to the end of the file",
-                        );
-                    } else {
-                        self.warn(
-                            loc,
-                            ".control ... .endc block skipped (ngspice scripting is not supported)",
-                        );
+                        return Err(st
+                            .err_tok(&first, ".control block without .endc")
+                            .with_hint("close the block with a .endc line"));
                     }
-                    i = (j + 1).min(to.max(i));
+                    let mut commands = Vec::with_capacity(j - i);
+                    for cline in &file.lines[i..j] {
+                        commands.push(self.control_command(file, cline)?);
+                    }
+                    self.warn(
+                        loc.clone(),
+                        ".control ... .endc block skipped (Resona does not run .control commands yet)",
+                    );
+                    self.control.push(ControlBlock { commands, loc });
+                    i = j + 1;
                 }
                 ".endc" => self.warn(loc, "stray .endc ignored"),
                 ".endl" => self.warn(loc, "stray .endl ignored"),
@@ -308,6 +326,33 @@ impl<'o> Reader<'o> {
                     let d = directive::global(&st)?;
                     self.body().directives.push(d);
                 }
+                ".ac" | ".dc" | ".step" | ".meas" | ".measure" | ".four" => {
+                    let d = match head.as_str() {
+                        ".ac" => sweep::ac(&st)?,
+                        ".dc" => sweep::dc(&st)?,
+                        ".step" => {
+                            self.steps += 1;
+                            if self.steps > MAX_STEP_DEPTH {
+                                return Err(st
+                                    .err_tok(
+                                        &first,
+                                        format!(
+                                            "more than {MAX_STEP_DEPTH} .step directives (nested sweeps)"
+                                        ),
+                                    )
+                                    .with_hint("LTspice nests at most three .step sweeps"));
+                            }
+                            sweep::step(&st)?
+                        }
+                        ".four" => sweep::four(&st)?,
+                        _ => measure::meas(&st)?,
+                    };
+                    self.warn(
+                        loc,
+                        format!("'{head}' is not run by Resona (kept as an unexecuted directive)"),
+                    );
+                    self.body().directives.push(d);
+                }
                 name if NOT_RUN.contains(&name) => {
                     let args = st.line.text[first.end..].trim().to_string();
                     let name = name.to_string();
@@ -340,6 +385,44 @@ impl<'o> Reader<'o> {
             return Err(e);
         }
         Ok(())
+    }
+
+    /// Parses one line of a `.control` block.
+    fn control_command(&self, file: &SourceFile, line: &Line) -> R<ControlCommand> {
+        // `echo` prints its text as written: only its first word is a token.
+        let text = &line.text;
+        let lead = text.len() - text.trim_start_matches(is_space).len();
+        let word_end = text[lead..]
+            .find(is_space)
+            .map(|n| lead + n)
+            .unwrap_or(text.len());
+        let toks = if text[lead..word_end].eq_ignore_ascii_case("echo") {
+            vec![Token {
+                kind: Kind::Word,
+                start: lead,
+                end: word_end,
+            }]
+        } else {
+            match tokenize(text) {
+                Ok(t) => t,
+                Err((off, len, msg)) => {
+                    let st = Stmt {
+                        file,
+                        line,
+                        toks: Vec::new(),
+                        funcs: &self.funcs,
+                    };
+                    return Err(st.err_at(off, len, msg));
+                }
+            }
+        };
+        let st = Stmt {
+            file,
+            line,
+            toks,
+            funcs: &self.funcs,
+        };
+        control::command(&st)
     }
 
     /// Expands `.include name` (section `None`) or `.lib name section` in place.

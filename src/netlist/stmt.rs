@@ -3,9 +3,23 @@
 use super::error::{NetlistError, clip};
 use super::source::{Line, SourceFile};
 use super::token::{Kind, Token};
+use super::toks::{PErr, PResult, Toks, fail, kind, lift, run, until, value, word};
 use crate::diag::Loc;
 use crate::expr::{Expr, parse_expr_with, parse_number};
+use nom::Parser;
+use nom::branch::alt;
+use nom::combinator::opt;
+use nom::multi::{many0, separated_list1};
+use nom::sequence::terminated;
 use std::collections::HashMap;
+
+/// Vector functions of one argument that waveform expressions may call: magnitude (`mag`,
+/// `vm`), decibels 20·log10|x| (`db`, `vdb`), phase (`ph`, `phase`, `vp`; degrees in
+/// ngspice's `.meas`), real and imaginary parts (`real`, `vr`, `imag`, `vi`), and
+/// ngspice's `par('expr')`.
+pub(crate) const SIGNAL_FUNCS: &[&str] = &[
+    "mag", "vm", "db", "vdb", "ph", "phase", "vp", "real", "vr", "imag", "vi", "par",
+];
 
 /// A `key = value[, value ...]` group.
 pub(crate) struct Kv {
@@ -93,6 +107,18 @@ impl<'a> Stmt<'a> {
     /// Parses the text in byte range `start..end` of the line as an expression. A range
     /// that is exactly one `{...}` or quoted token is parsed without its delimiters.
     pub fn expr_range(&self, start: usize, end: usize) -> R<Expr> {
+        let funcs = self.funcs;
+        self.expr_range_with(start, end, &|n| funcs.get(n).copied())
+    }
+
+    /// Like [`expr_range`](Self::expr_range) with the functions `lookup` gives the arity of
+    /// (besides the built-ins).
+    pub fn expr_range_with(
+        &self,
+        start: usize,
+        end: usize,
+        lookup: &dyn Fn(&str) -> Option<usize>,
+    ) -> R<Expr> {
         let raw = &self.line.text[start..end];
         let trimmed = raw.trim_end();
         let quoted = trimmed.len() >= 2
@@ -104,8 +130,7 @@ impl<'a> Stmt<'a> {
         } else {
             (trimmed, start)
         };
-        let funcs = self.funcs;
-        parse_expr_with(s, &|n| funcs.get(n).copied()).map_err(|e| {
+        parse_expr_with(s, lookup).map_err(|e| {
             let at = off + e.offset.min(s.len());
             let len = s[e.offset.min(s.len())..]
                 .split(|c: char| c.is_whitespace())
@@ -117,6 +142,28 @@ impl<'a> Stmt<'a> {
                 len,
                 format!("bad expression '{}': {}", clip(s, 60), e.message),
             )
+        })
+    }
+
+    /// A waveform expression over a run of tokens (`.meas`, `.control`): besides the
+    /// built-ins and `.func`s it may call the vector functions of [`SIGNAL_FUNCS`]
+    /// (`vdb(out)` is `Call("vdb", [Ident("out")])`).
+    pub fn signal_of(&self, toks: &[Token]) -> R<Expr> {
+        let (Some(a), Some(b)) = (toks.first(), toks.last()) else {
+            return Err(self.err_end("missing expression"));
+        };
+        if let [t] = toks
+            && t.kind == Kind::Word
+            && let Some(v) = parse_number(self.text(t))
+        {
+            return Ok(Expr::Number(v));
+        }
+        let funcs = self.funcs;
+        self.expr_range_with(a.start, b.end, &|n| {
+            funcs
+                .get(n)
+                .copied()
+                .or_else(|| SIGNAL_FUNCS.contains(&n).then_some(1))
         })
     }
 
@@ -179,77 +226,80 @@ impl<'a> Stmt<'a> {
     /// up to the next `word =` at parenthesis depth 0, so unbraced expressions may contain
     /// spaces (`.param a = b + 1`).
     pub fn kv_groups(&self, toks: &[Token]) -> R<Vec<Kv>> {
-        let mut out = Vec::new();
-        let mut i = 0;
-        while i < toks.len() {
-            if toks[i].kind == Kind::Comma {
-                i += 1;
-                continue;
+        let group = |i| {
+            let (i, _) = many0(kind(Kind::Comma)).parse(i)?;
+            if i.0.is_empty() {
+                return Err(nom::Err::Error(PErr::At(None)));
             }
-            if !self.is_kv_at(toks, i) {
-                return Err(self.err_tok(
-                    &toks[i],
-                    format!("expected name=value, found '{}'", self.text(&toks[i])),
-                ));
-            }
-            let key_tok = toks[i];
-            let key = self.lower(&key_tok);
-            let key = key.strip_prefix("params:").unwrap_or(&key).to_string();
-            let vstart = i + 2;
-            let mut j = vstart;
-            let mut depth = 0i32;
-            while j < toks.len() {
-                match toks[j].kind {
-                    Kind::LParen => depth += 1,
-                    Kind::RParen => depth -= 1,
-                    _ => {}
-                }
-                if depth <= 0 && j > vstart && self.is_kv_at(toks, j) {
-                    break;
-                }
-                j += 1;
-            }
-            let mut vend = j;
-            while vend > vstart && toks[vend - 1].kind == Kind::Comma {
-                vend -= 1;
-            }
-            if vend == vstart {
-                return Err(self.err_tok(&key_tok, format!("missing value for '{key}'")));
-            }
-            let mut values = Vec::new();
-            let mut gstart = vstart;
-            let mut depth = 0i32;
-            for k in vstart..=vend {
-                let at_end = k == vend;
-                if !at_end {
-                    match toks[k].kind {
-                        Kind::LParen => depth += 1,
-                        Kind::RParen => depth -= 1,
-                        _ => {}
-                    }
-                }
-                if at_end || (depth == 0 && toks[k].kind == Kind::Comma) {
-                    if gstart == k {
-                        return Err(self.err_tok(&toks[k.min(vend - 1)], "empty value"));
-                    }
-                    let (s, e) = (toks[gstart].start, toks[k - 1].end);
-                    let v = if k - gstart == 1 {
-                        self.value(&toks[gstart])?
-                    } else {
-                        self.expr_range(s, e)?
-                    };
-                    values.push(v);
-                    gstart = k + 1;
+            match (word, kind(Kind::Eq)).parse(i) {
+                Ok((i, (key_tok, _))) => self.kv_value(i, key_tok),
+                Err(_) => {
+                    let t = i.0[0];
+                    fail(self.err_tok(
+                        &t,
+                        format!("expected name=value, found '{}'", self.text(&t)),
+                    ))
                 }
             }
-            out.push(Kv {
+        };
+        run(
+            terminated(many0(group), many0(kind(Kind::Comma))),
+            toks,
+            |t| match t {
+                Some(t) => self.err_tok(&t, format!("unexpected '{}'", self.text(&t))),
+                None => self.err_end("unexpected end of statement"),
+            },
+        )
+    }
+
+    /// The value run of a `key =` group (after the `=`): up to the next `word =` at depth
+    /// 0, trailing commas dropped, split at depth-0 commas into values.
+    fn kv_value<'t>(&self, i: Toks<'t>, key_tok: Token) -> PResult<'t, Kv> {
+        let key = self.lower(&key_tok);
+        let key = key.strip_prefix("params:").unwrap_or(&key).to_string();
+        let (i, run_toks) = opt(until(|t, n| self.is_kv_at(t, n))).parse(i)?;
+        let mut vals = run_toks.unwrap_or(&[]);
+        while let [rest @ .., last] = vals
+            && last.kind == Kind::Comma
+        {
+            vals = rest;
+        }
+        if vals.is_empty() {
+            return fail(self.err_tok(&key_tok, format!("missing value for '{key}'")));
+        }
+        let one = |j| {
+            let (j, g) = until(|t: &[Token], n| t[n].kind == Kind::Comma)(j)?;
+            lift(j, self.expr_of(g))
+        };
+        let (rest, values) = separated_list1(kind(Kind::Comma), one)
+            .parse(Toks(vals))
+            .or_else(|e| match e {
+                nom::Err::Error(_) => Ok((Toks(vals), Vec::new())),
+                e => Err(e),
+            })?;
+        if let Some(first) = rest.first() {
+            // An empty value: `a=,1` or `a=1,,2`.
+            let at = if values.is_empty() { first } else { rest.0[1] };
+            return fail(self.err_tok(&at, "empty value"));
+        }
+        Ok((
+            i,
+            Kv {
                 key,
                 tok: key_tok,
                 values,
-            });
-            i = j;
+            },
+        ))
+    }
+
+    /// The value of a run of tokens: one token as [`value`](Self::value), several as the
+    /// expression spanning them.
+    pub fn expr_of(&self, toks: &[Token]) -> R<Expr> {
+        match toks {
+            [] => Err(self.err_end("missing value")),
+            [t] => self.value(t),
+            [a, .., b] => self.expr_range(a.start, b.end),
         }
-        Ok(out)
     }
 
     /// Like [`kv_groups`](Self::kv_groups) but every key must have exactly one value.
@@ -270,14 +320,17 @@ impl<'a> Stmt<'a> {
 
     /// Values from a list of tokens, ignoring parentheses and commas (`(0,0.5,0.5)`).
     pub fn flat_values(&self, toks: &[Token]) -> R<Vec<Expr>> {
-        let mut out = Vec::new();
-        for t in toks {
-            match t.kind {
-                Kind::LParen | Kind::RParen | Kind::Comma => {}
-                _ => out.push(self.value(t)?),
-            }
-        }
-        Ok(out)
+        let punct = |i| {
+            alt((kind(Kind::LParen), kind(Kind::RParen), kind(Kind::Comma)))
+                .map(|_| None)
+                .parse(i)
+        };
+        let item = alt((punct, value(self).map(Some)));
+        let vals = run(many0(item), toks, |t| match t {
+            Some(t) => self.err_tok(&t, format!("expected a value, found '{}'", self.text(&t))),
+            None => self.err_end("expected a value"),
+        })?;
+        Ok(vals.into_iter().flatten().collect())
     }
 }
 

@@ -1,4 +1,4 @@
-//! Splitting a logical line into tokens with byte spans.
+//! Splitting a logical line into tokens with byte spans (nom parsers over `&str`).
 //!
 //! Tokens: words (anything without whitespace, `=`, `(`, `)`, `,`, `{`, `}`), `=`, `(`,
 //! `)`, `,`, braced expressions `{...}` (nesting allowed) and quoted strings `'...'` /
@@ -6,6 +6,14 @@
 //! `>=`, `!=` are kept whole so unbraced expressions such as `a<=b` stay one word.
 
 use super::source::is_space;
+use nom::branch::alt;
+use nom::bytes::complete::{take_while, take_while1};
+use nom::character::complete::{char, one_of};
+use nom::combinator::{map, not, recognize, value};
+use nom::error::{ErrorKind, ParseError};
+use nom::multi::{many0, many1_count};
+use nom::sequence::{preceded, terminated};
+use nom::{IResult, Offset, Parser};
 
 /// Token kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,96 +40,137 @@ pub(crate) struct Token {
 /// A tokenising error: byte offset, length and message.
 pub(crate) type TokError = (usize, usize, String);
 
-/// Tokenises `text`.
-pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, TokError> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    let tok = |kind, start, end| Token { kind, start, end };
-    while i < b.len() {
-        let Some(c) = text[i..].chars().next() else {
-            break;
-        };
-        if is_space(c) {
-            i += c.len_utf8();
-            continue;
-        }
-        match c {
-            '=' if b.get(i + 1) != Some(&b'=') => {
-                out.push(tok(Kind::Eq, i, i + 1));
-                i += 1;
-            }
-            '(' => {
-                out.push(tok(Kind::LParen, i, i + 1));
-                i += 1;
-            }
-            ')' => {
-                out.push(tok(Kind::RParen, i, i + 1));
-                i += 1;
-            }
-            ',' => {
-                out.push(tok(Kind::Comma, i, i + 1));
-                i += 1;
-            }
-            '}' => return Err((i, 1, "unmatched '}'".into())),
-            '{' => {
-                let mut depth = 0usize;
-                let mut j = i;
-                let mut end = None;
-                while j < b.len() {
-                    match b[j] {
-                        b'{' => depth += 1,
-                        b'}' => {
-                            depth -= 1;
-                            if depth == 0 {
-                                end = Some(j + 1);
-                                break;
-                            }
-                        }
-                        _ => {}
-                    }
-                    j += 1;
-                }
-                let Some(end) = end else {
-                    return Err((i, 1, "unterminated '{' (missing '}')".into()));
-                };
-                out.push(tok(Kind::Brace, i, end));
-                i = end;
-            }
-            '\'' | '"' => {
-                let q = c as u8;
-                let Some(close) = b[i + 1..].iter().position(|&x| x == q) else {
-                    return Err((i, 1, format!("unterminated quote {c}")));
-                };
-                let end = i + 1 + close + 1;
-                out.push(tok(Kind::Quote, i, end));
-                i = end;
-            }
-            _ => {
-                let start = i;
-                let mut prev: Option<char> = None;
-                while i < b.len() {
-                    let Some(ch) = text[i..].chars().next() else {
-                        break;
-                    };
-                    if is_space(ch) || "(),{}".contains(ch) {
-                        break;
-                    }
-                    if ch == '=' {
-                        let cmp_before = matches!(prev, Some('<' | '>' | '!' | '='));
-                        let eq_after = b.get(i + 1) == Some(&b'=');
-                        if !(cmp_before || eq_after || i == start) {
-                            break;
-                        }
-                    }
-                    prev = Some(ch);
-                    i += ch.len_utf8();
-                }
-                out.push(tok(Kind::Word, start, i));
-            }
+/// The tokenizer's nom error: where (the unparsed rest of the line starts at the
+/// offending character) and, for a hard failure, what.
+#[derive(Debug)]
+struct LexErr<'a> {
+    at: &'a str,
+    message: Option<String>,
+}
+
+impl<'a> ParseError<&'a str> for LexErr<'a> {
+    fn from_error_kind(input: &'a str, _: ErrorKind) -> Self {
+        LexErr {
+            at: input,
+            message: None,
         }
     }
-    Ok(out)
+
+    fn append(_: &'a str, _: ErrorKind, other: Self) -> Self {
+        other
+    }
+}
+
+type LResult<'a, O> = IResult<&'a str, O, LexErr<'a>>;
+
+fn failure<'a, O>(at: &'a str, message: String) -> LResult<'a, O> {
+    Err(nom::Err::Failure(LexErr {
+        at,
+        message: Some(message),
+    }))
+}
+
+/// Separators: whitespace and control characters.
+fn blanks(i: &str) -> LResult<'_, &str> {
+    take_while(is_space).parse(i)
+}
+
+/// `{...}` with nesting. Scanned iteratively: nesting depth costs no stack.
+fn brace(i: &str) -> LResult<'_, &str> {
+    if !i.starts_with('{') {
+        return Err(nom::Err::Error(LexErr::from_error_kind(i, ErrorKind::Char)));
+    }
+    let mut depth = 0usize;
+    for (j, b) in i.bytes().enumerate() {
+        match b {
+            b'{' => depth += 1,
+            b'}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return Ok((&i[j + 1..], &i[..j + 1]));
+                }
+            }
+            _ => {}
+        }
+    }
+    failure(i, "unterminated '{' (missing '}')".into())
+}
+
+/// `'...'` or `"..."` (no escapes: the quote ends at the next same quote character).
+fn quoted(i: &str) -> LResult<'_, &str> {
+    let Some(q) = i.chars().next().filter(|c| *c == '\'' || *c == '"') else {
+        return Err(nom::Err::Error(LexErr::from_error_kind(i, ErrorKind::Char)));
+    };
+    match i[1..].find(q) {
+        Some(close) => Ok((&i[close + 2..], &i[..close + 2])),
+        None => failure(i, format!("unterminated quote {q}")),
+    }
+}
+
+/// A word: runs of ordinary characters, `=` runs of two or more (`==`), and `<`, `>`, `!`
+/// with the `=` run after them (`<=`, `!=`). A single `=` after anything else ends it.
+fn word(i: &str) -> LResult<'_, &str> {
+    let plain = take_while1(|c: char| !is_space(c) && !"(),{}=<>!".contains(c));
+    let eq_run = recognize((char('='), take_while1(|c| c == '=')));
+    let cmp = recognize((one_of("<>!"), take_while(|c| c == '=')));
+    recognize(many1_count(alt((plain, eq_run, cmp)))).parse(i)
+}
+
+fn unmatched_close(i: &str) -> LResult<'_, Kind> {
+    let (_, _) = char('}').parse(i)?;
+    failure(i, "unmatched '}'".into())
+}
+
+/// One token and its kind.
+fn token(i: &str) -> LResult<'_, (Kind, &str)> {
+    alt((
+        map(recognize(terminated(char('='), not(char('=')))), |s| {
+            (Kind::Eq, s)
+        }),
+        map(recognize(char('(')), |s| (Kind::LParen, s)),
+        map(recognize(char(')')), |s| (Kind::RParen, s)),
+        map(recognize(char(',')), |s| (Kind::Comma, s)),
+        map(unmatched_close, |k| (k, "")),
+        map(brace, |s| (Kind::Brace, s)),
+        map(quoted, |s| (Kind::Quote, s)),
+        map(word, |s| (Kind::Word, s)),
+    ))
+    .parse(i)
+}
+
+/// Tokenises `text`.
+pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, TokError> {
+    let spanned = |i| {
+        let (rest, (kind, s)) = token(i)?;
+        let start = text.offset(s);
+        Ok((
+            rest,
+            Token {
+                kind,
+                start,
+                end: start + s.len(),
+            },
+        ))
+    };
+    let mut line = terminated(many0(preceded(blanks, spanned)), value((), blanks));
+    match line.parse_complete(text) {
+        Ok(("", toks)) => Ok(toks),
+        Ok((rest, _)) => {
+            // Every non-blank character starts some token, so this is not reached; report
+            // it as a stray character all the same.
+            let off = text.offset(rest);
+            Err((
+                off,
+                1,
+                format!("unexpected '{}'", rest.chars().next().unwrap_or(' ')),
+            ))
+        }
+        Err(nom::Err::Error(e) | nom::Err::Failure(e)) => {
+            let off = text.offset(e.at);
+            Err((off, 1, e.message.unwrap_or_else(|| "bad token".into())))
+        }
+        Err(nom::Err::Incomplete(_)) => Err((text.len(), 1, "incomplete line".into())),
+    }
 }
 
 #[cfg(test)]
@@ -167,5 +216,41 @@ mod tests {
         assert!(tokenize("r1 a b {1").is_err());
         assert!(tokenize("r1 a b '1").is_err());
         assert!(tokenize("r1 a b 1}").is_err());
+    }
+
+    /// `=` runs and comparison characters: `a===b` and `x!==y` stay one word, `a<b=c`
+    /// splits at the single `=`, `==` may start a word; quotes inside a word are ordinary.
+    #[test]
+    fn equals_signs_and_quotes_in_words() {
+        use Kind::*;
+        assert_eq!(kinds("a===b x!==y"), vec![(Word, "a===b"), (Word, "x!==y")]);
+        assert_eq!(
+            kinds("a<b=c ==d it's"),
+            vec![
+                (Word, "a<b"),
+                (Eq, "="),
+                (Word, "c"),
+                (Word, "==d"),
+                (Word, "it's")
+            ]
+        );
+        assert_eq!(kinds("\t=\x01(\u{a0}"), vec![(Eq, "="), (LParen, "(")]);
+    }
+
+    /// Errors carry the offset of the offending character and the documented message.
+    #[test]
+    fn error_offsets_and_messages() {
+        assert_eq!(
+            tokenize("r1 a b {1+"),
+            Err((7, 1, "unterminated '{' (missing '}')".into()))
+        );
+        assert_eq!(
+            tokenize("r1 a \"b"),
+            Err((5, 1, "unterminated quote \"".into()))
+        );
+        assert_eq!(tokenize("r1 a}"), Err((4, 1, "unmatched '}'".into())));
+        // Deep nesting is scanned without recursion.
+        let deep = format!("{}1{}", "{".repeat(100_000), "}".repeat(100_000));
+        assert_eq!(tokenize(&deep).map(|t| t.len()), Ok(1));
     }
 }

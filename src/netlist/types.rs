@@ -12,9 +12,11 @@ pub struct Deck {
     pub title: String,
     /// The top-level statements.
     pub body: Body,
-    /// Things the reader accepted but the caller should know about (skipped `.control`
-    /// blocks, directives Resona does not run, ...).
+    /// Things the reader accepted but the caller should know about (`.control` blocks and
+    /// directives Resona does not run, ...).
     pub warnings: Vec<Warning>,
+    /// The `.control` ... `.endc` blocks, in order (parsed, not run).
+    pub control: Vec<ControlBlock>,
 }
 
 /// A non-fatal remark about the netlist.
@@ -443,10 +445,13 @@ pub enum Directive {
         /// Where.
         loc: Loc,
     },
-    /// `.temp t` (°C).
+    /// `.temp t [t2 ...]` (°C). With more than one value (PSpice), every analysis is to
+    /// run at each temperature.
     Temp {
-        /// The temperature.
+        /// The (first) temperature.
         value: Expr,
+        /// Further temperatures, in order.
+        more: Vec<Expr>,
         /// Where.
         loc: Loc,
     },
@@ -457,8 +462,46 @@ pub enum Directive {
         /// Where.
         loc: Loc,
     },
-    /// A directive Resona reads but does not run (`.four`, `.meas`, `.ac`, `.dc`, `.step`,
-    /// ...): its lowercase name with the dot (`.four`) and the rest of the line verbatim.
+    /// `.ac DEC|OCT|LIN N FSTART FSTOP` (not run yet).
+    Ac {
+        /// The frequency sweep.
+        sweep: AcSweep,
+        /// Where.
+        loc: Loc,
+    },
+    /// `.dc` sweep [sweep2] (not run yet): `sweeps[0]` is the inner (fastest) sweep, an
+    /// optional `sweeps[1]` the outer one, as in SPICE.
+    Dc {
+        /// One or two sweeps.
+        sweeps: Vec<Sweep>,
+        /// Where.
+        loc: Loc,
+    },
+    /// `.step` (LTspice, not run yet): one sweep; several `.step` lines nest (at most
+    /// three), the first being the innermost.
+    Step {
+        /// The sweep.
+        sweep: Sweep,
+        /// Where.
+        loc: Loc,
+    },
+    /// `.meas` / `.measure` (not run yet).
+    Meas(Measure),
+    /// `.four FREQ [NHARM [NPERIODS]] ov1 ...` (not run yet).
+    Four {
+        /// Fundamental frequency, Hz.
+        freq: Expr,
+        /// Number of harmonics (PSpice/LTspice; ngspice's default is 10 when absent).
+        harmonics: Option<Expr>,
+        /// Number of periods analysed (LTspice; the last period when absent).
+        periods: Option<Expr>,
+        /// Output vectors, normalised like `.save`'s (`v(out)`, `i(v1)`).
+        vectors: Vec<String>,
+        /// Where.
+        loc: Loc,
+    },
+    /// A directive Resona reads but does not run (`.noise`, `.tf`, `.sens`, `.pz`, ...):
+    /// its lowercase name with the dot (`.noise`) and the rest of the line verbatim.
     Other {
         /// Lowercase name including the dot.
         name: String,
@@ -482,9 +525,388 @@ impl Directive {
             | Save { loc, .. }
             | Temp { loc, .. }
             | Global { loc, .. }
+            | Ac { loc, .. }
+            | Dc { loc, .. }
+            | Step { loc, .. }
+            | Four { loc, .. }
             | Other { loc, .. } => loc,
+            Meas(m) => &m.loc,
         }
     }
+}
+
+impl Directive {
+    /// The directive's name as written in a deck, lowercase with the dot (`.tran`,
+    /// `.meas`, `.noise`).
+    pub fn name(&self) -> &str {
+        use Directive::*;
+        match self {
+            Tran { .. } => ".tran",
+            Op { .. } => ".op",
+            Options { .. } => ".options",
+            Ic { .. } => ".ic",
+            Nodeset { .. } => ".nodeset",
+            Save { .. } => ".save",
+            Temp { .. } => ".temp",
+            Global { .. } => ".global",
+            Ac { .. } => ".ac",
+            Dc { .. } => ".dc",
+            Step { .. } => ".step",
+            Meas(_) => ".meas",
+            Four { .. } => ".four",
+            Other { name, .. } => name,
+        }
+    }
+}
+
+/// Point spacing of an `.ac` sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AcSpacing {
+    /// `DEC`: `points` per decade.
+    Dec,
+    /// `OCT`: `points` per octave.
+    Oct,
+    /// `LIN`: `points` in all, equally spaced.
+    Lin,
+}
+
+/// The frequency sweep of `.ac` (and of the `ac` control command).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AcSweep {
+    /// How points are spaced.
+    pub spacing: AcSpacing,
+    /// Points per decade / per octave / in all.
+    pub points: Expr,
+    /// First frequency, Hz.
+    pub fstart: Expr,
+    /// Last frequency, Hz.
+    pub fstop: Expr,
+}
+
+/// What a `.dc` or `.step` sweep varies.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepVar {
+    /// The DC value of an independent `V` or `I` source (lowercase name).
+    Source(String),
+    /// A global parameter (`param NAME`, lowercase).
+    Param(String),
+    /// The circuit temperature, °C (`TEMP`).
+    Temp,
+}
+
+/// The values a sweep takes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepValues {
+    /// `[LIN] start stop step`: start, start + step, ... up to stop (both ends included
+    /// when the steps reach it).
+    Linear {
+        /// First value.
+        start: Expr,
+        /// Last value.
+        stop: Expr,
+        /// Increment (its sign follows stop − start in SPICE).
+        step: Expr,
+    },
+    /// `DEC start stop points`: `points` per decade.
+    Dec {
+        /// First value.
+        start: Expr,
+        /// Last value.
+        stop: Expr,
+        /// Points per decade.
+        points: Expr,
+    },
+    /// `OCT start stop points`: `points` per octave.
+    Oct {
+        /// First value.
+        start: Expr,
+        /// Last value.
+        stop: Expr,
+        /// Points per octave.
+        points: Expr,
+    },
+    /// `LIST v1 v2 ...`: the values as written.
+    List(Vec<Expr>),
+}
+
+/// One sweep of `.dc` or `.step`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// What is swept.
+    pub var: SweepVar,
+    /// The values.
+    pub values: SweepValues,
+    /// Where the sweep's first word is.
+    pub loc: Loc,
+}
+
+/// The analysis a `.meas` applies to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeasAnalysis {
+    /// `TRAN`: the abscissa is time, s.
+    Tran,
+    /// `AC`: the abscissa is frequency, Hz.
+    Ac,
+    /// `DC`: the abscissa is the (first) swept value.
+    Dc,
+}
+
+/// Which crossing of a level counts: `RISE=n`, `FALL=n`, `CROSS=n` (n from 1) or `=LAST`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crossing {
+    /// The n-th (or last) rising crossing.
+    Rise(CrossingCount),
+    /// The n-th (or last) falling crossing.
+    Fall(CrossingCount),
+    /// The n-th (or last) crossing either way.
+    Cross(CrossingCount),
+}
+
+/// The count of a [`Crossing`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CrossingCount {
+    /// The n-th, n ≥ 1.
+    Nth(u32),
+    /// The last one.
+    Last,
+}
+
+/// A point found on a waveform: `signal = level` at the chosen crossing, after `td`, or
+/// simply the abscissa `at`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeasPoint {
+    /// `signal VAL=level` (ngspice) or `signal=level` (LTspice; `level` may be another
+    /// signal), with `TD=`, `RISE/FALL/CROSS=` and, for `WHEN`, `FROM=`/`TO=`.
+    Cross {
+        /// The signal (`v(out)`, `vdb(out)`, `v(a)-v(b)`, ...).
+        signal: Expr,
+        /// The level it crosses (a value or another signal).
+        level: Expr,
+        /// Delay before crossings count (abscissa units).
+        td: Option<Expr>,
+        /// Which crossing; `None`: the first crossing either way.
+        crossing: Option<Crossing>,
+        /// Start of the search window.
+        from: Option<Expr>,
+        /// End of the search window.
+        to: Option<Expr>,
+    },
+    /// `AT=x`: the abscissa value x itself.
+    At(Expr),
+}
+
+/// Statistics a `.meas` computes over a window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeasStat {
+    /// `AVG`: the mean (integral over the window / its width).
+    Avg,
+    /// `RMS`: root mean square over the window.
+    Rms,
+    /// `MIN`
+    Min,
+    /// `MAX`
+    Max,
+    /// `PP`: maximum − minimum.
+    Pp,
+    /// `INTEG` / `INTEGRAL`: the integral over the window (trapezoidal).
+    Integ,
+    /// `MIN_AT`: the abscissa of the minimum.
+    MinAt,
+    /// `MAX_AT`: the abscissa of the maximum.
+    MaxAt,
+}
+
+/// The window a statistic is taken over: `FROM=`/`TO=` (and `TD=`), or LTspice's
+/// `TRIG ... TARG ...`. Absent bounds are the analysis' ends.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MeasWindow {
+    /// Start (abscissa units).
+    pub from: Option<Expr>,
+    /// End.
+    pub to: Option<Expr>,
+    /// Delay added to the start (ngspice `TD=`).
+    pub td: Option<Expr>,
+    /// Start at this point (LTspice `TRIG`).
+    pub trig: Option<MeasPoint>,
+    /// End at this point (LTspice `TARG`).
+    pub targ: Option<MeasPoint>,
+}
+
+/// What a `.meas` computes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeasKind {
+    /// `TRIG ... TARG ...`: abscissa of the target point minus that of the trigger point.
+    TrigTarg {
+        /// The trigger.
+        trig: MeasPoint,
+        /// The target.
+        targ: MeasPoint,
+    },
+    /// `WHEN signal=level ...`: the abscissa where the condition is met.
+    When(MeasPoint),
+    /// `FIND expr WHEN ...` / `FIND expr AT=x`: the value of `expr` at that point.
+    Find {
+        /// The value found.
+        expr: Expr,
+        /// Where (a [`MeasPoint::Cross`] or [`MeasPoint::At`]).
+        at: MeasPoint,
+    },
+    /// `DERIV expr AT=x` / `DERIV expr WHEN ...`: d(expr)/d(abscissa) at that point.
+    Deriv {
+        /// The differentiated signal.
+        expr: Expr,
+        /// Where.
+        at: MeasPoint,
+    },
+    /// `AVG|RMS|MIN|MAX|PP|INTEG|MIN_AT|MAX_AT expr` over a window.
+    Stat {
+        /// Which statistic.
+        stat: MeasStat,
+        /// The signal.
+        expr: Expr,
+        /// The window.
+        window: MeasWindow,
+    },
+    /// `PARAM='expr'` (ngspice) / `PARAM expr` (LTspice): an expression of earlier
+    /// measurements and parameters.
+    Param(Expr),
+}
+
+/// A `.meas` / `.measure` (also the `meas` control command).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measure {
+    /// The analysis; `None` (LTspice, analysis word omitted) means every analysis run.
+    pub analysis: Option<MeasAnalysis>,
+    /// The result's lowercase name.
+    pub name: String,
+    /// What is measured.
+    pub kind: MeasKind,
+    /// Where.
+    pub loc: Loc,
+}
+
+/// A `.control` ... `.endc` block (ngspice).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlBlock {
+    /// The commands, in order.
+    pub commands: Vec<ControlCommand>,
+    /// The `.control` line.
+    pub loc: Loc,
+}
+
+/// One command of a `.control` block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlCommand {
+    /// What it is.
+    pub kind: ControlKind,
+    /// Its first word.
+    pub loc: Loc,
+}
+
+/// What `alter` changes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AlterTarget {
+    /// `alter NAME = v` / `alter NAME PARAM = v` / `alter @NAME[PARAM] = v`: an element's
+    /// value or named parameter (`param` `None`: its principal value).
+    Element {
+        /// Lowercase element name.
+        element: String,
+        /// Lowercase parameter name.
+        param: Option<String>,
+    },
+}
+
+/// The ngspice `.control` commands Resona parses (the subset it is to run).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControlKind {
+    /// `op`
+    Op,
+    /// `tran tstep tstop [tstart [tmax]] [uic]`
+    Tran {
+        /// Printing / suggested step, s.
+        tstep: Expr,
+        /// Stop time, s.
+        tstop: Expr,
+        /// Start of output, s.
+        tstart: Option<Expr>,
+        /// Largest step, s.
+        tmax: Option<Expr>,
+        /// Use initial conditions.
+        uic: bool,
+    },
+    /// `ac dec|oct|lin n fstart fstop`
+    Ac(AcSweep),
+    /// `dc sweep [sweep2]` (as `.dc`)
+    Dc(Vec<Sweep>),
+    /// `run`: the analyses of the deck's dot directives.
+    Run,
+    /// `ic v(node)=value ...`
+    Ic(Vec<(String, Expr)>),
+    /// `save vectors...` (normalised like `.save`)
+    Save(Vec<String>),
+    /// `set name[=value] ...`: value text as written (quotes removed), `None` for a flag.
+    Set(Vec<(String, Option<String>)>),
+    /// `option`/`options k=v flag ...` (as `.options`)
+    Option(Vec<(String, OptionValue)>),
+    /// `wrdata FILE expr ...`: columns of values.
+    Wrdata {
+        /// The file, as written.
+        file: String,
+        /// The vectors.
+        vectors: Vec<Expr>,
+    },
+    /// `write [FILE [expr ...]]`: a raw file.
+    Write {
+        /// The file, as written (ngspice's default `rawspice.raw` when absent).
+        file: Option<String>,
+        /// The vectors (every vector when empty).
+        vectors: Vec<Expr>,
+    },
+    /// `print expr ...` (`all` is `Ident("all")`).
+    Print(Vec<Expr>),
+    /// `meas ...` (as `.meas`)
+    Meas(Measure),
+    /// `let NAME = expr`: vector arithmetic with `mag db ph real imag` (and `v(..)`,
+    /// `i(..)`, vector names).
+    Let {
+        /// Lowercase vector name.
+        name: String,
+        /// Its definition.
+        value: Expr,
+    },
+    /// `linearize [vector ...]`
+    Linearize(Vec<String>),
+    /// `fft vector ...`
+    Fft(Vec<String>),
+    /// `plot expr ... [vs expr]`, or `hardcopy FILE expr ...` (a plot written to FILE).
+    Plot {
+        /// The file for `hardcopy`; `None` for `plot`.
+        file: Option<String>,
+        /// The curves.
+        vectors: Vec<Expr>,
+        /// The abscissa given by `vs`.
+        vs: Option<Expr>,
+    },
+    /// `echo text`: the rest of the line as written.
+    Echo(String),
+    /// `rusage [keyword ...]`
+    Rusage(Vec<String>),
+    /// `quit` / `exit`
+    Quit,
+    /// `alter ... = value`
+    Alter {
+        /// What changes.
+        target: AlterTarget,
+        /// The new value.
+        value: Expr,
+    },
+    /// `altermod MODEL p1=v1 ...` or `altermod @MODEL[p]=v`
+    Altermod {
+        /// Lowercase model name.
+        model: String,
+        /// Lowercase parameter names and new values.
+        params: Vec<(String, Expr)>,
+    },
 }
 
 impl Body {
