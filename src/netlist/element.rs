@@ -2,8 +2,15 @@
 
 use super::stmt::{R, Stmt};
 use super::token::{Kind, Token};
+use super::toks::{
+    PResult, Toks, any, end, fail, kind, kw_of, lift, literal, node, prefix, run, word,
+};
 use super::types::*;
 use crate::expr::Expr;
+use nom::branch::alt;
+use nom::combinator::opt;
+use nom::multi::{many0, many1};
+use nom::{Input, Parser};
 
 const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q X";
 
@@ -97,10 +104,28 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
 }
 
 fn two_nodes(st: &Stmt, toks: &[Token]) -> R<[String; 2]> {
-    Ok([
-        st.node(toks.first(), "first node")?,
-        st.node(toks.get(1), "second node")?,
-    ])
+    let (_, (a, b)) = prefix(
+        (node(st, "first node"), node(st, "second node")),
+        toks,
+        |_| st.err_end("missing node"),
+    )?;
+    Ok([a, b])
+}
+
+/// A word that is not a value: a model name.
+fn bare_word<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Token> {
+    move |i| match i.first() {
+        Some(t) if t.kind == Kind::Word && !st.is_value(&t) => Ok((i.take_from(1), t)),
+        _ => word(Toks(&[])),
+    }
+}
+
+/// Any token read as a value (a token that cannot be one is a final error).
+fn any_value<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Expr> {
+    move |i| {
+        let (i, t) = any(i)?;
+        lift(i, st.value(&t))
+    }
 }
 
 /// R, C, L: `n+ n- [value] [model] [k=v ...]`; PSpice's `n+ n- model value` is accepted
@@ -110,26 +135,19 @@ fn passive(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
     let tail = &toks[2..];
     let k = st.first_kv(tail);
     let pos = &tail[..k];
-    let mut value = None;
-    let mut model = None;
-    match pos {
-        [] => {}
-        [v] => value = Some(st.value(v)?),
-        [a, b] => {
-            if !st.is_value(a) && st.is_value(b) && a.kind == Kind::Word {
-                model = Some(st.lower(a));
-                value = Some(st.value(b)?);
-            } else if b.kind == Kind::Word && !st.is_value(b) {
-                value = Some(st.value(a)?);
-                model = Some(st.lower(b));
-            } else {
-                return Err(st.err_tok(b, format!("unexpected '{}'", st.text(b))));
-            }
-        }
-        [_, _, extra, ..] => {
-            return Err(st.err_tok(extra, format!("unexpected '{}'", st.text(extra))));
-        }
+    if let Some(extra) = pos.get(2) {
+        return Err(st.err_tok(extra, format!("unexpected '{}'", st.text(extra))));
     }
+    // value model | model value (PSpice) | value | nothing.
+    let positional = alt((
+        (bare_word(st), literal(st)).map(|(m, v)| (Some(v), Some(st.lower(&m)))),
+        (any_value(st), opt(bare_word(st))).map(|(v, m)| (Some(v), m.map(|m| st.lower(&m)))),
+        end.map(|_| (None, None)),
+    ));
+    let (mut value, model) = run(positional, pos, |t| match t {
+        Some(t) => st.err_tok(&t, format!("unexpected '{}'", st.text(&t))),
+        None => st.err_end("unexpected end of statement"),
+    })?;
     let mut ic = None;
     let mut params = Vec::new();
     let value_keys: &[&str] = match letter {
@@ -202,130 +220,175 @@ fn is_source_word(st: &Stmt, t: &Token) -> bool {
     t.kind == Kind::Word && SOURCE_WORDS.contains(&st.lower(t).as_str())
 }
 
+/// A token that can be a source's value here: a value that is not a source keyword nor
+/// the key of a `k=v`.
+fn source_value<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Token> {
+    move |i| match i.first() {
+        Some(t)
+            if match t.kind {
+                Kind::Word => !is_source_word(st, &t) && !st.is_kv_at(i.0, 0),
+                Kind::Brace | Kind::Quote => true,
+                _ => false,
+            } =>
+        {
+            Ok((i.take_from(1), t))
+        }
+        _ => word(Toks(&[])),
+    }
+}
+
+/// One part of a source specification.
+enum SourcePart {
+    /// `DC v`: the keyword and the value.
+    Dc(Token, Expr),
+    /// `AC [mag [phase]]`.
+    Ac(Expr, Option<Expr>),
+    /// A waveform keyword and its values.
+    Wave(Token, String, Vec<Expr>),
+    /// A bare value.
+    Bare(Token),
+    /// `k=v ...` to the end.
+    Params(Vec<(String, Token, Expr)>),
+}
+
+/// `( values )` after a waveform keyword: up to the matching `)`.
+fn paren_values<'a>(
+    st: &'a Stmt<'_>,
+    word: &'a str,
+) -> impl Fn(Toks<'a>) -> PResult<'a, Vec<Expr>> {
+    move |i| {
+        let (_, open) = kind(Kind::LParen)(i)?;
+        let Some(close) = matching_paren(i.0, 0) else {
+            return fail(st.err_tok(&open, format!("missing ')' after {}(", word.to_uppercase())));
+        };
+        let vals = lift(i, st.flat_values(&i.0[1..close]))?.1;
+        Ok((i.take_from(close + 1), vals))
+    }
+}
+
+/// One [`SourcePart`].
+fn source_part<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, SourcePart> {
+    move |i| {
+        if st.is_kv_at(i.0, 0) {
+            let kvs = lift(i, st.kv_single(i.0))?.1;
+            return Ok((i.take_from(i.0.len()), SourcePart::Params(kvs)));
+        }
+        if let Ok((j, (t, w))) = kw_of(
+            st,
+            &[
+                "dc", "ac", "sin", "pulse", "pwl", "exp", "sffm", "am", "distof1", "distof2",
+                "trnoise", "trrandom",
+            ],
+        )(i)
+        {
+            return match w {
+                "dc" => match source_value(st)(j) {
+                    Ok((j, v)) => {
+                        let (j, v) = lift(j, st.value(&v))?;
+                        Ok((j, SourcePart::Dc(t, v)))
+                    }
+                    Err(_) => fail(st.err_tok(&t, "'DC' needs a value")),
+                },
+                "ac" => {
+                    let one = |j| {
+                        let (j, v) = source_value(st)(j)?;
+                        lift(j, st.value(&v))
+                    };
+                    let (j, mag) = opt(one).parse(j)?;
+                    let (j, phase) = match mag {
+                        Some(_) => opt(one).parse(j)?,
+                        None => (j, None),
+                    };
+                    Ok((j, SourcePart::Ac(mag.unwrap_or(Expr::Number(1.0)), phase)))
+                }
+                "sin" | "pulse" | "pwl" | "exp" => {
+                    let (j, args) = if w == "pwl" {
+                        // One parenthesised list, or `(t1,v1) (t2,v2) ...`.
+                        match many1(paren_values(st, w)).parse(j) {
+                            Ok((j, groups)) => (j, groups.concat()),
+                            Err(nom::Err::Error(_)) => bare_values(st)(j)?,
+                            Err(e) => return Err(e),
+                        }
+                    } else {
+                        match paren_values(st, w)(j) {
+                            Ok(r) => r,
+                            Err(nom::Err::Error(_)) => bare_values(st)(j)?,
+                            Err(e) => return Err(e),
+                        }
+                    };
+                    Ok((j, SourcePart::Wave(t, w.to_string(), args)))
+                }
+                _ => fail(st.err_tok(&t, format!("source function '{w}' is not supported"))),
+            };
+        }
+        let (j, t) = source_value(st)(i)?;
+        Ok((j, SourcePart::Bare(t)))
+    }
+}
+
+/// Values without parentheses (commas allowed) up to the next non-value.
+fn bare_values<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Vec<Expr>> {
+    move |i| {
+        let item = alt((kind(Kind::Comma).map(|_| None), |j| {
+            let (j, v) = source_value(st)(j)?;
+            lift(j, st.value(&v).map(Some))
+        }));
+        let (i, v) = many0(item).parse(i)?;
+        Ok((i, v.into_iter().flatten().collect()))
+    }
+}
+
 /// V and I: `[[DC] v] [AC mag [phase]] [SIN(...) | PULSE(...) | PWL(...) [r=..] [td=..] |
 /// EXP(...)]`, waveform parentheses optional, commas allowed.
 fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
     let mut spec = SourceSpec::default();
-    let mut i = 0;
-    let value_here = |i: usize| {
-        toks.get(i).filter(|t| match t.kind {
-            Kind::Word => !is_source_word(st, t) && !st.is_kv_at(toks, i),
-            Kind::Brace | Kind::Quote => true,
-            _ => false,
-        })
-    };
-    while i < toks.len() {
-        let t = &toks[i];
-        if st.is_kv_at(toks, i) {
-            let kvs = st.kv_single(&toks[i..])?;
-            for (key, tok, v) in kvs {
-                match (&mut spec.transient, key.as_str()) {
-                    (Some(TransientSource::Pwl { options, .. }), "r" | "td") => {
-                        options.push((key, v))
-                    }
-                    (_, "dc") if spec.dc.is_none() => spec.dc = Some(v),
-                    _ => {
-                        return Err(
-                            st.err_tok(&tok, format!("unexpected parameter '{key}=' on a source"))
-                        );
+    let mut rest = toks;
+    while let Some(t) = rest.first().copied() {
+        let (after, part) = prefix(source_part(st), rest, |_| {
+            st.err_tok(
+                &t,
+                format!("unexpected '{}' in source {}", st.text(&t), st.quoted()),
+            )
+        })?;
+        rest = after;
+        match part {
+            SourcePart::Params(kvs) => {
+                for (key, tok, v) in kvs {
+                    match (&mut spec.transient, key.as_str()) {
+                        (Some(TransientSource::Pwl { options, .. }), "r" | "td") => {
+                            options.push((key, v))
+                        }
+                        (_, "dc") if spec.dc.is_none() => spec.dc = Some(v),
+                        _ => {
+                            return Err(st.err_tok(
+                                &tok,
+                                format!("unexpected parameter '{key}=' on a source"),
+                            ));
+                        }
                     }
                 }
             }
-            break;
-        }
-        let word = if t.kind == Kind::Word {
-            st.lower(t)
-        } else {
-            String::new()
-        };
-        match word.as_str() {
-            "dc" => {
-                let Some(v) = value_here(i + 1) else {
-                    return Err(st.err_tok(t, "'DC' needs a value"));
-                };
+            SourcePart::Dc(t, v) => {
                 if spec.dc.is_some() {
-                    return Err(st.err_tok(t, "DC value given twice"));
+                    return Err(st.err_tok(&t, "DC value given twice"));
                 }
-                spec.dc = Some(st.value(v)?);
-                i += 2;
+                spec.dc = Some(v);
             }
-            "ac" => {
-                i += 1;
-                let mag = match value_here(i) {
-                    Some(v) => {
-                        i += 1;
-                        st.value(v)?
-                    }
-                    None => Expr::Number(1.0),
-                };
-                let phase = match value_here(i) {
-                    Some(v) => {
-                        i += 1;
-                        Some(st.value(v)?)
-                    }
-                    None => None,
-                };
-                spec.ac = Some((mag, phase));
-            }
-            "sin" | "pulse" | "pwl" | "exp" => {
+            SourcePart::Ac(mag, phase) => spec.ac = Some((mag, phase)),
+            SourcePart::Wave(t, word, args) => {
                 if spec.transient.is_some() {
-                    return Err(st.err_tok(t, "a source has at most one transient waveform"));
+                    return Err(st.err_tok(&t, "a source has at most one transient waveform"));
                 }
-                i += 1;
-                let (args, next) = if toks.get(i).is_some_and(|x| x.kind == Kind::LParen) {
-                    // One parenthesised list; PWL may also be written `(t1,v1) (t2,v2) ...`.
-                    let mut vals = Vec::new();
-                    let mut j = i;
-                    while toks.get(j).is_some_and(|x| x.kind == Kind::LParen) {
-                        let close = matching_paren(toks, j).ok_or_else(|| {
-                            st.err_tok(
-                                &toks[j],
-                                format!("missing ')' after {}(", word.to_uppercase()),
-                            )
-                        })?;
-                        vals.extend(st.flat_values(&toks[j + 1..close])?);
-                        j = close + 1;
-                        if word != "pwl" {
-                            break;
-                        }
-                    }
-                    (vals, j)
-                } else {
-                    let mut j = i;
-                    let mut vals = Vec::new();
-                    while j < toks.len() {
-                        if toks[j].kind == Kind::Comma {
-                            j += 1;
-                            continue;
-                        }
-                        match value_here(j) {
-                            Some(v) => vals.push(st.value(v)?),
-                            None => break,
-                        }
-                        j += 1;
-                    }
-                    (vals, j)
-                };
-                spec.transient = Some(waveform(st, t, &word, args)?);
-                i = next;
+                spec.transient = Some(waveform(st, &t, &word, args)?);
             }
-            "sffm" | "am" | "distof1" | "distof2" | "trnoise" | "trrandom" => {
-                return Err(st.err_tok(t, format!("source function '{word}' is not supported")));
-            }
-            _ => {
-                if value_here(i).is_some()
-                    && spec.dc.is_none()
-                    && spec.ac.is_none()
-                    && spec.transient.is_none()
-                {
-                    spec.dc = Some(st.value(t)?);
-                    i += 1;
-                } else {
+            SourcePart::Bare(v) => {
+                if spec.dc.is_some() || spec.ac.is_some() || spec.transient.is_some() {
                     return Err(st.err_tok(
-                        t,
-                        format!("unexpected '{}' in source {}", st.text(t), st.quoted()),
+                        &v,
+                        format!("unexpected '{}' in source {}", st.text(&v), st.quoted()),
                     ));
                 }
+                spec.dc = Some(st.value(&v)?);
             }
         }
     }

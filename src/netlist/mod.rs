@@ -1,8 +1,19 @@
-//! SPICE netlist reader (SPICE3 / ngspice / PSpice dialects).
+//! SPICE netlist reader (SPICE3 / ngspice / PSpice / LTspice dialects).
 //!
 //! [`parse_file`] and [`parse_str`] turn a netlist into a [`Deck`]: typed elements,
-//! `.param`/`.model`/`.subckt`/`.func` definitions and directives, with every value kept as
-//! an unevaluated [`Expr`](crate::expr::Expr) (values may depend on subcircuit parameters).
+//! `.param`/`.model`/`.subckt`/`.func` definitions, directives (also those Resona does not
+//! run yet: `.ac`, `.dc`, `.step`, `.meas`, `.four`, `.temp` lists) and `.control` blocks,
+//! with every value kept as an unevaluated [`Expr`](crate::expr::Expr) (values may depend
+//! on subcircuit parameters).
+//!
+//! Structure: a plain pre-pass (`source`) decodes bytes, splits lines, strips comments and
+//! joins `+` continuations while keeping a map back to physical line:column — it never
+//! fails, and a plain loop is simplest for it. Everything after it is nom 8: the tokenizer
+//! (`token`, parsers over `&str`) and the statement grammars — element cards, directives,
+//! `.meas`, sweeps, `.control` commands — as parsers over the statement's token stream
+//! (`toks::Toks`, a nom `Input` of tokens that keep their spans). The statement loop
+//! (`reader`: includes, library sections, subcircuit nesting) dispatches each statement to
+//! its grammar.
 //!
 //! Conventions:
 //! - input is bytes: CRLF, lone CR, a trailing 0x1A and non-UTF-8 bytes (read as Latin-1)

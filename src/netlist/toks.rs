@@ -207,11 +207,14 @@ pub(crate) fn kw_of<'a>(
     }
 }
 
-/// A lowercase name (a word).
-pub(crate) fn name<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, String> {
+/// A node name (a word, lowercase); anything else is a final error naming `what`.
+pub(crate) fn node<'a>(
+    st: &'a Stmt<'_>,
+    what: &'static str,
+) -> impl Fn(Toks<'a>) -> PResult<'a, String> {
     move |i| {
-        let (i, t) = word(i)?;
-        Ok((i, st.lower(&t)))
+        let t = i.first();
+        lift(i.take_from(t.map_or(0, |_| 1)), st.node(t.as_ref(), what))
     }
 }
 
@@ -231,22 +234,6 @@ pub(crate) fn literal<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, 
     move |i| match i.first() {
         Some(t) if st.is_value(&t) => lift(i.take_from(1), st.value(&t)),
         _ => mismatch(i),
-    }
-}
-
-/// `key = value` for the lowercase key `key`: the key token and the value.
-pub(crate) fn kv<'a>(
-    st: &'a Stmt<'_>,
-    key: &'static str,
-) -> impl Fn(Toks<'a>) -> PResult<'a, (Token, Expr)> {
-    move |i| {
-        let (i, k) = kw(st, key)(i)?;
-        let (i, _) = kind(Kind::Eq)(i)?;
-        match value(st)(i) {
-            Ok((i, v)) => Ok((i, (k, v))),
-            Err(nom::Err::Error(_)) => fail(st.err_tok(&k, format!("missing value for '{key}'"))),
-            Err(e) => Err(e),
-        }
     }
 }
 
@@ -291,7 +278,7 @@ mod tests {
     /// mismatch position reported by `run`.
     #[test]
     fn primitives() {
-        let f = build(Arc::from("t.cir"), b"t\nAC 2 {x} td=1m\n", true);
+        let f = build(Arc::from("t.cir"), b"t\nAC 2 {x} td\n", true);
         let funcs = HashMap::new();
         let st = Stmt {
             file: &f,
@@ -300,13 +287,13 @@ mod tests {
             funcs: &funcs,
         };
         let r = run(
-            (kw(&st, "ac"), many1(literal(&st)), kv(&st, "td")),
+            (kw(&st, "ac"), many1(literal(&st)), kw(&st, "td")),
             &st.toks,
             |_| st.err_end("x"),
         )
         .unwrap();
         assert_eq!(r.1, vec![Expr::Number(2.0), Expr::Ident("x".into())]);
-        assert_eq!(r.2.1, Expr::Number(1e-3));
+        assert_eq!(st.text(&r.2), "td");
         let e = run(
             (kw(&st, "ac"), alt((kw(&st, "dec"), kw(&st, "lin")))),
             &st.toks,
