@@ -97,7 +97,7 @@ fn main() {
     let chain = chain_netlist(&spec).expect("chain netlist");
     let synth = synthetic(20_000);
     println!("case        bytes   lines    min ms  median ms   MB/s (min)");
-    let mut report = |name: &str, text: &[u8], f: &mut dyn FnMut()| {
+    let report = |name: &str, text: &[u8], f: &mut dyn FnMut()| {
         let (min, med) = time(repeat, f);
         let lines = text.iter().filter(|&&b| b == b'\n').count();
         println!(

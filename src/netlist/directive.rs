@@ -8,7 +8,7 @@ use super::types::*;
 use crate::expr::{Expr, parse_number};
 use nom::branch::alt;
 use nom::combinator::not;
-use nom::multi::many0;
+use nom::multi::{many0, many0_count};
 use nom::sequence::terminated;
 use nom::{Input, Parser};
 
@@ -231,7 +231,7 @@ pub(crate) fn options(st: &Stmt) -> R<Directive> {
 pub(crate) fn node_values_of(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Expr)>> {
     let shape = "expected v(node)=value";
     let item = |i| {
-        let (i, _) = many0(kind(Kind::Comma)).parse(i)?;
+        let (i, _) = many0_count(kind(Kind::Comma)).parse(i)?;
         let Some(head) = Toks::first(&i) else {
             return Err(nom::Err::Error(PErr::At(None)));
         };
@@ -252,7 +252,7 @@ pub(crate) fn node_values_of(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Expr)>
         Ok((i, (node, v)))
     };
     let items = run(
-        terminated(many0(item), many0(kind(Kind::Comma))),
+        terminated(many0(item), many0_count(kind(Kind::Comma))),
         toks,
         |_| st.err_end(shape),
     )?;

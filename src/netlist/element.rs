@@ -3,7 +3,7 @@
 use super::stmt::{R, Stmt};
 use super::token::{Kind, Token};
 use super::toks::{
-    PResult, Toks, any, end, fail, kind, kw_of, lift, literal, node, prefix, run, word,
+    PErr, PResult, Toks, any, end, fail, kind, kw_of, lift, literal, node, prefix, run, word,
 };
 use super::types::*;
 use crate::expr::Expr;
@@ -120,6 +120,17 @@ fn bare_word<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Token> {
     }
 }
 
+/// PSpice's `model value` order: exactly a bare word and a literal value.
+fn pspice_order<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, (Token, Expr)> {
+    move |i| {
+        if i.0.len() == 2 {
+            (bare_word(st), literal(st)).parse(i)
+        } else {
+            Err(nom::Err::Error(PErr::At(i.first())))
+        }
+    }
+}
+
 /// Any token read as a value (a token that cannot be one is a final error).
 fn any_value<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Expr> {
     move |i| {
@@ -140,7 +151,7 @@ fn passive(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
     }
     // value model | model value (PSpice) | value | nothing.
     let positional = alt((
-        (bare_word(st), literal(st)).map(|(m, v)| (Some(v), Some(st.lower(&m)))),
+        pspice_order(st).map(|(m, v)| (Some(v), Some(st.lower(&m)))),
         (any_value(st), opt(bare_word(st))).map(|(v, m)| (Some(v), m.map(|m| st.lower(&m)))),
         end.map(|_| (None, None)),
     ));
@@ -217,7 +228,10 @@ const SOURCE_WORDS: &[&str] = &[
 ];
 
 fn is_source_word(st: &Stmt, t: &Token) -> bool {
-    t.kind == Kind::Word && SOURCE_WORDS.contains(&st.lower(t).as_str())
+    t.kind == Kind::Word
+        && SOURCE_WORDS
+            .iter()
+            .any(|w| st.text(t).eq_ignore_ascii_case(w))
 }
 
 /// A token that can be a source's value here: a value that is not a source keyword nor

@@ -82,25 +82,29 @@ pub(crate) fn decode(bytes: &[u8]) -> String {
     out
 }
 
-/// Splits on `\r\n`, `\n` and lone `\r`.
+/// Splits on `\r\n`, `\n` and lone `\r` (a final line end adds no empty line).
 pub(crate) fn split_physical(text: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '\r' => {
-                if chars.peek() == Some(&'\n') {
-                    chars.next();
-                }
-                out.push(std::mem::take(&mut cur));
+    let b = text.as_bytes();
+    let mut out = Vec::with_capacity(b.len() / 32 + 1);
+    let (mut start, mut i) = (0, 0);
+    // Line ends are ASCII, so byte offsets next to them are character boundaries.
+    while i < b.len() {
+        match b[i] {
+            b'\r' => {
+                out.push(text[start..i].to_string());
+                i += if b.get(i + 1) == Some(&b'\n') { 2 } else { 1 };
+                start = i;
             }
-            '\n' => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
+            b'\n' => {
+                out.push(text[start..i].to_string());
+                i += 1;
+                start = i;
+            }
+            _ => i += 1,
         }
     }
-    if !cur.is_empty() {
-        out.push(cur);
+    if start < b.len() {
+        out.push(text[start..].to_string());
     }
     out
 }
@@ -220,6 +224,12 @@ mod tests {
         let texts: Vec<_> = f.lines.iter().map(|l| l.text.as_str()).collect();
         assert_eq!(texts, ["r1 a b 1", "r2 a b 2", "r3 a b 3"]);
         assert_eq!(f.phys[3], "* café");
+        assert_eq!(
+            split_physical("a\r\n\r\rb\n\nc"),
+            ["a", "", "", "b", "", "c"]
+        );
+        assert_eq!(split_physical("a\n"), ["a"]);
+        assert!(split_physical("").is_empty());
     }
 
     /// Continuations join with a space and keep a column map into each physical line.

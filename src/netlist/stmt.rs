@@ -9,7 +9,7 @@ use crate::expr::{Expr, parse_expr_with, parse_number};
 use nom::Parser;
 use nom::branch::alt;
 use nom::combinator::opt;
-use nom::multi::{many0, separated_list1};
+use nom::multi::{fold_many0, many0, many0_count, separated_list1};
 use nom::sequence::terminated;
 use std::collections::HashMap;
 
@@ -227,7 +227,7 @@ impl<'a> Stmt<'a> {
     /// spaces (`.param a = b + 1`).
     pub fn kv_groups(&self, toks: &[Token]) -> R<Vec<Kv>> {
         let group = |i| {
-            let (i, _) = many0(kind(Kind::Comma)).parse(i)?;
+            let (i, _) = many0_count(kind(Kind::Comma)).parse(i)?;
             if i.0.is_empty() {
                 return Err(nom::Err::Error(PErr::At(None)));
             }
@@ -243,7 +243,7 @@ impl<'a> Stmt<'a> {
             }
         };
         run(
-            terminated(many0(group), many0(kind(Kind::Comma))),
+            terminated(many0(group), many0_count(kind(Kind::Comma))),
             toks,
             |t| match t {
                 Some(t) => self.err_tok(&t, format!("unexpected '{}'", self.text(&t))),
@@ -320,17 +320,16 @@ impl<'a> Stmt<'a> {
 
     /// Values from a list of tokens, ignoring parentheses and commas (`(0,0.5,0.5)`).
     pub fn flat_values(&self, toks: &[Token]) -> R<Vec<Expr>> {
-        let punct = |i| {
-            alt((kind(Kind::LParen), kind(Kind::RParen), kind(Kind::Comma)))
-                .map(|_| None)
-                .parse(i)
-        };
-        let item = alt((punct, value(self).map(Some)));
-        let vals = run(many0(item), toks, |t| match t {
+        let punct = alt((kind(Kind::LParen), kind(Kind::RParen), kind(Kind::Comma)));
+        let item = alt((punct.map(|_| None), value(self).map(Some)));
+        let collect = fold_many0(item, Vec::new, |mut acc, v| {
+            acc.extend(v);
+            acc
+        });
+        run(collect, toks, |t| match t {
             Some(t) => self.err_tok(&t, format!("expected a value, found '{}'", self.text(&t))),
             None => self.err_end("expected a value"),
-        })?;
-        Ok(vals.into_iter().flatten().collect())
+        })
     }
 }
 

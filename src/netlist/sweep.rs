@@ -20,12 +20,12 @@ use super::types::*;
 use crate::expr::Expr;
 use nom::Parser;
 use nom::combinator::opt;
-use nom::multi::{many0, many1};
+use nom::multi::{many0, many0_count, many1};
 
 /// One value (any value token; commas before it are skipped).
 fn arg<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Expr> {
     move |i| {
-        let (i, _) = many0(kind(Kind::Comma)).parse(i)?;
+        let (i, _) = many0_count(kind(Kind::Comma)).parse(i)?;
         let (i, t) = any(i)?;
         if matches!(t.kind, Kind::Word | Kind::Brace | Kind::Quote) {
             lift(i, st.value(&t))

@@ -11,7 +11,7 @@ use nom::bytes::complete::{take_while, take_while1};
 use nom::character::complete::{char, one_of};
 use nom::combinator::{map, not, recognize, value};
 use nom::error::{ErrorKind, ParseError};
-use nom::multi::{many0, many1_count};
+use nom::multi::{fold_many0, many1_count};
 use nom::sequence::{preceded, terminated};
 use nom::{IResult, Offset, Parser};
 
@@ -107,13 +107,33 @@ fn quoted(i: &str) -> LResult<'_, &str> {
     }
 }
 
-/// A word: runs of ordinary characters, `=` runs of two or more (`==`), and `<`, `>`, `!`
-/// with the `=` run after them (`<=`, `!=`). A single `=` after anything else ends it.
+/// True for the characters that end a word (`=`, `<`, `>`, `!` may continue one).
+fn is_plain(c: char) -> bool {
+    !matches!(c, '(' | ')' | ',' | '{' | '}' | '=' | '<' | '>' | '!') && !is_space(c)
+}
+
+/// One piece of a word: a run of ordinary characters, an `=` run of two or more (`==`),
+/// or `<`, `>`, `!` with the `=` run after them (`<=`, `!=`). The next character picks
+/// the parser.
+fn word_piece(i: &str) -> LResult<'_, &str> {
+    match i.chars().next() {
+        Some('=') => recognize((char('='), take_while1(|c| c == '='))).parse(i),
+        Some('<' | '>' | '!') => recognize((one_of("<>!"), take_while(|c| c == '='))).parse(i),
+        Some(c) if is_plain(c) => take_while1(is_plain).parse(i),
+        _ => Err(nom::Err::Error(LexErr::from_error_kind(i, ErrorKind::Char))),
+    }
+}
+
+/// A word: one or more pieces. A single `=` after anything but `<`, `>`, `!` ends it.
 fn word(i: &str) -> LResult<'_, &str> {
-    let plain = take_while1(|c: char| !is_space(c) && !"(),{}=<>!".contains(c));
-    let eq_run = recognize((char('='), take_while1(|c| c == '=')));
-    let cmp = recognize((one_of("<>!"), take_while(|c| c == '=')));
-    recognize(many1_count(alt((plain, eq_run, cmp)))).parse(i)
+    // Most words are one run of ordinary characters: take it, and look for more pieces
+    // only when a comparison character follows.
+    let (rest, run) = take_while(is_plain).parse(i)?;
+    match rest.as_bytes().first() {
+        Some(b'=' | b'<' | b'>' | b'!') => recognize(many1_count(word_piece)).parse(i),
+        _ if !run.is_empty() => Ok((rest, run)),
+        _ => Err(nom::Err::Error(LexErr::from_error_kind(i, ErrorKind::Char))),
+    }
 }
 
 fn unmatched_close(i: &str) -> LResult<'_, Kind> {
@@ -121,21 +141,28 @@ fn unmatched_close(i: &str) -> LResult<'_, Kind> {
     failure(i, "unmatched '}'".into())
 }
 
-/// One token and its kind.
+/// One token and its kind; the first character picks the parser.
 fn token(i: &str) -> LResult<'_, (Kind, &str)> {
-    alt((
-        map(recognize(terminated(char('='), not(char('=')))), |s| {
-            (Kind::Eq, s)
-        }),
-        map(recognize(char('(')), |s| (Kind::LParen, s)),
-        map(recognize(char(')')), |s| (Kind::RParen, s)),
-        map(recognize(char(',')), |s| (Kind::Comma, s)),
-        map(unmatched_close, |k| (k, "")),
-        map(brace, |s| (Kind::Brace, s)),
-        map(quoted, |s| (Kind::Quote, s)),
-        map(word, |s| (Kind::Word, s)),
-    ))
-    .parse(i)
+    fn one<'a>(k: Kind) -> impl Fn(&'a str) -> (Kind, &'a str) {
+        move |s| (k, s)
+    }
+    match i.as_bytes().first() {
+        Some(b'=') => alt((
+            map(
+                recognize(terminated(char('='), not(char('=')))),
+                one(Kind::Eq),
+            ),
+            map(word, one(Kind::Word)),
+        ))
+        .parse(i),
+        Some(b'(') => map(recognize(char('(')), one(Kind::LParen)).parse(i),
+        Some(b')') => map(recognize(char(')')), one(Kind::RParen)).parse(i),
+        Some(b',') => map(recognize(char(',')), one(Kind::Comma)).parse(i),
+        Some(b'}') => map(unmatched_close, |k| (k, "")).parse(i),
+        Some(b'{') => map(brace, one(Kind::Brace)).parse(i),
+        Some(b'\'' | b'"') => map(quoted, one(Kind::Quote)).parse(i),
+        _ => map(word, one(Kind::Word)).parse(i),
+    }
 }
 
 /// Tokenises `text`.
@@ -152,7 +179,15 @@ pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, TokError> {
             },
         ))
     };
-    let mut line = terminated(many0(preceded(blanks, spanned)), value((), blanks));
+    let push = |mut v: Vec<Token>, t| {
+        v.push(t);
+        v
+    };
+    let start = || Vec::with_capacity(16);
+    let mut line = terminated(
+        fold_many0(preceded(blanks, spanned), start, push),
+        value((), blanks),
+    );
     match line.parse_complete(text) {
         Ok(("", toks)) => Ok(toks),
         Ok((rest, _)) => {

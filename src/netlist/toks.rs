@@ -11,7 +11,7 @@
 use super::error::NetlistError;
 use super::stmt::{R, Stmt};
 use super::token::{Kind, Token};
-use crate::expr::Expr;
+use crate::expr::{Expr, parse_number};
 use nom::error::{ErrorKind, ParseError};
 use nom::{IResult, Input, Needed, Parser};
 use std::iter::{Copied, Enumerate};
@@ -232,7 +232,13 @@ pub(crate) fn value<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Ex
 /// A token that can only be a value (a number, `{expr}` or `'expr'`) and its value.
 pub(crate) fn literal<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Expr> {
     move |i| match i.first() {
-        Some(t) if st.is_value(&t) => lift(i.take_from(1), st.value(&t)),
+        Some(t) if t.kind == Kind::Word => match parse_number(st.text(&t)) {
+            Some(v) => Ok((i.take_from(1), Expr::Number(v))),
+            None => mismatch(i),
+        },
+        Some(t) if matches!(t.kind, Kind::Brace | Kind::Quote) => {
+            lift(i.take_from(1), st.value(&t))
+        }
         _ => mismatch(i),
     }
 }
