@@ -394,6 +394,8 @@ pub enum OptionValue {
 }
 
 /// Directives other than definitions and includes.
+// Parse-time values, a few per deck: boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Directive {
     /// `.tran tstep tstop [tstart [tmax]] [uic]`.
@@ -673,6 +675,8 @@ pub enum CrossingCount {
 
 /// A point found on a waveform: `signal = level` at the chosen crossing, after `td`, or
 /// simply the abscissa `at`.
+// Parse-time values, a few per deck: boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum MeasPoint {
     /// `signal VAL=level` (ngspice) or `signal=level` (LTspice; `level` may be another
@@ -733,6 +737,8 @@ pub struct MeasWindow {
 }
 
 /// What a `.meas` computes.
+// Parse-time values, a few per deck: boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum MeasKind {
     /// `TRIG ... TARG ...`: abscissa of the target point minus that of the trigger point.
@@ -817,6 +823,8 @@ pub enum AlterTarget {
 }
 
 /// The ngspice `.control` commands Resona parses (the subset it is to run).
+// Parse-time values, a few per deck: boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum ControlKind {
     /// `op`
