@@ -586,3 +586,119 @@ fn not_run_warnings() {
         matches!(&d.body.directives[4], Directive::Other { name, args, .. } if name == ".noise" && args == "v(a) v1 dec 10 1 1k")
     );
 }
+
+mod soup {
+    use proptest::prelude::*;
+    use resona::netlist::{ParseOptions, parse_str};
+
+    const HEADS: &[&str] = &[
+        ".ac",
+        ".dc",
+        ".step",
+        ".meas tran",
+        ".measure ac",
+        ".meas",
+        ".four",
+        ".temp",
+    ];
+    const CONTROL: &[&str] = &[
+        "op",
+        "run",
+        "tran",
+        "ac",
+        "dc",
+        "meas tran",
+        "let",
+        "print",
+        "plot",
+        "wrdata",
+        "write",
+        "set",
+        "option",
+        "alter",
+        "altermod",
+        "echo",
+        "rusage",
+        "fft",
+        "linearize",
+        "ic",
+        "save",
+        "hardcopy",
+        "foreach",
+        "if",
+        "quit",
+    ];
+    const WORDS: &[&str] = &[
+        "dec",
+        "oct",
+        "lin",
+        "list",
+        "param",
+        "temp",
+        "v1",
+        "i1",
+        "r1",
+        "x",
+        "1",
+        "0.5",
+        "1k",
+        "-3",
+        "{p}",
+        "'a+1'",
+        "trig",
+        "targ",
+        "when",
+        "find",
+        "at",
+        "at=",
+        "from=",
+        "to=",
+        "td=",
+        "val=",
+        "rise=",
+        "fall=1",
+        "cross=last",
+        "avg",
+        "rms",
+        "min",
+        "max",
+        "pp",
+        "integ",
+        "deriv",
+        "param=",
+        "v(out)",
+        "vdb(out)=-3",
+        "v(a,b)",
+        "i(v1)",
+        "mag(v(a))",
+        "=",
+        "(",
+        ")",
+        ",",
+        "vs",
+        "@r1[r]",
+        "xlimit",
+        "'",
+        "\"",
+        "{",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+        /// Random arguments after every directive and control command end in Ok or a
+        /// located error, never a panic.
+        #[test]
+        fn directive_soup_never_panics(
+            head in proptest::sample::select(HEADS),
+            cmd in proptest::sample::select(CONTROL),
+            words in proptest::collection::vec(proptest::sample::select(WORDS), 0..14),
+        ) {
+            let args = words.join(" ");
+            let text = format!("t\nV1 a 0 1\n{head} {args}\n.control\n{cmd} {args}\n.endc\n");
+            if let Err(e) = parse_str(&text, "soup.cir", &ParseOptions::default()) {
+                prop_assert!(e.to_string().starts_with("soup.cir:"), "{}", e);
+            }
+        }
+    }
+}
