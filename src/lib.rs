@@ -59,6 +59,7 @@ pub mod expr;
 pub mod fourier;
 pub mod fresp;
 pub mod generate;
+pub mod linalg;
 pub mod load;
 pub mod mc;
 pub mod merge;
