@@ -37,4 +37,13 @@ pub enum SimError {
     /// Analysis settings that cannot be run.
     #[error("{0}")]
     Analysis(String),
+    /// The eigenvalues of a matrix could not be computed (see
+    /// [`crate::linalg::eigenvalues`]).
+    #[error("no eigenvalues of {what}: {source}")]
+    Eigen {
+        /// Which matrix.
+        what: String,
+        /// Why.
+        source: crate::linalg::EigenError,
+    },
 }

@@ -53,6 +53,10 @@ pub struct ResponsePoint {
     pub max_multiplier: f64,
     /// Drive periods integrated for this point.
     pub periods: usize,
+    /// Why the multipliers of this periodic point are unknown, each line
+    /// naming the frequency (`at ω = … rad/s: …`); empty when they were
+    /// found or not asked for.
+    pub warnings: Vec<String>,
 }
 
 impl ResponsePoint {
@@ -225,6 +229,11 @@ pub fn sweep_segment(
             stable: orbit.stable,
             max_multiplier: orbit.max_multiplier,
             periods: orbit.periods,
+            warnings: orbit
+                .warnings
+                .iter()
+                .map(|w| format!("at ω = {omega:.6e} rad/s: {w}"))
+                .collect(),
         };
         let next = OrbitStart {
             x0: orbit.x0,

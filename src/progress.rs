@@ -81,6 +81,13 @@ impl Progress {
         self.bar.position()
     }
 
+    /// Prints `line` on standard error above the bar (always, drawn or not),
+    /// so that it is neither overwritten by the bar nor interleaved with
+    /// another thread's line.
+    pub fn println(&self, line: impl AsRef<str>) {
+        self.bar.suspend(|| eprintln!("{}", line.as_ref()));
+    }
+
     /// Replaces the message shown before the bar.
     pub fn set_message(&self, message: impl Into<Cow<'static, str>>) {
         self.bar.set_message(message);

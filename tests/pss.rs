@@ -96,3 +96,36 @@ fn pss_of_duffing_pair_matches_long_transient() {
     );
     assert!((a_pss / a_tran - 1.0).abs() < 1e-5, "{a_pss} vs {a_tran}");
 }
+
+/// A PSS whose shooting gives up at once (no Newton iteration allowed)
+/// settles by plain integration; its multipliers then come from the
+/// linearised period map over the last period. The RC low-pass (τ = T =
+/// 1 ms, steps of at most T/50) has one charge and one multiplier, which
+/// dense shooting's forward-difference monodromy of the same transient
+/// gives to its difference error (1e-6), and which is exp(−T/τ) = e⁻¹ up
+/// to the damping of the backward-Euler steps (each h/τ ≤ 0.02 long, off
+/// by (h/τ)²/2 ≤ 2e-4; at most a few per period: 1e-3).
+#[test]
+fn fallback_integration_reports_its_multipliers() {
+    let deck = "rc\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 1u\n.end\n";
+    let el = resona::load::load_str(deck, "rc.cir", &[]).unwrap();
+    let mut sys = System::new(el.circuit, el.options).unwrap();
+    let mut o = PssOptions::new(1e-3);
+    o.steps = 50;
+    o.max_newton = 0;
+    let orbit = periodic_steady_state(&mut sys, &o, None).unwrap();
+    assert!(orbit.periodic && orbit.stable, "{orbit:?}");
+    assert_eq!(orbit.method, "integration");
+    assert!(orbit.warnings.is_empty(), "{:?}", orbit.warnings);
+    assert_eq!(orbit.floquet.len(), 1);
+    let mu = orbit.max_multiplier;
+    assert!((mu / (-1.0f64).exp() - 1.0).abs() < 1e-3, "{mu}");
+    o.max_newton = 30;
+    let shot = periodic_steady_state(&mut sys, &o, None).unwrap();
+    assert_eq!(shot.method, "shooting");
+    assert!(
+        (shot.max_multiplier - mu).abs() < 1e-6,
+        "{} vs {mu}",
+        shot.max_multiplier
+    );
+}

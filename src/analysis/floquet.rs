@@ -28,6 +28,7 @@ use super::krylov::{norm, orthogonalise, start_vector};
 use super::tran::{next_order, step_integration};
 use crate::devices::{Integration, MAX_ORDER};
 use crate::error::SimError;
+use crate::linalg::eigenvalues;
 use crate::mna::{LinearSolver, MatrixPattern, RefactorLu};
 use nalgebra::{Complex, DMatrix};
 
@@ -292,13 +293,13 @@ pub(super) fn linearised_multipliers(
         let checkpoint =
             k >= FLOQUET_ARNOLDI_STEPS && (k - FLOQUET_ARNOLDI_STEPS).is_multiple_of(ARNOLDI_CHECK);
         if breakdown || checkpoint || k == max_steps {
-            let ritz: Vec<Complex<f64>> = h
-                .view((0, 0), (k, k))
-                .into_owned()
-                .complex_eigenvalues()
-                .iter()
-                .copied()
-                .collect();
+            let hk = h.view((0, 0), (k, k)).into_owned();
+            // A Hessenberg matrix whose QR iteration does not converge
+            // within its bound leaves the multipliers unknown.
+            let ritz = eigenvalues(&hk).map_err(|e| SimError::Eigen {
+                what: format!("the {k}-step Arnoldi Hessenberg matrix of the Floquet estimate"),
+                source: e,
+            })?;
             let rho = ritz.iter().map(|z| z.norm()).fold(0.0, f64::max);
             let settled = last_rho.is_some_and(|r0| {
                 let d = (rho - r0).abs();

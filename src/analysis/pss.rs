@@ -47,6 +47,7 @@ use super::krylov::gmres;
 use super::options::SimOptions;
 use super::tran::{TransientOptions, TransientStart, transient_from};
 use crate::error::SimError;
+use crate::linalg::eigenvalues;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Settings of a periodic-steady-state solve.
@@ -160,11 +161,16 @@ pub struct PeriodicOrbit {
     /// Solutions at those time points.
     pub samples: Vec<Vec<f64>>,
     /// Floquet multipliers: all of them with the dense method, the dominant
-    /// ones resolved by the Krylov space with the matrix-free method, none
-    /// when the orbit came from the fallback.
+    /// ones resolved by the Krylov space with the matrix-free method and
+    /// after the fallback integration (the linearised map over its last
+    /// period), none for an orbit that is not periodic.
     pub floquet: Vec<Complex<f64>>,
     /// Largest |multiplier| (NaN when not computed).
     pub max_multiplier: f64,
+    /// Why the multipliers are unknown when an estimate was attempted and
+    /// failed (a singular linearised step, an eigenvalue iteration that did
+    /// not converge): one line each, empty otherwise.
+    pub warnings: Vec<String>,
     /// A converged periodic orbit.
     pub periodic: bool,
     /// Periodic and attracting (all |μ| < 1, or reached by plain integration).
@@ -336,19 +342,29 @@ fn largest_modulus(mu: &[Complex<f64>]) -> f64 {
 
 /// The dominant Floquet multipliers of the orbit recorded at `times` with
 /// solutions `samples` ([`linearised_multipliers`]), from at most 60 Arnoldi
-/// steps and no more than `charges`; `None` when the linearised period cannot be solved (a
-/// singular step matrix, or an evaluation that is not finite).
+/// steps and no more than `charges`; `Err(why)` when the linearised period
+/// cannot be solved (a singular step matrix, an evaluation that is not
+/// finite) or the Ritz values cannot be computed (an eigenvalue iteration
+/// that does not converge within its bound): the multipliers are then
+/// unknown, the orbit is still periodic.
 fn dominant_multipliers(
     sys: &mut System,
     times: &[f64],
     samples: &[Vec<f64>],
     charges: usize,
-) -> Result<Option<Vec<Complex<f64>>>, SimError> {
+) -> Result<Result<Vec<Complex<f64>>, String>, SimError> {
     match linearised_multipliers(sys, times, samples, charges) {
-        Ok(mu) => Ok(Some(mu)),
-        Err(e) if integration_failed(&e) => Ok(None),
+        Ok(mu) => Ok(Ok(mu)),
+        Err(e) if integration_failed(&e) || matches!(e, SimError::Eigen { .. }) => {
+            Ok(Err(unknown_multipliers(&e)))
+        }
         Err(e) => Err(e),
     }
+}
+
+/// The warning for multipliers left unknown by `e`.
+fn unknown_multipliers(e: &SimError) -> String {
+    format!("Floquet multipliers unknown (floquet_max = NaN): {e}")
 }
 
 /// A period that could not be integrated from a trial or perturbed state:
@@ -665,14 +681,16 @@ fn solve_on_grid(
         }
         let mut floquet = Vec::new();
         let mut have_floquet = false;
+        let mut warnings = Vec::new();
         if res <= o.tol {
             // The dominant multipliers: a short Arnoldi run on the
             // linearised period map at the converged orbit.
-            let mu = dominant_multipliers(sys, &base.times, &base.samples, m)?;
-            // No estimate: as after the fallback integration.
-            if let Some(f) = mu {
-                floquet = f;
-                have_floquet = true;
+            match dominant_multipliers(sys, &base.times, &base.samples, m)? {
+                Ok(f) => {
+                    floquet = f;
+                    have_floquet = true;
+                }
+                Err(w) => warnings.push(w),
             }
         }
         if failed {
@@ -692,6 +710,7 @@ fn solve_on_grid(
                 samples: base.samples,
                 floquet,
                 max_multiplier: max_mu,
+                warnings,
                 periodic: true,
                 stable: max_mu.is_nan() || max_mu < 1.0,
                 newton_iterations,
@@ -769,8 +788,22 @@ fn solve_on_grid(
                     )?
                 }
             };
-            let floquet: Vec<Complex<f64>> = phi.complex_eigenvalues().iter().copied().collect();
-            let max_mu = largest_modulus(&floquet);
+            let m = phi.nrows();
+            let (floquet, warnings) = match eigenvalues(&phi) {
+                Ok(f) => (f, Vec::new()),
+                Err(e) => (
+                    Vec::new(),
+                    vec![unknown_multipliers(&SimError::Eigen {
+                        what: format!("the {m} × {m} monodromy matrix"),
+                        source: e,
+                    })],
+                ),
+            };
+            let max_mu = if floquet.is_empty() {
+                f64::NAN
+            } else {
+                largest_modulus(&floquet)
+            };
             return Ok(PeriodicOrbit {
                 x0: base.x_end.clone(),
                 state0: s0,
@@ -778,6 +811,7 @@ fn solve_on_grid(
                 samples: base.samples,
                 floquet,
                 max_multiplier: max_mu,
+                warnings,
                 periodic: true,
                 stable: max_mu.is_nan() || max_mu < 1.0,
                 newton_iterations,
@@ -798,6 +832,7 @@ fn solve_on_grid(
             samples: Vec::new(),
             floquet: Vec::new(),
             max_multiplier: f64::NAN,
+            warnings: Vec::new(),
             periodic: false,
             stable: false,
             newton_iterations,
@@ -824,14 +859,28 @@ fn solve_on_grid(
         res = residual(&last.state_end, &s0);
     }
     let periodic = res <= o.tol;
+    // The orbit integration settled on: its dominant multipliers from the
+    // linearised period map over its last period (no period integrated).
+    let (mut floquet, mut max_mu, mut warnings) = (Vec::new(), f64::NAN, Vec::new());
+    if periodic && m > 0 {
+        match dominant_multipliers(sys, &last.times, &last.samples, m)? {
+            Ok(f) => {
+                max_mu = largest_modulus(&f);
+                floquet = f;
+            }
+            Err(w) => warnings.push(w),
+        }
+    }
     Ok(PeriodicOrbit {
         x0: last.x_end.clone(),
         state0: s0,
         times: last.times,
         samples: last.samples,
-        floquet: Vec::new(),
-        max_multiplier: f64::NAN,
+        floquet,
+        max_multiplier: max_mu,
+        warnings,
         periodic,
+        // Reached by integration: attracting, whatever the estimate says.
         stable: periodic,
         newton_iterations,
         periods,
@@ -950,11 +999,15 @@ fn solve_hb(
     let s0 = sys.state_from(&x0);
     let mut floquet = Vec::new();
     let mut max_mu = f64::NAN;
+    let mut warnings = Vec::new();
     if h.stability_steps >= 10 {
         let (st, ss) = sampled_period(&sol.spectrum, o.period, h.stability_steps, n);
-        if let Some(f) = dominant_multipliers(sys, &st, &ss, s0.len() / 2)? {
-            max_mu = largest_modulus(&f);
-            floquet = f;
+        match dominant_multipliers(sys, &st, &ss, s0.len() / 2)? {
+            Ok(f) => {
+                max_mu = largest_modulus(&f);
+                floquet = f;
+            }
+            Err(w) => warnings.push(w),
         }
     }
     Ok(PeriodicOrbit {
@@ -964,6 +1017,7 @@ fn solve_hb(
         samples,
         floquet,
         max_multiplier: max_mu,
+        warnings,
         periodic: true,
         stable: max_mu.is_nan() || max_mu < 1.0,
         newton_iterations,
@@ -973,6 +1027,9 @@ fn solve_hb(
         spectrum: Some(sol.spectrum),
     })
 }
+
+/// Sweeps per singular value allowed the SVD of the secant update.
+const SVD_SWEEPS: usize = 30;
 
 thread_local! {
     /// The secant model of I − M left by the last matrix-free solve on this
@@ -1031,7 +1088,14 @@ impl SecantModel {
         let k = pairs.len();
         let z = DMatrix::from_fn(m, k, |i, j| pairs[j].0[i]);
         let y = DMatrix::from_fn(m, k, |i, j| pairs[j].1[i]);
-        let svd = z.clone().svd(true, true);
+        // A bounded SVD: one that does not converge leaves the model as it
+        // is (only GMRES's iteration count depends on it).
+        let Some(svd) = z
+            .clone()
+            .try_svd(true, true, f64::EPSILON, SVD_SWEEPS * k.max(10))
+        else {
+            return;
+        };
         let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
         let Ok(zp) = svd.pseudo_inverse(1e-10 * smax) else {
             return;

@@ -373,6 +373,17 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                     .map_err(SimError::Analysis)?;
             }
             progress.inc(1);
+            // Printed as each point finishes (two sweeps in parallel each
+            // print their own), above the bar.
+            if !a.quiet {
+                for w in &p.warnings {
+                    progress.println(format!(
+                        "fresp: warning: {} ({} sweep) {w}",
+                        a.netlist.display(),
+                        u.direction.as_str()
+                    ));
+                }
+            }
             if a.verbose {
                 let amps: Vec<String> = p.amplitudes.iter().map(|v| format!("{v:.5e}")).collect();
                 eprintln!(
@@ -544,6 +555,8 @@ fn parse_row(r: &[String], sweep: Direction, n: usize) -> Result<ResponsePoint, 
         periods: r[6 + 2 * n]
             .parse()
             .map_err(|_| format!("'{}' is not a period count", r[6 + 2 * n]))?,
+        // Printed when the point was computed; the journal keeps rows only.
+        warnings: Vec::new(),
     })
 }
 
@@ -562,6 +575,19 @@ fn summarize(points: &[ResponsePoint], probes: &[OutputVector]) {
         }
         pts.sort_by(|a, b| a.omega.total_cmp(&b.omega));
         let not_periodic = pts.iter().filter(|p| !p.periodic).count();
+        let unknown: Vec<String> = pts
+            .iter()
+            .filter(|p| !p.warnings.is_empty())
+            .map(|p| format!("{:.6e}", p.omega))
+            .collect();
+        if !unknown.is_empty() {
+            eprintln!(
+                "  {} sweep: {} periodic point(s) with unknown Floquet multipliers (floquet_max = NaN; warnings above), at ω = {} rad/s",
+                d.as_str(),
+                unknown.len(),
+                unknown.join(", ")
+            );
+        }
         if not_periodic > 0 {
             eprintln!(
                 "  {} sweep: {not_periodic} point(s) not periodic (quasi-periodic or chaotic)",

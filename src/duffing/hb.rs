@@ -193,12 +193,13 @@ impl HbParams {
                 continue;
             }
             let jac = self.jacobian(omega, a1, th1, a2, th2);
-            let mut eig: [Complex64; 4] = match nalgebra::Schur::try_new(jac, f64::EPSILON, 1000) {
-                Some(sch) => {
-                    let ev = sch.complex_eigenvalues();
+            let mut eig: [Complex64; 4] = match crate::linalg::eigenvalues(
+                &nalgebra::DMatrix::from_column_slice(4, 4, jac.as_slice()),
+            ) {
+                Ok(ev) if ev.len() == 4 => {
                     std::array::from_fn(|k| Complex64::new(ev[k].re, ev[k].im))
                 }
-                None => [Complex64::new(f64::NAN, f64::NAN); 4],
+                _ => [Complex64::new(f64::NAN, f64::NAN); 4],
             };
             eig.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
             let stable = eig.iter().all(|e| e.re < 0.0); // NaN → unstable

@@ -81,15 +81,14 @@ pub struct PeriodicOrbit {
     pub residual: f64,
 }
 
-/// Floquet multipliers: eigenvalues of the monodromy matrix (Hessenberg reduction and
-/// Francis QR in faer, bounded iterations). If the iteration does not converge the multipliers
-/// are NaN, which marks the orbit as not stable.
+/// Floquet multipliers: eigenvalues of the monodromy matrix
+/// ([`crate::linalg::eigenvalues`], bounded iterations). If they cannot be
+/// computed (a non-finite entry, no convergence) the multipliers are NaN, which marks the
+/// orbit as not stable.
 pub fn floquet_multipliers(m: &DMatrix<f64>) -> Vec<Complex64> {
-    let k = m.nrows();
-    let a = faer::Mat::<f64>::from_fn(k, m.ncols(), |i, j| m[(i, j)]);
-    match a.eigenvalues() {
+    match crate::linalg::eigenvalues(m) {
         Ok(ev) => ev.iter().map(|c| Complex64::new(c.re, c.im)).collect(),
-        Err(_) => vec![Complex64::new(f64::NAN, f64::NAN); k],
+        Err(_) => vec![Complex64::new(f64::NAN, f64::NAN); m.nrows()],
     }
 }
 
