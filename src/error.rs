@@ -45,4 +45,13 @@ pub enum SimError {
         /// Why it stopped.
         reason: String,
     },
+    /// The eigenvalues of a matrix could not be computed (see
+    /// [`crate::linalg::eigenvalues`]).
+    #[error("no eigenvalues of {what}: {source}")]
+    Eigen {
+        /// Which matrix.
+        what: String,
+        /// Why.
+        source: crate::linalg::EigenError,
+    },
 }

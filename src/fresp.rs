@@ -57,6 +57,10 @@ pub struct ResponsePoint {
     /// amplitudes, phases and multiplier are then NaN and it is neither
     /// periodic nor stable.
     pub error: Option<String>,
+    /// Why the multipliers of this periodic point are unknown, each line
+    /// naming the frequency (`at ω = … rad/s: …`); empty when they were
+    /// found or not asked for.
+    pub warnings: Vec<String>,
 }
 
 impl ResponsePoint {
@@ -72,6 +76,7 @@ impl ResponsePoint {
             max_multiplier: f64::NAN,
             periods: 0,
             error: Some(error),
+            warnings: Vec::new(),
         }
     }
 
@@ -287,6 +292,11 @@ pub fn sweep_segment(
             max_multiplier: orbit.max_multiplier,
             periods: orbit.periods,
             error: None,
+            warnings: orbit
+                .warnings
+                .iter()
+                .map(|w| format!("at ω = {omega:.6e} rad/s: {w}"))
+                .collect(),
         };
         let next = OrbitStart {
             x0: orbit.x0,

@@ -399,6 +399,17 @@ pub fn run(a: &FrespArgs) -> Result<(), Box<dyn std::error::Error>> {
                     .map_err(SimError::Analysis)?;
             }
             progress.inc(1);
+            // Printed as each point finishes (two sweeps in parallel each
+            // print their own), above the bar.
+            if !a.quiet {
+                for w in &p.warnings {
+                    progress.println(format!(
+                        "fresp: warning: {} ({} sweep) {w}",
+                        a.netlist.display(),
+                        u.direction.as_str()
+                    ));
+                }
+            }
             if let (true, Some(e)) = (a.verbose, &p.error) {
                 eprintln!(
                     "  {} ω = {:.6e} rad/s: failed: {e}",
@@ -594,6 +605,8 @@ fn parse_row(r: &[String], sweep: Direction, n: usize) -> Result<ResponsePoint, 
             .parse()
             .map_err(|_| format!("'{}' is not a period count", r[6 + 2 * n]))?,
         error: Some(r[7 + 2 * n].clone()).filter(|e| !e.is_empty()),
+        // Printed when the point was computed; the journal keeps rows only.
+        warnings: Vec::new(),
     })
 }
 
@@ -619,6 +632,19 @@ fn summarize(points: &[ResponsePoint], probes: &[OutputVector]) {
             .iter()
             .filter(|p| !p.periodic && p.error.is_none())
             .count();
+        let unknown: Vec<String> = pts
+            .iter()
+            .filter(|p| !p.warnings.is_empty())
+            .map(|p| format!("{:.6e}", p.omega))
+            .collect();
+        if !unknown.is_empty() {
+            eprintln!(
+                "  {} sweep: {} periodic point(s) with unknown Floquet multipliers (floquet_max = NaN; warnings above), at ω = {} rad/s",
+                d.as_str(),
+                unknown.len(),
+                unknown.join(", ")
+            );
+        }
         if not_periodic > 0 {
             eprintln!(
                 "  {} sweep: {not_periodic} point(s) not periodic (quasi-periodic or chaotic)",
