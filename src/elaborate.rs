@@ -20,6 +20,7 @@ use crate::netlist::{
 use std::collections::{HashMap, HashSet};
 
 mod devices;
+pub mod load;
 pub mod tolerance;
 mod topology;
 use devices::{poly_current, poly_voltage, semiconductor, table};

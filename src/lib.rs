@@ -48,26 +48,42 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod campaign;
 pub mod circuit;
-pub mod compare;
 pub mod devices;
-pub mod diag;
 pub mod duffing;
 pub mod elaborate;
 pub mod error;
 pub mod expr;
-pub mod fourier;
-pub mod fresp;
-pub mod generate;
 pub mod linalg;
-pub mod load;
-pub mod mc;
-pub mod merge;
 pub mod mna;
 pub mod netlist;
 pub mod output;
 pub mod plot;
-pub mod progress;
-pub mod response;
-pub mod shard;
-pub mod slurm;
+pub mod run;
+pub mod signal;
+
+// The paths of this crate's modules before they moved into folders, kept for
+// one release (see CHANGELOG.md, "Unreleased"); new code uses the new paths.
+/// Moved to [`campaign::compare`] (this path is removed in the next release).
+pub use campaign::compare;
+/// Moved to [`campaign::fresp`] (this path is removed in the next release).
+pub use campaign::fresp;
+/// Moved to [`campaign::mc`] (this path is removed in the next release).
+pub use campaign::mc;
+/// Moved to [`campaign::merge`] (this path is removed in the next release).
+pub use campaign::merge;
+/// Moved to [`campaign::shard`] (this path is removed in the next release).
+pub use campaign::shard;
+/// Moved to [`campaign::slurm`] (this path is removed in the next release).
+pub use campaign::slurm;
+/// Moved to [`duffing::generate`] (this path is removed in the next release).
+pub use duffing::generate;
+/// Moved to [`elaborate::load`] (this path is removed in the next release).
+pub use elaborate::load;
+/// Moved to [`netlist::diag`] (this path is removed in the next release).
+pub use netlist::diag;
+/// Moved to [`signal::fourier`] (this path is removed in the next release).
+pub use signal::fourier;
+/// Moved to [`signal::response`] (this path is removed in the next release).
+pub use signal::response;

@@ -2,9 +2,6 @@
 
 mod cli;
 
-// The subcommands name library modules through `crate::` paths.
-use resona::{duffing, fourier, response};
-
 use clap::Parser;
 use std::process::ExitCode;
 

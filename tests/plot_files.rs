@@ -36,7 +36,7 @@ fn duffing_sweeps() -> Vec<ResponseCurve> {
     vec![
         ResponseCurve {
             label: "A(v(x1.v)), up sweep".into(),
-            direction: Direction::Up,
+            direction: Some(Direction::Up),
             omega: w,
             amplitude: up,
             stable: Some(stable),
@@ -44,7 +44,7 @@ fn duffing_sweeps() -> Vec<ResponseCurve> {
         },
         ResponseCurve {
             label: "A(v(x1.v)), down sweep".into(),
-            direction: Direction::Down,
+            direction: Some(Direction::Down),
             omega: wd,
             amplitude: down,
             stable: None,

@@ -9,12 +9,13 @@
 //! amplitude (V). Frequencies here are always the dimensionless `ω·RC`.
 
 use crate::analysis::System;
-use crate::duffing::{DrivePhase, DuffingChain, SweepDirection, SweepPoint, sweep};
+use crate::campaign::sweep::{Direction, Directions};
+use crate::duffing::{DrivePhase, DuffingChain, SweepPoint, sweep};
 use crate::error::SimError;
-use crate::fresp::{Direction, ResponsePoint, SweepOptions, sweep_direction};
-use crate::load::load_netlist;
+use crate::campaign::fresp::{ResponsePoint, SweepOptions, sweep_direction};
+use crate::elaborate::load::load_netlist;
 use crate::output::resolve_vectors;
-use crate::response::{Extremum, find_extrema, find_jumps};
+use crate::signal::response::{Extremum, find_extrema, find_jumps};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -51,7 +52,7 @@ pub struct CompareSetup {
     /// Time scale in seconds; `None`: `r·c` from the netlist's parameters.
     pub rc: Option<f64>,
     /// Sweep direction(s).
-    pub direction: SweepDirection,
+    pub direction: Directions,
     /// Trapezoidal steps per drive period of the circuit sweep.
     pub steps: usize,
     /// Periodicity tolerance of the circuit's steady states.
@@ -160,11 +161,7 @@ pub fn compare_with_progress(
     let mut model = s.model.clone();
     // The circuit's SIN drive is f·sin(ωt) (the paper's Eq. 12); amplitudes do not depend on it.
     model.drive = DrivePhase::Sin;
-    let dirs: Vec<Direction> = match s.direction {
-        SweepDirection::Up => vec![Direction::Up],
-        SweepDirection::Down => vec![Direction::Down],
-        SweepDirection::Both => vec![Direction::Up, Direction::Down],
-    };
+    let dirs: Vec<Direction> = s.direction.list().to_vec();
     let (circ, ode): (Result<Vec<Vec<ResponsePoint>>, SimError>, Vec<SweepPoint>) = rayon::join(
         || {
             dirs.par_iter()
@@ -176,11 +173,7 @@ pub fn compare_with_progress(
     let circ = circ?;
     let mut points = Vec::new();
     for (k, &d) in dirs.iter().enumerate() {
-        let sd = match d {
-            Direction::Up => SweepDirection::Up,
-            Direction::Down => SweepDirection::Down,
-        };
-        let mut o: Vec<&SweepPoint> = ode.iter().filter(|p| p.sweep == sd).collect();
+        let mut o: Vec<&SweepPoint> = ode.iter().filter(|p| p.sweep == d).collect();
         o.sort_by(|a, b| a.omega.total_cmp(&b.omega));
         for (j, (c, e)) in circ[k].iter().zip(o).enumerate() {
             let q_circuit = c
@@ -258,7 +251,7 @@ pub fn setup_for(netlist: &Path, model: DuffingChain, omegas: Vec<f64>) -> Compa
         model,
         omegas,
         rc: None,
-        direction: SweepDirection::Both,
+        direction: Directions::Both,
         steps: 1000,
         tol: 1e-9,
     }

@@ -1,33 +1,67 @@
-//! The journal of a frequency-response run (`FILE.partial` next to `-o FILE`).
+//! The journals of resumable campaigns: finished units written next to the output file
+//! (`FILE.partial` next to `-o FILE`) as they finish, so that a run killed at any moment keeps
+//! them, and read back by a resumed run. The final file is written atomically at the end and
+//! the journal removed ([`write_output`]).
 //!
-//! Plain text, one record per line, appended and synced as each point
-//! finishes so that a run killed at any moment keeps every finished point:
+//! Two record formats, each unchanged since it was introduced:
+//!
+//! **Frequency responses** ([`SweepJournal`]): plain text, one record per line, each synced to
+//! disk as it is written:
 //!
 //! ```text
 //! resona-fresp-journal v1<TAB>netlist=<hash><TAB><options>
-//! p<TAB><unit><TAB><index><TAB><csv row><TAB><x0><TAB><state0><TAB><checksum>
+//! p<TAB><unit><TAB><index><TAB><csv row><TAB><x0><TAB><state0>[<TAB><spectrum>]<TAB><checksum>
 //! ```
 //!
-//! `<hash>` is [`Deck::input_hash`](resona::netlist::Deck::input_hash): the
-//! content of the netlist and of every file it includes, and the version of
-//! resona. `<options>` is every setting that decides the rows. A point
-//! record holds the work unit, the point's sweep-order index, its output row
-//! (fields joined by `,`; no field contains a comma) and the start of the
-//! next point — the orbit's solution and device state at t = 0, each f64 as
-//! the 16 hex digits of its bits so that it reads back exactly; both empty
-//! when the next point starts from the operating point (a failed first
-//! point). `<checksum>` is the FNV-1a hash
-//! of the line before it. A last line without its newline or with a wrong
-//! checksum is a torn write: resuming drops it and continues from the record
-//! before.
+//! `<hash>` is [`Deck::input_hash`](crate::netlist::Deck::input_hash): the content of the
+//! netlist and of every file it includes, and the version of resona. `<options>` is every
+//! setting that decides the rows. A point record holds the work unit, the point's sweep-order
+//! index, its output row (fields joined by `,`; no field contains a comma) and the start of the
+//! next point — the orbit's solution and device state at t = 0, each f64 as the 16 hex digits of
+//! its bits so that it reads back exactly; both empty when the next point starts from the
+//! operating point (a failed first point); harmonic balance adds the spectrum as `K n
+//! coefficients…`. `<checksum>` is the FNV-1a hash of the line before it. A last line without
+//! its newline or with a wrong checksum is a torn write: resuming drops it and continues from
+//! the record before; a damaged record before the last is an error.
+//!
+//! **Monte Carlo** ([`UnitJournal`]): CSV lines, flushed as each unit finishes: the
+//! campaign's fingerprint (`# resona mc`, `netlist=…`, `inputs=<hash>`, `resona=<version>`, the
+//! settings), the output's header, then one output row per finished unit, in the order they
+//! finished. A last line without its newline is dropped on resuming; the journal is then
+//! rewritten with the intact rows of the units this run owns, sorted by unit.
 
-use resona::analysis::Spectrum;
-use resona::fresp::OrbitStart;
+use crate::analysis::Spectrum;
+use crate::campaign::fresp::OrbitStart;
 use std::hash::Hasher;
-use std::io::Write;
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &str = "resona-fresp-journal v1";
+/// The journal of finished units next to the output file `out`: `out` with `.partial`
+/// appended (`fresp.csv` → `fresp.csv.partial`).
+pub fn journal_path(out: &Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".partial");
+    PathBuf::from(s)
+}
+
+/// Writes the finished output `out` atomically (a temporary file `out.tmp` synced, then
+/// renamed over `out`) and removes its journal.
+pub fn write_output(out: &Path, bytes: &[u8]) -> Result<(), String> {
+    let mut tmp = out.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = std::fs::File::create(&tmp)
+            .map_err(|e| format!("cannot create {}: {e}", tmp.display()))?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    }
+    crate::output::replace_file(&tmp, out)
+        .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), out.display()))?;
+    std::fs::remove_file(journal_path(out)).ok();
+    Ok(())
+}
 
 /// FNV-1a (64-bit) of `bytes`, as 16 hex digits.
 pub fn hash_hex(bytes: &[u8]) -> String {
@@ -36,24 +70,79 @@ pub fn hash_hex(bytes: &[u8]) -> String {
     format!("{:016x}", h.finish())
 }
 
-/// What identifies a run: the netlist's content and the options.
+/// An open journal file, appended to as units finish.
+#[derive(Debug)]
+struct Appender {
+    path: PathBuf,
+    file: std::fs::File,
+    /// Sync every record to disk (else flush it to the operating system only).
+    sync: bool,
+}
+
+impl Appender {
+    /// Starts the journal `path` with `head` (replacing any old one).
+    fn create(path: &Path, head: &str, sync: bool) -> Result<Appender, String> {
+        let mut file = std::fs::File::create(path)
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        file.write_all(head.as_bytes())
+            .and_then(|_| if sync { file.sync_data() } else { file.flush() })
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(Appender {
+            path: path.to_path_buf(),
+            file,
+            sync,
+        })
+    }
+
+    /// Reopens the journal `path`, cut to its first `keep` bytes, to append to it.
+    fn reopen(path: &Path, keep: u64, sync: bool) -> Result<Appender, String> {
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+        file.set_len(keep)
+            .map_err(|e| format!("cannot truncate {}: {e}", path.display()))?;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|e| format!("cannot seek {}: {e}", path.display()))?;
+        Ok(Appender {
+            path: path.to_path_buf(),
+            file,
+            sync,
+        })
+    }
+
+    fn append(&mut self, line: &str) -> Result<(), String> {
+        let sync = self.sync;
+        let f = &mut self.file;
+        f.write_all(line.as_bytes())
+            .and_then(|_| if sync { f.sync_data() } else { f.flush() })
+            .map_err(|err| format!("cannot write the journal {}: {err}", self.path.display()))
+    }
+}
+
+const SWEEP_MAGIC: &str = "resona-fresp-journal v1";
+
+/// What identifies a frequency-response run: the netlist's content and the options.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RunIdentity {
-    /// [`Deck::input_hash`](resona::netlist::Deck::input_hash) of the netlist.
+pub struct SweepIdentity {
+    /// [`Deck::input_hash`](crate::netlist::Deck::input_hash) of the netlist.
     pub netlist_hash: String,
     /// Settings that decide the rows, one line without tabs.
     pub options: String,
 }
 
-impl RunIdentity {
+impl SweepIdentity {
     fn header(&self) -> String {
-        format!("{MAGIC}\tnetlist={}\t{}\n", self.netlist_hash, self.options)
+        format!(
+            "{SWEEP_MAGIC}\tnetlist={}\t{}\n",
+            self.netlist_hash, self.options
+        )
     }
 }
 
-/// One finished point.
+/// One finished frequency point.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Entry {
+pub struct SweepRecord {
     /// Work-unit number.
     pub unit: usize,
     /// Sweep-order index of the point.
@@ -82,7 +171,7 @@ fn parse_hex_list(s: &str) -> Option<Vec<f64>> {
         .collect()
 }
 
-impl Entry {
+impl SweepRecord {
     fn line(&self) -> String {
         let (x0, state0) = match &self.start {
             Some(s) => (hex_list(&s.x0), hex_list(&s.state0)),
@@ -109,7 +198,7 @@ impl Entry {
 
     /// Parses one line (without its newline); `None` if it is not a whole,
     /// intact record.
-    fn parse(line: &str) -> Option<Entry> {
+    fn parse(line: &str) -> Option<SweepRecord> {
         let (body, sum) = line.rsplit_once('\t')?;
         if hash_hex(body.as_bytes()) != sum {
             return None;
@@ -135,7 +224,7 @@ impl Entry {
             state0,
             spectrum,
         });
-        Some(Entry {
+        Some(SweepRecord {
             unit: f[1].parse().ok()?,
             index: f[2].parse().ok()?,
             row: f[3].split(',').map(String::from).collect(),
@@ -144,30 +233,23 @@ impl Entry {
     }
 }
 
-/// An open journal, appended to as points finish.
-pub struct Journal {
-    path: PathBuf,
-    file: std::fs::File,
-}
+/// The open journal of a frequency-response run, appended to as points finish.
+#[derive(Debug)]
+pub struct SweepJournal(Appender);
 
-impl Journal {
+impl SweepJournal {
     /// Starts a new journal at `path` (replacing any old one).
-    pub fn create(path: &Path, id: &RunIdentity) -> Result<Journal, String> {
-        let mut file = std::fs::File::create(path)
-            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-        file.write_all(id.header().as_bytes())
-            .and_then(|_| file.sync_data())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(Journal {
-            path: path.to_path_buf(),
-            file,
-        })
+    pub fn create(path: &Path, id: &SweepIdentity) -> Result<SweepJournal, String> {
+        Appender::create(path, &id.header(), true).map(SweepJournal)
     }
 
     /// Opens the journal at `path` of the run `id` to continue it: returns
     /// it with its intact records. A torn last record is cut off; a journal of
     /// another run (other netlist or options) is an error saying what differs.
-    pub fn resume(path: &Path, id: &RunIdentity) -> Result<(Journal, Vec<Entry>), String> {
+    pub fn resume(
+        path: &Path,
+        id: &SweepIdentity,
+    ) -> Result<(SweepJournal, Vec<SweepRecord>), String> {
         let bytes =
             std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         let text = String::from_utf8_lossy(&bytes);
@@ -183,7 +265,7 @@ impl Journal {
         let header = &text[..first_end];
         let mut parts = header.splitn(3, '\t');
         let (magic, hash, options) = (parts.next(), parts.next(), parts.next());
-        if magic != Some(MAGIC) {
+        if magic != Some(SWEEP_MAGIC) {
             return Err(bad("it is not a resona fresp journal (v1)"));
         }
         if hash != Some(format!("netlist={}", id.netlist_hash).as_str()) {
@@ -198,7 +280,7 @@ impl Journal {
                 id.options
             )));
         }
-        let mut entries = Vec::new();
+        let mut records = Vec::new();
         let mut keep = first_end + 1;
         let mut rest = &text[first_end + 1..];
         let mut line_no = 1;
@@ -209,18 +291,18 @@ impl Journal {
             };
             let line = &rest[..end];
             let after = &rest[end + 1..];
-            match Entry::parse(line) {
+            match SweepRecord::parse(line) {
                 Some(e) => {
-                    if entries
+                    if records
                         .iter()
-                        .any(|o: &Entry| o.unit == e.unit && o.index == e.index)
+                        .any(|o: &SweepRecord| o.unit == e.unit && o.index == e.index)
                     {
                         return Err(bad(&format!(
                             "line {line_no} repeats point {} of unit {}",
                             e.index, e.unit
                         )));
                     }
-                    entries.push(e);
+                    records.push(e);
                     keep += end + 1;
                 }
                 // A damaged last record is a torn write; one in the middle is corruption.
@@ -229,29 +311,100 @@ impl Journal {
             }
             rest = after;
         }
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-        file.set_len(keep as u64)
-            .map_err(|e| format!("cannot truncate {}: {e}", path.display()))?;
-        let mut j = Journal {
-            path: path.to_path_buf(),
-            file,
-        };
-        use std::io::Seek;
-        j.file
-            .seek(std::io::SeekFrom::End(0))
-            .map_err(|e| format!("cannot seek {}: {e}", path.display()))?;
-        Ok((j, entries))
+        let j = Appender::reopen(path, keep as u64, true)?;
+        Ok((SweepJournal(j), records))
     }
 
     /// Appends a finished point and syncs it to disk.
-    pub fn append(&mut self, e: &Entry) -> Result<(), String> {
-        self.file
-            .write_all(e.line().as_bytes())
-            .and_then(|_| self.file.sync_data())
-            .map_err(|err| format!("cannot write the journal {}: {err}", self.path.display()))
+    pub fn append(&mut self, e: &SweepRecord) -> Result<(), String> {
+        self.0.append(&e.line())
+    }
+}
+
+/// One CSV line (`\n`-terminated) of `fields`, quoted as the csv crate quotes.
+pub fn csv_line(fields: &[String]) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Writing to memory cannot fail, and the csv crate writes UTF-8 for UTF-8 fields.
+    w.write_record(fields).expect("CSV to memory");
+    String::from_utf8(w.into_inner().expect("CSV to memory")).expect("UTF-8 fields")
+}
+
+/// The open journal of a Monte Carlo campaign: its fingerprint, the output's header, then
+/// one output row per finished unit.
+#[derive(Debug)]
+pub struct UnitJournal(Appender);
+
+/// What a resumed [`UnitJournal`] holds.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitJournalContent {
+    /// The fingerprint and header match: the rows (fields) after them, in file order.
+    Rows(Vec<Vec<String>>),
+    /// Another campaign's journal: its complete lines (fingerprint, header, rows).
+    Other(Vec<Vec<String>>),
+}
+
+impl UnitJournal {
+    /// Starts a new journal at `path`: `fingerprint` and `header` as its first two lines.
+    pub fn create(
+        path: &Path,
+        fingerprint: &[String],
+        header: &[String],
+    ) -> Result<UnitJournal, String> {
+        let head = csv_line(fingerprint) + &csv_line(header);
+        Appender::create(path, &head, false).map(UnitJournal)
+    }
+
+    /// Reads the complete lines of the journal at `path` (a line cut by a kill is dropped)
+    /// and tells whether they belong to the campaign of `fingerprint` and `header`.
+    pub fn read(
+        path: &Path,
+        fingerprint: &[String],
+        header: &[String],
+    ) -> Result<UnitJournalContent, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read the journal {}: {e}", path.display()))?;
+        let complete = match text.rfind('\n') {
+            Some(i) => &text[..=i],
+            None => "",
+        };
+        let mut lines = Vec::new();
+        for line in complete.lines() {
+            let mut r = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .flexible(true)
+                .from_reader(line.as_bytes());
+            if let Some(rec) = r.records().next() {
+                let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+                lines.push(rec.iter().map(String::from).collect::<Vec<String>>());
+            }
+        }
+        if lines.len() < 2 || lines[0] != fingerprint || lines[1] != header {
+            return Ok(UnitJournalContent::Other(lines));
+        }
+        Ok(UnitJournalContent::Rows(lines.split_off(2)))
+    }
+
+    /// Rewrites the journal at `path` with `fingerprint`, `header` and `rows`, and opens it to
+    /// append to.
+    pub fn rewrite(
+        path: &Path,
+        fingerprint: &[String],
+        header: &[String],
+        rows: &[Vec<String>],
+    ) -> Result<UnitJournal, String> {
+        let mut text = csv_line(fingerprint) + &csv_line(header);
+        for r in rows {
+            text += &csv_line(r);
+        }
+        std::fs::write(path, &text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Appender::reopen(path, text.len() as u64, false).map(UnitJournal)
+    }
+
+    /// Appends a finished unit's row.
+    pub fn append(&mut self, row: &[String]) -> Result<(), String> {
+        self.0.append(&csv_line(row))
     }
 }
 
@@ -259,8 +412,8 @@ impl Journal {
 mod tests {
     use super::*;
 
-    fn entry(unit: usize, index: usize) -> Entry {
-        Entry {
+    fn entry(unit: usize, index: usize) -> SweepRecord {
+        SweepRecord {
             unit,
             index,
             row: vec!["up".into(), "1.5e3".into(), "true".into()],
@@ -280,11 +433,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("resona-journal-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("j.partial");
-        let id = RunIdentity {
+        let id = SweepIdentity {
             netlist_hash: hash_hex(b"netlist"),
             options: "steps=10".into(),
         };
-        let mut j = Journal::create(&path, &id).unwrap();
+        let mut j = SweepJournal::create(&path, &id).unwrap();
         j.append(&entry(0, 0)).unwrap();
         j.append(&entry(1, 4)).unwrap();
         j.append(&entry(2, 0)).unwrap();
@@ -297,29 +450,29 @@ mod tests {
             .unwrap();
         f.write_all(&third.as_bytes()[..third.len() / 2]).unwrap();
         drop(f);
-        let (mut j, got) = Journal::resume(&path, &id).unwrap();
+        let (mut j, got) = SweepJournal::resume(&path, &id).unwrap();
         assert_eq!(got, [entry(0, 0), entry(1, 4), entry(2, 0)]);
-        let x0 = |e: &Entry| e.start.as_ref().unwrap().x0.clone();
+        let x0 = |e: &SweepRecord| e.start.as_ref().unwrap().x0.clone();
         for (a, b) in x0(&got[0]).iter().zip(&x0(&entry(0, 0))) {
             assert_eq!(a.to_bits(), b.to_bits());
         }
         assert_eq!(got[2].start, None);
         j.append(&entry(0, 1)).unwrap();
         drop(j);
-        let (_, got) = Journal::resume(&path, &id).unwrap();
+        let (_, got) = SweepJournal::resume(&path, &id).unwrap();
         assert_eq!(got, [entry(0, 0), entry(1, 4), entry(2, 0), entry(0, 1)]);
         // Another run's options or netlist: refused, saying what differs.
-        let other = RunIdentity {
+        let other = SweepIdentity {
             options: "steps=20".into(),
             ..id.clone()
         };
-        let e = Journal::resume(&path, &other).err().unwrap();
+        let e = SweepJournal::resume(&path, &other).err().unwrap();
         assert!(e.contains("other options") && e.contains("steps=20"), "{e}");
-        let other = RunIdentity {
+        let other = SweepIdentity {
             netlist_hash: hash_hex(b"changed"),
             ..id
         };
-        let e = Journal::resume(&path, &other).err().unwrap();
+        let e = SweepJournal::resume(&path, &other).err().unwrap();
         assert!(e.contains("different netlist"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -15,7 +15,7 @@
 //! can resubmit any set of shards. A shard is *done* when its result file is complete (it parses,
 //! every row is whole, the last line is terminated) and its recorded exit code, if any, is 0.
 
-use crate::merge;
+use crate::campaign::merge;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -180,7 +180,7 @@ pub fn campaign_size(command: &[String]) -> Result<Option<CampaignSize>, String>
     match sub.as_str() {
         "fresp" => {
             let omega = option_value(args, "--omega").ok_or("fresp: no --omega LO:HI:N")?;
-            let n = crate::fresp::parse_range(omega)?.len();
+            let n = crate::campaign::fresp::parse_range(omega)?.len();
             let sweeps = match option_value(args, "--direction") {
                 None | Some("both") => 2,
                 Some("up") | Some("down") => 1,

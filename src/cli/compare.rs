@@ -1,16 +1,16 @@
 //! `resona compare`: a circuit's frequency response against the ideal coupled-Duffing
 //! equations, on the same dimensionless grid `ω·RC`.
 
-use super::duffing::{DirectionArg, OmegaRange, parse_range};
 use super::run::include_dirs;
-use resona::compare::{
+use resona::campaign::compare::{
     CompareSetup, Comparison, compare_with_progress, extrema, max_deviation, near_jumps,
 };
-use resona::duffing::{DuffingChain, SweepDirection};
-use resona::fresp::Direction;
+use resona::campaign::sweep::{Directions, LinearGrid};
+use resona::duffing::DuffingChain;
+use resona::campaign::fresp::Direction;
 use resona::plot::{CurveStyle, OverlayCurve, PlotOptions, overlay};
-use resona::progress::Progress;
-use resona::response::{Extremum, ExtremumKind};
+use super::progress::Progress;
+use resona::signal::response::{Extremum, ExtremumKind};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -23,8 +23,8 @@ pub struct CompareArgs {
     #[arg(long)]
     pub source: String,
     /// DIMENSIONLESS frequencies ω·RC as LO:HI:N (linear); the circuit runs at ω/RC rad/s.
-    #[arg(long, value_parser = parse_range)]
-    pub omega: OmegaRange,
+    #[arg(long, value_parser = LinearGrid::parse)]
+    pub omega: LinearGrid,
     /// Probed vectors, one per oscillator in order, e.g. v(v1),v(v2).
     #[arg(long, value_delimiter = ',', required = true)]
     pub probe: Vec<String>,
@@ -51,7 +51,7 @@ pub struct CompareArgs {
     pub rc: Option<f64>,
     /// Sweep direction(s).
     #[arg(long, value_enum, default_value = "both")]
-    pub direction: DirectionArg,
+    pub direction: Directions,
     /// Trapezoidal steps per drive period in the circuit.
     #[arg(long, default_value_t = 1000)]
     pub steps: usize,
@@ -142,17 +142,13 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
         model: DuffingChain::new(a.n, a.d, a.w0sq, a.beta, a.delta, a.f),
         omegas: a.omega.values(),
         rc: a.rc,
-        direction: match a.direction {
-            DirectionArg::Up => SweepDirection::Up,
-            DirectionArg::Down => SweepDirection::Down,
-            DirectionArg::Both => SweepDirection::Both,
-        },
+        direction: a.direction,
         steps: a.steps,
         tol: a.tol,
     };
     let progress = Progress::new(
         (a.omega.values().len()
-            * if matches!(a.direction, DirectionArg::Both) {
+            * if a.direction == Directions::Both {
                 2
             } else {
                 1

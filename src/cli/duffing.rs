@@ -3,63 +3,14 @@
 //! ω is dimensionless (time in units of the oscillator time scale); `Q_i = A_i/f` with `A_i`
 //! the peak amplitude of the drive-frequency harmonic of `x_i` in the periodic steady state.
 
-use crate::duffing::{
-    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepDirection, SweepPoint,
-    sweep_with_callback,
+use resona::duffing::{
+    Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepPoint, sweep_with_callback,
 };
-use crate::response::{
+use resona::campaign::sweep::{Direction, Directions, LinearGrid};
+use resona::signal::response::{
     ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals,
 };
 use std::io::Write;
-
-/// A linear frequency grid `LO:HI:N` (N points, ends included).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OmegaRange {
-    /// First frequency.
-    pub lo: f64,
-    /// Last frequency.
-    pub hi: f64,
-    /// Number of points.
-    pub n: usize,
-}
-
-impl OmegaRange {
-    /// The grid values.
-    pub fn values(&self) -> Vec<f64> {
-        if self.n == 1 {
-            return vec![self.lo];
-        }
-        (0..self.n)
-            .map(|i| self.lo + (self.hi - self.lo) * i as f64 / (self.n - 1) as f64)
-            .collect()
-    }
-}
-
-/// Parse `LO:HI:N`.
-pub fn parse_range(s: &str) -> Result<OmegaRange, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!("expected LO:HI:N, got '{s}'"));
-    }
-    let lo: f64 = parts[0].trim().parse().map_err(|e| format!("LO: {e}"))?;
-    let hi: f64 = parts[1].trim().parse().map_err(|e| format!("HI: {e}"))?;
-    let n: usize = parts[2].trim().parse().map_err(|e| format!("N: {e}"))?;
-    if !(lo > 0.0 && hi >= lo && n >= 1) || (n > 1 && hi == lo) {
-        return Err(format!("need 0 < LO < HI and N >= 1, got '{s}'"));
-    }
-    Ok(OmegaRange { lo, hi, n })
-}
-
-/// Sweep direction argument.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum DirectionArg {
-    /// Increasing ω, from rest at the lowest ω.
-    Up,
-    /// Decreasing ω, from rest at the highest ω.
-    Down,
-    /// Both, in parallel.
-    Both,
-}
 
 /// Coupling argument.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -94,11 +45,11 @@ pub struct DuffingArgs {
     #[arg(long, default_value_t = 0.1)]
     pub f: f64,
     /// Frequency grid LO:HI:N (linear, N points, dimensionless ω).
-    #[arg(long, value_parser = parse_range)]
-    pub omega: OmegaRange,
+    #[arg(long, value_parser = LinearGrid::parse)]
+    pub omega: LinearGrid,
     /// Sweep direction.
     #[arg(long, value_enum, default_value = "both")]
-    pub direction: DirectionArg,
+    pub direction: Directions,
     /// Coupling type.
     #[arg(long, value_enum, default_value = "position")]
     pub coupling: CouplingArg,
@@ -150,11 +101,7 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
             DrivePhase::Cos
         },
     };
-    let dir = match args.direction {
-        DirectionArg::Up => SweepDirection::Up,
-        DirectionArg::Down => SweepDirection::Down,
-        DirectionArg::Both => SweepDirection::Both,
-    };
+    let dir = args.direction;
     let omegas = args.omega.values();
     if args.verbose {
         eprintln!(
@@ -170,10 +117,10 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
     }
     let t0 = std::time::Instant::now();
     let total = match dir {
-        SweepDirection::Both => 2 * omegas.len(),
+        Directions::Both => 2 * omegas.len(),
         _ => omegas.len(),
     };
-    let bar = resona::progress::Progress::new(total as u64, "duffing sweep", args.quiet);
+    let bar = super::progress::Progress::new(total as u64, "duffing sweep", args.quiet);
     let pts = sweep_with_callback(&model, &omegas, dir, &ShootingOptions::default(), &|_| {
         bar.inc(1)
     });
@@ -219,20 +166,20 @@ pub fn plot_sweep(
     let mut curves = Vec::new();
     for i in 0..model.n.min(6) {
         for (d, pd) in [
-            (SweepDirection::Up, PlotDirection::Up),
-            (SweepDirection::Down, PlotDirection::Down),
+            (Direction::Up, PlotDirection::Up),
+            (Direction::Down, PlotDirection::Down),
         ] {
             let mut v: Vec<&SweepPoint> = pts.iter().filter(|p| p.sweep == d).collect();
             if v.is_empty() {
                 continue;
             }
             v.sort_by(|a, b| a.omega.total_cmp(&b.omega));
-            if d == SweepDirection::Down {
+            if d == Direction::Down {
                 v.reverse();
             }
             curves.push(ResponseCurve {
                 label: format!("Q{} {}", i + 1, d.as_str()),
-                direction: pd,
+                direction: Some(pd),
                 omega: v.iter().map(|p| p.omega).collect(),
                 amplitude: v
                     .iter()
@@ -284,8 +231,8 @@ pub fn write_csv<W: Write>(
 fn summarize(model: &DuffingChain, pts: &[SweepPoint]) {
     let n = model.n;
     let show: Vec<usize> = if n <= 4 { (0..n).collect() } else { vec![0] };
-    let mut curves: Vec<(SweepDirection, Vec<&SweepPoint>)> = Vec::new();
-    for d in [SweepDirection::Up, SweepDirection::Down] {
+    let mut curves: Vec<(Direction, Vec<&SweepPoint>)> = Vec::new();
+    for d in [Direction::Up, Direction::Down] {
         let mut v: Vec<&SweepPoint> = pts.iter().filter(|p| p.sweep == d).collect();
         v.sort_by(|a, b| a.omega.total_cmp(&b.omega));
         if v.len() >= 3 {

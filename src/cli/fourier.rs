@@ -8,7 +8,7 @@
 //! the mean), `phase_deg` is the cosine phase in degrees relative to `t = 0`
 //! (`y ≈ Σ A_k cos(kωt + φ_k)`), and `thd = sqrt(Σ_{k≥2} A_k²)/A_1` as a ratio.
 
-use crate::fourier::{fourier_coefficients, thd};
+use resona::signal::fourier::{fourier_coefficients, thd};
 use std::f64::consts::PI;
 use std::io::Write;
 

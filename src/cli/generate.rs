@@ -1,6 +1,6 @@
 //! `resona gen`: netlist generators.
 
-use resona::generate::{ChainModel, ChainSpec, chain_netlist};
+use resona::duffing::generate::{ChainModel, ChainSpec, chain_netlist};
 use std::path::PathBuf;
 
 /// What to generate.

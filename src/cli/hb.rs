@@ -5,8 +5,8 @@
 //! (`x_i ≈ A_i cos(ωt − θ_i)`); λ are the slow-flow eigenvalues; `branch` numbers the
 //! solutions at one ω by increasing A2. ω is dimensionless.
 
-use super::duffing::{OmegaRange, parse_range};
-use crate::duffing::hb::HbParams;
+use resona::campaign::sweep::LinearGrid;
+use resona::duffing::hb::HbParams;
 use std::io::Write;
 
 /// Arguments of `resona hb`.
@@ -28,8 +28,8 @@ pub struct HbArgs {
     #[arg(long, default_value_t = 0.1)]
     pub f: f64,
     /// Frequency grid LO:HI:N (linear, dimensionless ω).
-    #[arg(long, value_parser = parse_range)]
-    pub omega: OmegaRange,
+    #[arg(long, value_parser = LinearGrid::parse)]
+    pub omega: LinearGrid,
     /// Output CSV file (default: standard output).
     #[arg(short, long)]
     pub output: Option<std::path::PathBuf>,

@@ -1,6 +1,6 @@
 //! `resona merge`: shard result files into the single-machine file.
 
-use resona::merge::{MergeOptions, collect_inputs, merge_files, write_atomic};
+use resona::campaign::merge::{MergeOptions, collect_inputs, merge_files, write_atomic};
 use std::path::PathBuf;
 
 /// Arguments of `resona merge`.

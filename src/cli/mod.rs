@@ -9,6 +9,7 @@ pub mod hb;
 mod mc;
 mod merge;
 mod plot;
+mod progress;
 pub mod run;
 mod slurm;
 
@@ -146,17 +147,12 @@ pub fn parse_unit_timeout(s: &str) -> Result<UnitTimeout, String> {
     }
 }
 
-impl UnitTimeout {
-    /// The limit with its error text, e.g. "timeout: the point exceeded
-    /// --unit-timeout of 600 s"; `what` names the unit.
-    pub fn limit(&self, what: &str) -> Option<resona::analysis::TimeLimit> {
-        self.0.map(|limit| resona::analysis::TimeLimit {
-            limit,
-            reason: format!(
-                "timeout: the {what} exceeded --unit-timeout of {} s",
-                limit.as_secs_f64()
-            ),
-        })
+/// A library runner's error as the subcommands return errors: a usage error keeps exit
+/// code [`USAGE_EXIT_CODE`].
+pub fn from_run_error(e: resona::run::RunError) -> Box<dyn std::error::Error> {
+    match e {
+        resona::run::RunError::Usage(m) => usage(m),
+        resona::run::RunError::Failed(m) => m.into(),
     }
 }
 

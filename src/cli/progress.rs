@@ -2,17 +2,15 @@
 //!
 //! Every run expected to take longer than about a second (a long transient,
 //! a frequency sweep, a Monte Carlo batch) reports through [`Progress`]: a bar
-//! when the length is known ([`Progress::new`]), a spinner when it is not
-//! ([`Progress::spinner`]). Either is drawn only when standard error is a
+//! of known length ([`Progress::new`]), drawn only when standard error is a
 //! terminal and the run is not quiet; otherwise every call does nothing, so
 //! piped output and logs stay clean.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::borrow::Cow;
 use std::io::IsTerminal;
-use std::time::Duration;
 
-/// A progress bar or spinner on standard error (silent when not a terminal
+/// A progress bar on standard error (silent when not a terminal
 /// or when quiet). The bar is cleared on [`finish`](Progress::finish) or drop.
 #[derive(Debug)]
 pub struct Progress {
@@ -47,25 +45,6 @@ impl Progress {
         Progress { bar }
     }
 
-    /// A spinner for work of unknown length; it ticks by itself every 100 ms.
-    pub fn spinner(message: impl Into<Cow<'static, str>>, quiet: bool) -> Progress {
-        let bar = ProgressBar::with_draw_target(None, target(quiet));
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} {msg} ({elapsed_precise}, {pos} steps)")
-                .expect("valid template"),
-        );
-        bar.set_message(message);
-        if visible(quiet) {
-            bar.enable_steady_tick(Duration::from_millis(100));
-        }
-        Progress { bar }
-    }
-
-    /// Whether anything is drawn.
-    pub fn is_hidden(&self) -> bool {
-        self.bar.is_hidden()
-    }
-
     /// Advances by `n` steps.
     pub fn inc(&self, n: u64) {
         self.bar.inc(n);
@@ -86,11 +65,6 @@ impl Progress {
     /// another thread's line.
     pub fn println(&self, line: impl AsRef<str>) {
         self.bar.suspend(|| eprintln!("{}", line.as_ref()));
-    }
-
-    /// Replaces the message shown before the bar.
-    pub fn set_message(&self, message: impl Into<Cow<'static, str>>) {
-        self.bar.set_message(message);
     }
 
     /// Ends the bar and clears it from the terminal (callers print their own
@@ -115,15 +89,10 @@ mod tests {
     #[test]
     fn quiet_bars_are_hidden_and_count() {
         let p = Progress::new(10, "sweep", true);
-        assert!(p.is_hidden());
+        assert!(p.bar.is_hidden());
         p.inc(3);
         p.inc(2);
-        p.set_message("sweep down");
         assert_eq!(p.position(), 5);
         p.finish();
-        let s = Progress::spinner("transient", true);
-        s.inc(7);
-        assert_eq!(s.position(), 7);
-        assert!(s.is_hidden());
     }
 }

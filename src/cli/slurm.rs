@@ -1,7 +1,7 @@
 //! `resona slurm`: run a sharded campaign as Slurm job arrays, follow it, resume it, merge it.
 
-use resona::merge::{MergeOptions, merge_files, write_atomic};
-use resona::slurm::{
+use resona::campaign::merge::{MergeOptions, merge_files, write_atomic};
+use resona::campaign::slurm::{
     Campaign, Counts, DEFAULT_MAX_ARRAY_SIZE, FORMAT, QueueState, SbatchOptions, ShardState,
     Submission, campaign_size, parse_max_array_size, parse_sbatch_id, parse_squeue, shard_states,
     split_arrays,
@@ -287,7 +287,7 @@ fn submit(a: &SubmitArgs) -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let dir = std::path::absolute(&a.dir)?;
-    if dir.join(resona::slurm::CAMPAIGN_FILE).exists() {
+    if dir.join(resona::campaign::slurm::CAMPAIGN_FILE).exists() {
         return Err(format!(
             "{} already holds a campaign: `resona slurm resume {}` continues it, or choose another --dir",
             dir.display(),

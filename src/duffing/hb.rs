@@ -3,7 +3,7 @@
 //!
 //! Ansatz `x_i = A_i cos(ωt − θ_i)` (paper: `a_i cos ωt + b_i sin ωt`, `a_i = A_i cos θ_i`,
 //! `b_i = A_i sin θ_i`), so `θ_i` is a phase *lag*: the cosine phase in the
-//! [`crate::fourier`] convention is `−θ_i`. Amplitudes are peak values, ω dimensionless.
+//! [`crate::signal::fourier`] convention is `−θ_i`. Amplitudes are peak values, ω dimensionless.
 //!
 //! Every equilibrium of the slow flow (Eq. 6) is found: Eq. 7b gives `A1²` explicitly from
 //! `A2`, turning Eq. 7a into one scalar equation `F(A2²) = 0`; it is scanned on a fine grid of

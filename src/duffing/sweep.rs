@@ -10,33 +10,17 @@
 use super::model::DuffingChain;
 use super::shooting::{Shooter, ShootingOptions};
 
-/// Sweep direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SweepDirection {
-    /// Increasing ω.
-    Up,
-    /// Decreasing ω.
-    Down,
-    /// Both (computed in parallel).
-    Both,
-}
+pub use crate::campaign::sweep::{Direction, Directions};
 
-impl SweepDirection {
-    /// `"up"`, `"down"` or `"both"`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            SweepDirection::Up => "up",
-            SweepDirection::Down => "down",
-            SweepDirection::Both => "both",
-        }
-    }
-}
+/// The sweeps to run: the name of [`Directions`] before it was shared with the circuit's
+/// frequency responses, kept for one release.
+pub type SweepDirection = Directions;
 
 /// One point of a frequency sweep.
 #[derive(Debug, Clone)]
 pub struct SweepPoint {
-    /// Direction of the sweep this point belongs to (`Up` or `Down`).
-    pub sweep: SweepDirection,
+    /// Direction of the sweep this point belongs to.
+    pub sweep: Direction,
     /// Drive frequency ω (dimensionless).
     pub omega: f64,
     /// Response amplitudes `Q_i = A_i / f` (NaN when not periodic).
@@ -58,7 +42,7 @@ pub struct SweepPoint {
 fn run_one(
     model: &DuffingChain,
     omegas: &[f64],
-    dir: SweepDirection,
+    dir: Direction,
     opts: &ShootingOptions,
     on_point: &PointCallback<'_>,
 ) -> Vec<SweepPoint> {
@@ -132,7 +116,7 @@ pub type PointCallback<'a> = dyn Fn(&SweepPoint) + Sync + 'a;
 ///
 /// Returns the up-sweep points (increasing ω) followed by the down-sweep points (decreasing ω,
 /// the order in which they were computed). With `Both` the two directions run in parallel.
-pub fn sweep(model: &DuffingChain, omegas: &[f64], direction: SweepDirection) -> Vec<SweepPoint> {
+pub fn sweep(model: &DuffingChain, omegas: &[f64], direction: Directions) -> Vec<SweepPoint> {
     sweep_with(model, omegas, direction, &ShootingOptions::default())
 }
 
@@ -140,7 +124,7 @@ pub fn sweep(model: &DuffingChain, omegas: &[f64], direction: SweepDirection) ->
 pub fn sweep_with(
     model: &DuffingChain,
     omegas: &[f64],
-    direction: SweepDirection,
+    direction: Directions,
     opts: &ShootingOptions,
 ) -> Vec<SweepPoint> {
     sweep_with_callback(model, omegas, direction, opts, &|_| {})
@@ -151,7 +135,7 @@ pub fn sweep_with(
 pub fn sweep_with_callback(
     model: &DuffingChain,
     omegas: &[f64],
-    direction: SweepDirection,
+    direction: Directions,
     opts: &ShootingOptions,
     on_point: &PointCallback<'_>,
 ) -> Vec<SweepPoint> {
@@ -159,12 +143,12 @@ pub fn sweep_with_callback(
     up.sort_by(|a, b| a.total_cmp(b));
     let down: Vec<f64> = up.iter().rev().copied().collect();
     match direction {
-        SweepDirection::Up => run_one(model, &up, SweepDirection::Up, opts, on_point),
-        SweepDirection::Down => run_one(model, &down, SweepDirection::Down, opts, on_point),
-        SweepDirection::Both => {
+        Directions::Up => run_one(model, &up, Direction::Up, opts, on_point),
+        Directions::Down => run_one(model, &down, Direction::Down, opts, on_point),
+        Directions::Both => {
             let (mut a, b) = rayon::join(
-                || run_one(model, &up, SweepDirection::Up, opts, on_point),
-                || run_one(model, &down, SweepDirection::Down, opts, on_point),
+                || run_one(model, &up, Direction::Up, opts, on_point),
+                || run_one(model, &down, Direction::Down, opts, on_point),
             );
             a.extend(b);
             a

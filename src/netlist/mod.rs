@@ -30,6 +30,7 @@
 //! - errors are [`NetlistError`]s whose `Display` quotes the source line with a caret.
 
 mod control;
+pub mod diag;
 mod directive;
 mod element;
 mod error;

@@ -8,24 +8,16 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// The direction in which a frequency sweep was run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
-    /// Increasing frequency (drawn with ▲ in cool colours).
-    Up,
-    /// Decreasing frequency (drawn with ▼ in warm colours).
-    Down,
-    /// Not a sweep, or unknown (drawn with ● in greys).
-    None,
-}
+pub use crate::campaign::sweep::Direction;
 
 /// One frequency-response curve: the points of one sweep, in sweep order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResponseCurve {
     /// Legend text.
     pub label: String,
-    /// Sweep direction (sets colour and marker).
-    pub direction: Direction,
+    /// Sweep direction, which sets colour and marker: up ▲ in cool colours, down ▼ in warm
+    /// colours, `None` (not a sweep, or unknown) ● in greys.
+    pub direction: Option<Direction>,
     /// Drive frequencies, in the unit of the chosen [`FreqAxis`].
     pub omega: Vec<f64>,
     /// Response amplitudes (V peak, or normalised), one per frequency.
@@ -269,16 +261,16 @@ struct ResponseBody<'a> {
 }
 
 /// The index of a direction among the colour families.
-fn direction_slot(dir: Direction) -> usize {
+fn direction_slot(dir: Option<Direction>) -> usize {
     match dir {
-        Direction::Up => 0,
-        Direction::Down => 1,
-        Direction::None => 2,
+        Some(Direction::Up) => 0,
+        Some(Direction::Down) => 1,
+        None => 2,
     }
 }
 
 /// The colour of the `k`-th curve of a direction.
-fn colour(dir: Direction, k: usize) -> RGBColor {
+fn colour(dir: Option<Direction>, k: usize) -> RGBColor {
     const UP: [RGBColor; 4] = [
         RGBColor(31, 119, 180),
         RGBColor(44, 160, 44),
@@ -297,14 +289,14 @@ fn colour(dir: Direction, k: usize) -> RGBColor {
         RGBColor(188, 189, 34),
     ];
     match dir {
-        Direction::Up => UP[k % UP.len()],
-        Direction::Down => DOWN[k % DOWN.len()],
-        Direction::None => NONE[k % NONE.len()],
+        Some(Direction::Up) => UP[k % UP.len()],
+        Some(Direction::Down) => DOWN[k % DOWN.len()],
+        None => NONE[k % NONE.len()],
     }
 }
 
 /// The outline of a marker of radius `r` pixels, centred on (0, 0).
-fn marker_outline(dir: Direction, r: i32) -> Vec<(i32, i32)> {
+fn marker_outline(dir: Option<Direction>, r: i32) -> Vec<(i32, i32)> {
     let rf = f64::from(r);
     let pts = |angles: &[f64], scale: f64| -> Vec<(i32, i32)> {
         angles
@@ -319,9 +311,9 @@ fn marker_outline(dir: Direction, r: i32) -> Vec<(i32, i32)> {
             .collect()
     };
     match dir {
-        Direction::Up => pts(&[90.0, 210.0, 330.0], 1.3),
-        Direction::Down => pts(&[270.0, 30.0, 150.0], 1.3),
-        Direction::None => {
+        Some(Direction::Up) => pts(&[90.0, 210.0, 330.0], 1.3),
+        Some(Direction::Down) => pts(&[270.0, 30.0, 150.0], 1.3),
+        None => {
             let a: Vec<f64> = (0..16).map(|k| f64::from(k) * 22.5).collect();
             pts(&a, 1.0)
         }
@@ -333,7 +325,7 @@ type Marker<C, DB> = ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i3
 /// A marker at `at`: filled with `color`, or hollow (white inside).
 fn marker<C, DB: DrawingBackend>(
     at: C,
-    dir: Direction,
+    dir: Option<Direction>,
     r: i32,
     color: RGBColor,
     filled: bool,
@@ -375,7 +367,7 @@ impl Body for ResponseBody<'_> {
                 }
             }
         }
-        let dirs = [Direction::Up, Direction::Down, Direction::None];
+        let dirs = [Some(Direction::Up), Some(Direction::Down), None];
         for (spans, dir) in shaded.iter().zip(dirs) {
             draw_spans(chart, spans, colour(dir, 0))?;
         }
@@ -457,14 +449,14 @@ impl Body for ResponseBody<'_> {
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                 .map_err(|e| e.to_string())?
                 .label("unstable (hollow)")
-                .legend(move |(x, y)| marker((x, y), Direction::None, r, grey, false, w));
+                .legend(move |(x, y)| marker((x, y), None, r, grey, false, w));
         }
         for (spans, dir) in shaded.iter().zip(dirs) {
             if !spans.is_empty() {
                 let label = match dir {
-                    Direction::Up => format!("{NON_PERIODIC_LABEL}, up sweep"),
-                    Direction::Down => format!("{NON_PERIODIC_LABEL}, down sweep"),
-                    Direction::None => NON_PERIODIC_LABEL.to_string(),
+                    Some(Direction::Up) => format!("{NON_PERIODIC_LABEL}, up sweep"),
+                    Some(Direction::Down) => format!("{NON_PERIODIC_LABEL}, down sweep"),
+                    None => NON_PERIODIC_LABEL.to_string(),
                 };
                 legend_spans(chart, r, &label, colour(dir, 0))?;
             }

@@ -209,16 +209,12 @@ impl Table {
                 let rows: Vec<usize> = (0..self.rows())
                     .filter(|&r| sweep[r].eq_ignore_ascii_case(name))
                     .collect();
-                let direction = match name.to_ascii_lowercase().as_str() {
-                    "up" => Direction::Up,
-                    "down" => Direction::Down,
-                    _ => Direction::None,
-                };
+                let direction = Direction::parse(&name.to_ascii_lowercase());
                 let label = match direction {
-                    Direction::Up => format!("{col}, up sweep"),
-                    Direction::Down => format!("{col}, down sweep"),
-                    Direction::None if name.is_empty() => col.clone(),
-                    Direction::None => format!("{col}, {name}"),
+                    Some(Direction::Up) => format!("{col}, up sweep"),
+                    Some(Direction::Down) => format!("{col}, down sweep"),
+                    None if name.is_empty() => col.clone(),
+                    None => format!("{col}, {name}"),
                 };
                 let flagged = |r: usize| non_periodic.as_ref().is_some_and(|f| f[r]);
                 curves.push(ResponseCurve {

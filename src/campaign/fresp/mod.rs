@@ -12,27 +12,13 @@ use crate::analysis::{
     HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, TimeLimit, periodic_steady_state_from,
 };
 use crate::error::SimError;
-use crate::fourier::fourier_coefficients;
+use crate::signal::fourier::fourier_coefficients;
 use crate::output::OutputVector;
 
-/// Sweep direction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Direction {
-    /// Increasing frequency.
-    Up,
-    /// Decreasing frequency.
-    Down,
-}
+mod runner;
 
-impl Direction {
-    /// `up` or `down`, as in the CSV `sweep` column.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Direction::Up => "up",
-            Direction::Down => "down",
-        }
-    }
-}
+pub use crate::campaign::sweep::{Direction, parse_range};
+pub use runner::{FrespObserver, FrespOutcome, FrespSpec, header, parse_row, row, run_fresp};
 
 /// One point of a frequency response.
 #[derive(Clone, Debug, PartialEq)]
@@ -365,32 +351,6 @@ pub fn sweep_units(
         }
     }
     Ok(units)
-}
-
-/// Parses `LO:HI:N` into N linearly spaced values from LO to HI.
-pub fn parse_range(s: &str) -> Result<Vec<f64>, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!("expected LO:HI:N, got '{s}'"));
-    }
-    let num = |t: &str| {
-        crate::netlist::parse_number(t.trim())
-            .ok_or_else(|| format!("'{t}' is not a number in '{s}'"))
-    };
-    let (lo, hi) = (num(parts[0])?, num(parts[1])?);
-    let n: usize = parts[2]
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{}' is not a point count in '{s}'", parts[2]))?;
-    if n == 0 || !(lo.is_finite() && hi.is_finite()) || (n > 1 && hi <= lo) || lo <= 0.0 {
-        return Err(format!("'{s}': need 0 < LO < HI and N ≥ 1"));
-    }
-    if n == 1 {
-        return Ok(vec![lo]);
-    }
-    Ok((0..n)
-        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
-        .collect())
 }
 
 #[cfg(test)]

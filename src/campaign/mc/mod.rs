@@ -11,15 +11,21 @@
 //! whose value changes when every tolerance variable goes to one end of its range.
 
 pub mod measure;
+mod runner;
 pub mod stats;
 pub mod worst;
+
+pub use runner::{
+    AssertionReport, McAnalysisSpec, McObserver, McOutcome, McSpec, McStart, parse_tol, run_mc,
+};
 
 use crate::analysis::{Cancel, System, transient};
 use crate::elaborate::tolerance::{
     Draws, KindTolerance, Sampled, ToleranceSettings, Variable, elaborate_toleranced,
 };
 use crate::elaborate::{AnalysisRequest, ElaborateOptions};
-use crate::fresp::{Direction, SweepOptions, sweep_direction};
+use crate::campaign::fresp::{SweepOptions, sweep_direction};
+use crate::campaign::sweep::Direction;
 use crate::netlist::Deck;
 use crate::output::resolve_vectors;
 use measure::{Measure, eval_fresp, eval_transient};
@@ -185,7 +191,7 @@ impl Campaign {
             draws: draws.clone(),
             overrides: self.overrides.clone(),
         };
-        elaborate_toleranced(&self.deck, &self.eo, &settings).map_err(crate::load::with_source_line)
+        elaborate_toleranced(&self.deck, &self.eo, &settings).map_err(crate::elaborate::load::with_source_line)
     }
 
     /// Runs one unit with the given variates.

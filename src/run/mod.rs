@@ -1,0 +1,312 @@
+//! Running what a deck asks for: its analyses in netlist order (`.op`, `.tran`; an operating
+//! point when it asks for none) and their outputs (the transient's CSV, raw file and plot).
+//!
+//! [`run_deck`] prints nothing: it reports to a [`RunObserver`] as it goes (the deck read,
+//! warnings, the transient's progress, each analysis finished) and returns a [`DeckReport`].
+//! `resona run` is this function with a terminal observer.
+//!
+//! ```no_run
+//! use resona::run::{CsvOutput, RunOptions, run_deck};
+//!
+//! let opts = RunOptions {
+//!     csv: CsvOutput::File("pair.csv".into()),
+//!     ..RunOptions::default()
+//! };
+//! let report = run_deck("netlists/duffing_pair.cir".as_ref(), opts, &mut ())?;
+//! println!("{} analyses ran", report.results.len());
+//! # Ok::<(), resona::run::RunError>(())
+//! ```
+
+mod tran;
+
+pub use tran::{
+    CSV_FIELD_BYTES, CSV_WARN_BYTES, CsvEstimate, TranResult, Waveforms, check_plot_memory,
+};
+
+use crate::analysis::{Stats, System, TransientOptions, operating_point};
+use crate::elaborate::load::{load_netlist, with_source_line};
+use crate::elaborate::{AnalysisRequest, UnsupportedPolicy};
+use crate::error::SimError;
+use crate::netlist::{NetlistError, Warning};
+use crate::output::{RawFormat, resolve_vectors};
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// An error of a library runner ([`run_deck`], the campaigns of [`crate::campaign`]).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The request itself is wrong: a setting out of range, or settings that do not go
+    /// together (the command line's usage errors, exit code 2).
+    #[error("{0}")]
+    Usage(String),
+    /// Reading the input or simulating failed.
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl From<String> for RunError {
+    fn from(s: String) -> RunError {
+        RunError::Failed(s)
+    }
+}
+
+impl From<&str> for RunError {
+    fn from(s: &str) -> RunError {
+        RunError::Failed(s.to_string())
+    }
+}
+
+impl From<NetlistError> for RunError {
+    fn from(e: NetlistError) -> RunError {
+        RunError::Failed(e.to_string())
+    }
+}
+
+impl From<SimError> for RunError {
+    fn from(e: SimError) -> RunError {
+        RunError::Failed(e.to_string())
+    }
+}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> RunError {
+        RunError::Failed(e.to_string())
+    }
+}
+
+/// The directories searched for `.include`/`.lib` files after the netlist's own: `given`,
+/// then `RESONA_VENDOR_MODELS` when it is set.
+pub fn include_dirs(given: &[PathBuf]) -> Vec<PathBuf> {
+    let mut dirs = given.to_vec();
+    if let Some(v) = std::env::var_os("RESONA_VENDOR_MODELS") {
+        dirs.push(PathBuf::from(v));
+    }
+    dirs
+}
+
+/// Parses a byte count: a number with SPICE suffixes (`4g` = 4e9, `512meg`), at least 1.
+pub fn parse_bytes(s: &str) -> Result<u64, String> {
+    match crate::netlist::parse_number(s.trim()) {
+        Some(v) if v >= 1.0 && v.is_finite() => Ok(v.min(u64::MAX as f64) as u64),
+        _ => Err(format!(
+            "--max-memory '{s}': expected a positive number of bytes, e.g. 4g (4e9 B) or 512meg"
+        )),
+    }
+}
+
+/// Where the transient's rows go as CSV (`time,<vector>,…`, one row per accepted point).
+#[derive(Default)]
+pub enum CsvOutput {
+    /// Nowhere.
+    #[default]
+    None,
+    /// This file (created, or replaced).
+    File(PathBuf),
+    /// This writer (e.g. standard output); every transient's CSV goes to it in turn.
+    Writer(Box<dyn Write>),
+}
+
+impl CsvOutput {
+    /// The file, when the rows go to one.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            CsvOutput::File(p) => Some(p),
+            _ => None,
+        }
+    }
+}
+
+/// What [`run_deck`] runs and writes.
+#[derive(Default)]
+pub struct RunOptions {
+    /// Directories searched for `.include`/`.lib` files after the netlist's own (see
+    /// [`include_dirs`]: `RESONA_VENDOR_MODELS` is added).
+    pub include_dirs: Vec<PathBuf>,
+    /// What to do when the deck asks for analyses or directives that are not supported.
+    pub unsupported: UnsupportedPolicy,
+    /// Memory limit for results held in memory (the plot's waveforms), bytes; overrides
+    /// `.options maxmem`.
+    pub max_memory: Option<u64>,
+    /// The transient's CSV.
+    pub csv: CsvOutput,
+    /// Also a SPICE raw file of the transient, in this encoding.
+    pub raw: Option<(PathBuf, RawFormat)>,
+    /// Plot the transient's saved vectors against time to this file (`.png` or `.svg`); the
+    /// waveforms are kept in memory for it (within the memory limit).
+    pub plot: Option<PathBuf>,
+}
+
+/// A deck as read, before its analyses run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeckInfo {
+    /// The netlist file.
+    pub path: PathBuf,
+    /// Its title line.
+    pub title: String,
+    /// Unknowns of the circuit (node voltages and branch currents, ground excluded).
+    pub unknowns: usize,
+    /// The saved vectors, as named in the CSV header.
+    pub vectors: Vec<String>,
+    /// The analyses to run, in order.
+    pub analyses: Vec<AnalysisRequest>,
+}
+
+/// An operating point's result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpResult {
+    /// How it was found: "newton", "gmin stepping" or "source stepping".
+    pub method: &'static str,
+    /// Newton iterations in all.
+    pub iterations: usize,
+    /// Every unknown, as (vector name, value in V or A), in unknown order.
+    pub values: Vec<(String, f64)>,
+}
+
+/// One analysis's result.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnalysisResult {
+    /// `.op`.
+    Op(OpResult),
+    /// `.tran`: finished, or stopped by an error (see [`TranResult::error`]).
+    Tran(TranResult),
+}
+
+/// A warning of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunWarning {
+    /// From reading or elaborating the netlist.
+    Netlist(Warning),
+    /// The CSV will be large, or has grown past the limit ([`CSV_WARN_BYTES`]).
+    LargeCsv(String),
+    /// The plot could not be written after the transient had failed (the transient's error
+    /// is the run's).
+    Plot(String),
+}
+
+impl fmt::Display for RunWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunWarning::Netlist(w) => write!(f, "{w}"),
+            RunWarning::LargeCsv(m) => write!(f, "run: warning: {m}"),
+            RunWarning::Plot(m) => f.write_str(m),
+        }
+    }
+}
+
+/// What [`run_deck`] reports as it goes. Every method does nothing by default; `()` is the
+/// observer that ignores everything.
+pub trait RunObserver {
+    /// The deck is read and its circuit bound.
+    fn loaded(&mut self, _deck: &DeckInfo) {}
+    /// A warning.
+    fn warning(&mut self, _warning: &RunWarning) {}
+    /// A transient starts, with its settings and the estimated size of its CSV.
+    fn transient_started(&mut self, _options: &TransientOptions, _csv: &CsvEstimate) {}
+    /// The transient has reached `fraction` (0 to 1) of TSTOP.
+    fn transient_progress(&mut self, _fraction: f64) {}
+    /// An analysis has finished (a transient also when it failed: [`TranResult::error`]);
+    /// `stats` are the solver's counts since the run began.
+    fn analysis_done(&mut self, _result: &AnalysisResult, _stats: &Stats) {}
+}
+
+impl RunObserver for () {}
+
+/// Everything a run computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeckReport {
+    /// The deck.
+    pub deck: DeckInfo,
+    /// Each analysis's result, in order.
+    pub results: Vec<AnalysisResult>,
+    /// The solver's counts over the whole run.
+    pub stats: Stats,
+}
+
+/// Reads the netlist `path`, runs its analyses in order (an operating point when it asks for
+/// none) and writes the outputs `opts` asks for. A deck that asks for something unsupported
+/// fails under [`UnsupportedPolicy::Error`] before anything runs. A failed analysis ends the
+/// run with its error (the rows computed before it stay in the CSV); the analyses after it do
+/// not run.
+pub fn run_deck(
+    path: &Path,
+    opts: RunOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<DeckReport, RunError> {
+    let el = load_netlist(path, &include_dirs(&opts.include_dirs))?;
+    el.check_supported(opts.unsupported)
+        .map_err(with_source_line)?;
+    for w in &el.warnings {
+        observer.warning(&RunWarning::Netlist(w.clone()));
+    }
+    let vectors = resolve_vectors(&el.circuit, &el.saves)?;
+    let title = el.circuit.title.clone();
+    let analyses = if el.analyses.is_empty() {
+        vec![AnalysisRequest::Op]
+    } else {
+        el.analyses.clone()
+    };
+    let mut options = el.options;
+    if let Some(m) = opts.max_memory {
+        options.max_memory = m;
+    }
+    let mut sys = System::new(el.circuit, options)?;
+    let deck = DeckInfo {
+        path: path.to_path_buf(),
+        title,
+        unknowns: sys.size(),
+        vectors: vectors.iter().map(|v| v.name.clone()).collect(),
+        analyses: analyses.clone(),
+    };
+    observer.loaded(&deck);
+    let (csv_path, mut csv_writer) = match opts.csv {
+        CsvOutput::None => (None, None),
+        CsvOutput::File(p) => (Some(p), None),
+        CsvOutput::Writer(w) => (None, Some(w)),
+    };
+    let mut results = Vec::new();
+    for an in &analyses {
+        let result = match an {
+            AnalysisRequest::Op => {
+                let op = operating_point(&mut sys, None)?;
+                let values = sys
+                    .circuit()
+                    .unknowns()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, u)| (u.vector_name(), op.x[i + 1]))
+                    .collect();
+                AnalysisResult::Op(OpResult {
+                    method: op.method,
+                    iterations: op.iterations,
+                    values,
+                })
+            }
+            AnalysisRequest::Tran(t) => {
+                let outputs = tran::Outputs {
+                    csv_path: csv_path.as_deref(),
+                    csv_writer: csv_writer.as_mut(),
+                    raw: opts.raw.as_ref(),
+                    plot: opts.plot.as_deref(),
+                };
+                AnalysisResult::Tran(tran::run_transient(
+                    &mut sys, &deck, t, &vectors, outputs, observer,
+                )?)
+            }
+        };
+        observer.analysis_done(&result, &sys.stats);
+        let failed = match &result {
+            AnalysisResult::Tran(r) => r.error.clone(),
+            AnalysisResult::Op(_) => None,
+        };
+        results.push(result);
+        if let Some(e) = failed {
+            return Err(RunError::Failed(e));
+        }
+    }
+    Ok(DeckReport {
+        deck,
+        results,
+        stats: sys.stats,
+    })
+}
