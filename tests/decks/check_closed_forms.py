@@ -1,0 +1,258 @@
+#!/usr/bin/env python3
+"""Checks the ngspice goldens of tests/decks against closed forms.
+
+Run after regenerate.sh (needs numpy):  python3 tests/decks/check_closed_forms.py
+Each check prints the largest deviation found and the bound it must meet; the
+script exits 1 if any check fails. The bounds are the ones README.md gives.
+"""
+import math
+import os
+import re
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FAILED = []
+K_B = 1.38064852e-23  # J/K, ngspice 39's CONSTboltz (CODATA 2014)
+Q_E = 1.6021766208e-19  # C, ngspice 39's CHARGE
+T0 = 273.15  # K, CONSTCtoK
+GMIN = 1e-12  # S, ngspice's default gmin, across every junction
+
+
+def vt(temp_c):
+    return K_B * (temp_c + T0) / Q_E
+
+
+def diode_v(i, is_, n, temp_c=27.0, rs=0.0):
+    """Terminal voltage of a SPICE diode (gmin in parallel with the junction) at current i."""
+    i = np.asarray(i, dtype=float)
+    nvt = n * vt(temp_c)
+    vd = nvt * np.log1p(np.maximum(i, 0) / is_)
+    for _ in range(100):  # Newton on is (exp(vd/nvt) - 1) + gmin vd = i
+        e = np.exp(vd / nvt)
+        f = is_ * (e - 1) + GMIN * vd - i
+        vd = vd - f / (is_ * e / nvt + GMIN)
+    return vd + i * rs
+
+
+def table(case):
+    """A wrdata golden as a dict name -> column (numpy array)."""
+    path = os.path.join(HERE, case + ".txt")
+    with open(path) as f:
+        names = f.readline().split()
+        rows = [[float(x) for x in line.split()] for line in f if line.strip()]
+    data = np.array(rows)
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def printed(case):
+    """A "print" golden (lines "name = value") as a dict."""
+    out = {}
+    with open(os.path.join(HERE, case + ".txt")) as f:
+        for line in f:
+            m = re.match(r"\s*(\S+)\s*=\s*(\S+)", line)
+            if m:
+                out[m.group(1)] = float(m.group(2))
+    return out
+
+
+def meas(case, suffix=".out"):
+    """The .meas lines of an .out golden: name -> value (None if failed)."""
+    out = {}
+    with open(os.path.join(HERE, case + suffix)) as f:
+        for line in f:
+            m = re.match(r"^(\w+)\s+=\s+(\S+)", line)
+            if m:
+                try:
+                    out[m.group(1)] = float(m.group(2))
+                except ValueError:
+                    out[m.group(1)] = m.group(2)
+            m = re.match(r"^\s*\.?meas\w*\s+\w+\s+(\w+)\s.*failed!", line, re.I)
+            if m:
+                out[m.group(1).lower()] = None
+    return out
+
+
+def check(name, err, bound):
+    ok = bool(err <= bound)
+    print(f"{'ok ' if ok else 'BAD'} {name:48s} {err:10.3e} <= {bound:.1e}")
+    if not ok:
+        FAILED.append(name)
+
+
+def rel(a, b, scale=None):
+    a = np.asarray(a, dtype=complex)
+    b = np.asarray(b, dtype=complex)
+    s = np.max(np.abs(b)) if scale is None else scale
+    return float(np.max(np.abs(a - b)) / s)
+
+
+def cplx(t, node):
+    return t[f"vr({node})"] + 1j * t[f"vi({node})"]
+
+
+# ------------------------------------------------------------------ cases
+def op_dc_value():
+    p = printed("op/dc_value")
+    want = {"v(1)": 0.25, "v(2)": 0.1875, "v(3)": -1.0, "v(4)": 0.5,
+            "i(v1)": -0.25 / 4e3, "i(v2)": 1e-3, "i(v3)": -0.5 / 2e3}
+    check("op/dc_value", max(abs(p[k] - v) for k, v in want.items()), 1e-12)
+
+
+def op_dc_value_tran():
+    t = table("op/dc_value_tran")
+    # starts from the pulse's initial value -1 V, not DC 0.25 V
+    check("op/dc_value_tran t=0", abs(t["v(2)"][0] + 1.0), 1e-12)
+    tt, v = t["time"], t["v(2)"]
+    # after the edge (1..2 us) the RC (1 us) charges towards +1 V
+    sel = tt >= 2.5e-6
+    # exact response to the ramp from t=1u to 2u then constant, tau = 1 us
+    tau = 1e-6
+    v2 = -1 + 2 * ((1e-6) - tau * (1 - np.exp(-1e-6 / tau))) / 1e-6  # end of ramp
+    want = 1 + (v2 - 1) * np.exp(-(tt[sel] - 2e-6) / tau)
+    check("op/dc_value_tran RC charge after the edge", float(np.max(np.abs(v[sel] - want))), 2e-4)
+
+
+def ac_rc_lowpass():
+    t = table("ac/rc_lowpass")
+    f = t["frequency"]
+    h = 1 / (1 + 1j * f / 1e3)
+    check("ac/rc_lowpass vr+j vi", rel(cplx(t, "out"), h), 1e-12)
+    check("ac/rc_lowpass vm", rel(t["vm(out)"], np.abs(h)), 1e-12)
+    check("ac/rc_lowpass vp (radians)", float(np.max(np.abs(t["vp(out)"] - np.angle(h)))), 1e-12)
+    check("ac/rc_lowpass vdb", float(np.max(np.abs(t["vdb(out)"] - 20 * np.log10(np.abs(h))))), 1e-10)
+    i = -(1 - h) / 1e3  # current into V1's + terminal through the source
+    check("ac/rc_lowpass i(V1)", rel(t["real(i(V1))"] + 1j * t["imag(i(V1))"], i), 1e-12)
+    check("ac/rc_lowpass ph(i(V1))", float(np.max(np.abs(t["ph(i(V1))"] - np.angle(i)))), 1e-12)
+
+
+def ac_rlc_bandpass():
+    t = table("ac/rlc_bandpass")
+    f = t["frequency"]
+    w = 2 * np.pi * f
+    R, L, C = 10.0, 10e-3, 2.533029591058444e-6
+    z = R + 1j * w * L + 1 / (1j * w * C)
+    h = R / z
+    check("ac/rlc_bandpass grid 125*2^(k/20)", rel(f, 125 * 2 ** (np.arange(len(f)) / 20)), 1e-13)
+    check("ac/rlc_bandpass v(out)", rel(cplx(t, "out"), h), 1e-11)
+    check("ac/rlc_bandpass vp", float(np.max(np.abs(t["vp(out)"] - np.angle(h)))), 1e-10)
+    i = -1 / z
+    check("ac/rlc_bandpass i(V1)", rel(t["real(i(V1))"] + 1j * t["imag(i(V1))"], i), 1e-11)
+    check("ac/rlc_bandpass db(i(V1))", float(np.max(np.abs(t["db(i(V1))"] - 20 * np.log10(np.abs(i))))), 1e-9)
+    k = int(np.argmin(np.abs(f - 1e3)))
+    check("ac/rlc_bandpass peak at f0 = 1 kHz: |H| = 1", abs(t["vm(out)"][k] - 1), 1e-10)
+
+
+def ac_integrator():
+    t = table("ac/integrator")
+    f = t["frequency"]
+    check("ac/integrator LIN grid", rel(f, np.linspace(100, 5000, 50)), 1e-14)
+    w = 2 * np.pi * f
+    zr = 1 / (1j * w * 10e-9) / 10e3
+    a = 1e6
+    h = -zr / (1 + (1 + zr) / a)
+    vin = 2 * np.exp(1j * np.pi / 4)
+    check("ac/integrator finite-gain closed form", rel(cplx(t, "out"), vin * h), 1e-12)
+    check("ac/integrator ideal -1/(jwRC)", rel(cplx(t, "out"), vin * (-zr)), 2e-5)
+    check("ac/integrator vp(out) = pi/4 + pi/2 - atan...", float(np.max(np.abs(t["vp(out)"] - np.angle(vin * h)))), 1e-10)
+
+
+def ac_linear_pair():
+    t = table("ac/linear_pair")
+    wp = 2 * np.pi * t["frequency"] * 10e3 * 96.4e-9
+    d, s, delta, f = 0.1, 2.0, 1.0, 0.1
+    z = s - wp**2 + 1j * d * wp
+    v1 = f * z / (z**2 - delta**2)
+    v2 = f * delta / (z**2 - delta**2)
+    # the paper's Eq. 9, magnitudes only
+    up = (s - wp**2) ** 2 + d**2 * wp**2
+    um = (s - wp**2) ** 2 - d**2 * wp**2
+    a1 = np.sqrt(f**2 * up / (up**2 + delta**4 - 2 * delta**2 * um))
+    a2 = delta * a1 / np.sqrt(up)
+    check("ac/linear_pair Eq. 9 is |V1| (closed forms agree)", rel(a1, np.abs(v1)), 1e-13)
+    # ideal op-amps vs gain 1e6: the bound is the measured gain effect
+    check("ac/linear_pair |V1| vs Eq. 9", rel(t["vm(v1)"], a1), 1e-4)
+    check("ac/linear_pair |V2| vs Eq. 9", rel(t["vm(v2)"], a2), 1e-4)
+    check("ac/linear_pair V1 complex", rel(cplx(t, "v1"), v1), 1e-4)
+    check("ac/linear_pair V2 complex", rel(cplx(t, "v2"), v2), 1e-4)
+
+
+def dc_vsweep():
+    t = table("dc/vsweep")
+    v = t["v-sweep"]
+    check("dc/vsweep grid 2 ... -2 step -0.05", rel(v, 2 - 0.05 * np.arange(81)), 1e-14)
+    check("dc/vsweep v(2) = 0.4 V1", rel(t["v(2)"], 0.4 * v), 1e-13)
+    check("dc/vsweep v(3) = 0.2 V1", rel(t["v(3)"], 0.2 * v), 1e-13)
+    check("dc/vsweep i(V1) = -V1/1875", rel(t["i(V1)"], -v / 1875), 1e-13)
+
+
+def dc_isweep_diode():
+    t = table("dc/isweep_diode")
+    check("dc/isweep_diode v = N Vt ln(1 + I/IS)", float(np.max(np.abs(t["v(a)"] - diode_v(t["i-sweep"], 1e-14, 1.5)))), 2e-9)
+
+
+def dc_nested():
+    t = table("dc/nested")
+    v1 = np.tile(np.arange(51) * 0.1, 3)
+    v2 = np.repeat([0.0, 0.5, 1.0], 51)
+    check("dc/nested scale is V1, repeated per V2", rel(t["v-sweep"], v1), 1e-14)
+    want = (v1 / 1e3 + v2 / 2e3) / (1 / 1e3 + 1 / 2e3 + 1 / 4e3)
+    check("dc/nested v(out)", rel(t["v(out)"], want), 1e-13)
+
+
+def dc_temp_diode():
+    t = table("dc/temp_diode")
+    temp = t["temp-sweep"]
+    tk, tn = temp + T0, 27 + T0
+    n, eg, xti = 1.05, 1.11, 3.0
+    is_t = 1e-14 * np.exp((tk / tn - 1) * eg / (n * vt(temp)) + xti / n * np.log(tk / tn))
+    want = np.array([diode_v(100e-6, i, n, tc) for i, tc in zip(is_t, temp)])
+    check("dc/temp_diode IS(T) closed form", float(np.max(np.abs(t["v(a)"] - want))), 1e-9)
+
+
+def dc_resistor_sweep():
+    t = table("dc/resistor_sweep")
+    r = t["res-sweep"]
+    check("dc/resistor_sweep", rel(t["v(2)"], 5e3 / (r + 1e3)), 1e-13)
+
+
+def dc_dec_diode():
+    t = table("dc/dec_diode")
+    i = t["i-sweep"]
+    check("dc/dec_diode 5 points/decade 1n..10m", rel(i, 1e-9 * 10 ** (np.arange(36) / 5)), 1e-13)
+    check("dc/dec_diode with RS", float(np.max(np.abs(t["v(a)"] - diode_v(i, 2.52e-9, 1.752, rs=0.568)))), 1e-9)
+
+
+def dc_oct():
+    t = table("dc/oct")
+    v = t["v-sweep"]
+    check("dc/oct grid", rel(v, 0.125 * 2 ** (np.arange(13) / 2)), 1e-14)
+    check("dc/oct v(2) = V1/4", rel(t["v(2)"], v / 4), 1e-13)
+
+
+def dc_list():
+    t = table("dc/list")
+    check("dc/list v(1) = 750 I1", rel(t["v(1)"], 750 * t["i-sweep"]), 1e-13)
+
+
+def main():
+    cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
+             and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",
+                                     "dev", "src", "expr", "cond", "digital", "conv"}]
+    only = sys.argv[1:]
+    for c in cases:
+        if only and not any(c.__name__.startswith(o) for o in only):
+            continue
+        try:
+            c()
+        except (OSError, KeyError, IndexError, ValueError) as e:
+            print(f"BAD {c.__name__}: {e!r}")
+            FAILED.append(c.__name__)
+    if FAILED:
+        print("failed:", " ".join(FAILED))
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()

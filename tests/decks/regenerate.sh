@@ -1,0 +1,220 @@
+#!/bin/sh
+# Regenerates every ngspice golden of the conformance decks in this folder.
+# Needs ngspice 39 (Debian: apt-get install ngspice); CI never runs it, the
+# goldens are committed.
+#
+#   tests/decks/regenerate.sh            # every case
+#   tests/decks/regenerate.sh ac/rc_lowpass meas/tran   # only these
+#
+# The decks are copied, with netlists/models, into a scratch folder that
+# mirrors the repository (so relative .include/.lib paths resolve) and run
+# there with `ngspice -b`. A deck stays what a user feeds Resona: where
+# ngspice needs a .control block to write data, this script makes a wrapper
+# (CASE.ng.cir in the scratch folder: the deck without its .end line, then
+# the control lines below, then .end). Kinds of golden:
+#
+#   wr  CASE 'VECTORS' ['LINES']  wrapper: LINES; run; wrdata CASE.txt VECTORS
+#                                 (set wr_singlescale, wr_vecnames, numdgt=15:
+#                                 one scale column, a header line of names,
+#                                 16 significant digits)
+#   pr  CASE 'VECTORS' ['LINES']  wrapper: LINES; run; print VECTORS > CASE.txt
+#                                 (".op" results: lines "name = value")
+#   out CASE                      the deck as it is: ngspice -b CASE.cir; its
+#                                 stdout (and stderr after a line
+#                                 "--- stderr ---") -> CASE.out, without the
+#                                 lines that change from run to run (timings,
+#                                 memory, dates)
+#   ctl CASE [FILES]              the deck has its own .control block: like
+#                                 out, and every data file it writes (FILES,
+#                                 names relative to the deck) is kept
+#
+# The .step decks (LTspice-only) and the .dc sweeps ngspice 39 lacks
+# (DEC/OCT/LIST) get their references from equivalent single runs: see the
+# functions step_* and dcpts below and README.md.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT INT TERM
+mkdir -p "$work/tests" "$work/netlists"
+cp -R "$here" "$work/tests/decks"
+cp -R "$root/netlists/models" "$work/netlists/models"
+only=" $* "
+failed=0
+
+want() {
+    [ "$only" = "  " ] && return 0
+    case "$only" in *" $1 "*) return 0 ;; esac
+    return 1
+}
+
+# Drops what changes between runs: timings, memory figures, the date line of
+# .print tables; squeezes runs of blank lines.
+clean() {
+    sed -e '/^Note: No compatibility mode selected!/d' \
+        -e '/Total analysis time/d' -e '/Total elapsed time/d' \
+        -e '/DRAM/d' -e '/program size/d' -e '/pages = /d' -e '/^Stack = /d' \
+        -e '/[A-Z][a-z][a-z] [A-Z][a-z][a-z] [ 0-9][0-9] [0-9][0-9]:[0-9][0-9]:[0-9][0-9]  *[0-9][0-9][0-9][0-9] *$/d' \
+        -e 's/[ 	]*$//' | cat -s
+}
+
+dir_of() { printf '%s\n' "$work/tests/decks/$(dirname "$1")"; }
+
+# wrapper CASE LINES: writes CASE.ng.cir (the deck, its .end replaced by a
+# .control block holding LINES).
+wrapper() {
+    d=$(dir_of "$1"); b=$(basename "$1")
+    sed '/^\.[eE][nN][dD][ 	]*$/d' "$d/$b.cir" > "$d/$b.ng.cir"
+    {
+        echo '.control'
+        echo 'set wr_singlescale'
+        echo 'set wr_vecnames'
+        echo 'set numdgt=15'
+        echo 'option numdgt=15'
+        printf '%s\n' "$2"
+        echo '.endc'
+        echo '.end'
+    } >> "$d/$b.ng.cir"
+}
+
+# run_ng DIR FILE LOG: ngspice -b exits 1 after a .control run ("no
+# simulations run") and 0 after some fatal errors, so its status is not used;
+# the outputs are checked instead.
+run_ng() { (cd "$1" && ngspice -b "$2" > "$3.stdout" 2> "$3.stderr") || true; }
+
+keep() { # keep SRC DEST: copies a data file, or reports it missing
+    if [ -s "$1" ]; then cp "$1" "$2"; else
+        echo "regenerate.sh: $(basename "$2") was not written (see $(basename "$1" .txt).ng log)" >&2
+        failed=1
+    fi
+}
+
+show_log() { # show_log DIR/NAME: prints a failed run's output
+    echo "---- $1" >&2; cat "$1.stdout" "$1.stderr" >&2 || true
+}
+
+# notes DIR/NAME: repeats ngspice's warnings and errors of a wrapper run
+notes() {
+    grep -ih 'warning\|error\|stepping\|too small\|singular\|failed' "$1.stdout" "$1.stderr" \
+        | sed "s|^|    $(basename "$1"): |" >&2 || true
+}
+
+wr() {
+    want "$1" || return 0
+    d=$(dir_of "$1"); b=$(basename "$1")
+    wrapper "$1" "${3:-}
+run
+wrdata $b.txt $2"
+    run_ng "$d" "$b.ng.cir" "$d/$b.ng"
+    notes "$d/$b.ng"
+    [ -s "$d/$b.txt" ] || show_log "$d/$b.ng"
+    keep "$d/$b.txt" "$here/$1.txt"
+}
+
+pr() {
+    want "$1" || return 0
+    d=$(dir_of "$1"); b=$(basename "$1")
+    wrapper "$1" "${3:-}
+run
+print $2 > $b.txt"
+    run_ng "$d" "$b.ng.cir" "$d/$b.ng"
+    notes "$d/$b.ng"
+    [ -s "$d/$b.txt" ] || show_log "$d/$b.ng"
+    keep "$d/$b.txt" "$here/$1.txt"
+}
+
+# stdout_golden DIR/NAME DEST: cleaned stdout, then stderr if any
+stdout_golden() {
+    clean < "$1.stdout" > "$2"
+    if [ -s "$1.stderr" ]; then
+        echo '--- stderr ---' >> "$2"
+        clean < "$1.stderr" >> "$2"
+    fi
+}
+
+out() {
+    want "$1" || return 0
+    d=$(dir_of "$1"); b=$(basename "$1")
+    run_ng "$d" "$b.cir" "$d/$b"
+    stdout_golden "$d/$b" "$here/$1.out"
+}
+
+ctl() {
+    want "$1" || return 0
+    c=$1; shift
+    d=$(dir_of "$c"); b=$(basename "$c")
+    run_ng "$d" "$b.cir" "$d/$b"
+    stdout_golden "$d/$b" "$here/$c.out"
+    for f in "$@"; do keep "$d/$f" "$here/$(dirname "$c")/$f"; done
+}
+
+want version && { ngspice -v 2>&1 | sed -n '/ngspice-/p; /Creation Date/p' | sed 's/^\*\* //' > "$here/ngspice-version.txt"; }
+
+# dcpts CASE SOURCE 'VALUES' 'VECTORS': the reference of a .dc sweep ngspice
+# 39 lacks (DEC, OCT, LIST): the deck without its .dc line, then one
+# operating point per value (alter SOURCE dc = VALUE; op), in one ngspice
+# run (VALUES plain numbers, no scale suffixes); CASE.txt is a wrdata-like table: the sweep value ("v-sweep" or
+# "i-sweep", as ngspice names a .dc scale) and VECTORS, 16 digits.
+dcpts() {
+    want "$1" || return 0
+    c=$1; d=$(dir_of "$1"); b=$(basename "$1"); src=$2; vals=$3; vecs=$4
+    lines=""
+    for v in $vals; do
+        lines="$lines
+alter $src dc = $v
+op
+print $vecs >> $b.pts"
+    done
+    wrapper "$1" "$lines"
+    sed -i '/^\.[dD][cC][ 	]/d; /^\.[pP][rR][iI][nN][tT][ 	]/d' "$d/$b.ng.cir"
+    rm -f "$d/$b.pts"
+    run_ng "$d" "$b.ng.cir" "$d/$b.ng"
+    notes "$d/$b.ng"
+    [ -s "$d/$b.pts" ] || show_log "$d/$b.ng"
+    case $src in [iI]*) scale=i-sweep ;; *) scale=v-sweep ;; esac
+    set -- $vecs
+    n=$#
+    awk -v n="$n" -v scale="$scale" -v names="$vecs" -v vals="$vals" '
+        BEGIN { nv = split(vals, val, " "); printf " %-22s", scale
+                k = split(names, nm, " "); for (i = 1; i <= k; i++) printf " %-22s", nm[i]
+                printf "\n" }
+        { x[++m] = $3 }
+        END { if (m != n * nv) { print "dcpts: " m " values for " nv " points" > "/dev/stderr"; exit 1 }
+              for (p = 1; p <= nv; p++) { printf "% .15e ", val[p] + 0
+                  for (i = 1; i <= n; i++) printf "% .15e ", x[(p - 1) * n + i]
+                  printf "\n" } }' "$d/$b.pts" > "$d/$b.txt" || failed=1
+    keep "$d/$b.txt" "$here/$c.txt"
+}
+
+# geom START STOP N RATIO (plain numbers): START * RATIO^(k/N) up to STOP (DEC: RATIO 10,
+# OCT: RATIO 2), as PSpice and LTspice place the points
+geom() {
+    awk -v a="$1" -v b="$2" -v n="$3" -v r="$4" 'BEGIN {
+        m = int(n * log(b / a) / log(r) + 0.5)
+        for (k = 0; k <= m; k++) printf "%.17g ", a * r ^ (k / n) }'
+}
+
+# ---------------------------------------------------------------- the cases
+
+# 1. .op semantics
+pr op/dc_value 'v(1) v(2) v(3) v(4) i(V1) i(V2) i(V3)'
+wr op/dc_value_tran 'v(1) v(2)'
+
+# 2. .ac
+wr ac/rc_lowpass 'vm(out) vp(out) vdb(out) vr(out) vi(out) mag(i(V1)) ph(i(V1)) real(i(V1)) imag(i(V1))'
+wr ac/rlc_bandpass 'vm(out) vp(out) vdb(out) vr(out) vi(out) mag(i(V1)) ph(i(V1)) db(i(V1)) real(i(V1)) imag(i(V1))'
+wr ac/integrator 'vm(out) vp(out) vdb(out) vr(out) vi(out) mag(i(VIN)) ph(i(VIN))'
+wr ac/linear_pair 'vm(v1) vp(v1) vr(v1) vi(v1) vm(v2) vp(v2) vr(v2) vi(v2)'
+
+
+# 3. .dc
+wr dc/vsweep 'v(2) v(3) i(V1)'
+wr dc/isweep_diode 'v(a)'
+wr dc/nested 'v(out)'
+wr dc/temp_diode 'v(a)'
+wr dc/resistor_sweep 'v(2)'
+dcpts dc/dec_diode I1 "$(geom 1e-9 1e-2 5 10)" 'v(a)'
+dcpts dc/oct V1 "$(geom 0.125 8 2 2)" 'v(2)'
+dcpts dc/list I1 '-1e-3 0 0.5e-3 2e-3 5e-3' 'v(1)'
+
+exit $failed
