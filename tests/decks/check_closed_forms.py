@@ -236,6 +236,108 @@ def dc_list():
     check("dc/list v(1) = 750 I1", rel(t["v(1)"], 750 * t["i-sweep"]), 1e-13)
 
 
+def bisect(f, a, b, n=200):
+    fa = f(a)
+    for _ in range(n):
+        m = 0.5 * (a + b)
+        fm = f(m)
+        if (fm > 0) == (fa > 0):
+            a, fa = m, fm
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def meas_tran():
+    m = meas("meas/tran")
+    tau, tr = 1e-3, 1e-9
+
+    def vout(t):  # response to the 1 ns ramp, exact for t > tr
+        return 1 - np.exp(-t / tau) * (tau / tr) * np.expm1(tr / tau)
+
+    def vs(t):
+        return 0.5 + np.sin(2 * np.pi * 1e3 * t)
+
+    t10 = bisect(lambda t: vout(t) - 0.1, 1e-6, 1e-3)
+    t90 = bisect(lambda t: vout(t) - 0.9, 1e-6, 4e-3)
+    t50 = bisect(lambda t: vout(t) - 0.5, 1e-6, 4e-3)
+    t3 = 1e-3 + np.arcsin(0.7) / (2 * np.pi * 1e3)
+    tmeet = bisect(lambda t: vout(t) - vs(t), 0.8e-3, 1.2e-3)
+    want = {
+        "trise": t90 - t10, "tau_est": (t90 - t10) / math.log(9), "thalf": t50,
+        "v_at_tau": vout(1e-3), "v_cross3": vout(t3),
+        "t_rise2": 1e-3 + 1e-3 / 12, "t_fall_last": 4e-3 + 5e-3 / 12, "t_cross3": 1e-3 + 1e-3 / 12,
+        "t_td": 3e-3, "t_neg": t50 - 1e-3,
+        "s_avg": 0.5, "s_rms": math.sqrt(0.75), "s_min": -0.5, "s_max": 1.5, "s_pp": 2.0,
+        "s_integ": 0.125e-3 + 1 / (2 * np.pi * 1e3), "t_meet": tmeet, "pp_over_rms": 2 / math.sqrt(0.75),
+    }
+    # ngspice prints 6 or 7 significant digits; 1e-5 relative covers the
+    # rounding and the sampling at TMAX = 0.1 us
+    err = max(abs(m[k] - v) / abs(v) for k, v in want.items())
+    check("meas/tran every measure vs closed form (rel)", err, 1e-5)
+    check("meas/tran DERIV fails in ngspice 39", 0.0 if m.get("slope", 1) is None else 1.0, 0.0)
+
+
+def meas_ac():
+    m = meas("meas/ac")
+    R, L, C = 10.0, 10e-3, 2.533029591058444e-6
+
+    def h(f):
+        w = 2 * np.pi * f
+        return R / (R + 1j * w * L + 1 / (1j * w * C))
+
+    q = 2 * np.pi * 1e3 * L / R
+    flo = 1e3 * (math.sqrt(1 + 1 / (4 * q * q)) - 1 / (2 * q))
+    fhi = 1e3 * (math.sqrt(1 + 1 / (4 * q * q)) + 1 / (2 * q))
+    grid = np.linspace(900, 1100, 401)  # the samples 900 <= f <= 1100 of the 0.5 Hz grid
+    hm = np.abs(h(grid))
+    avg = float(np.sum(0.5 * (hm[1:] + hm[:-1]) * np.diff(grid)) / (grid[-1] - grid[0]))
+    want = {"f_pk": 1e3, "f_lo": flo, "f_hi": fhi, "bw": fhi - flo, "q_est": 1e3 / (fhi - flo),
+            "m_500": abs(h(500)), "p_2k": np.angle(h(2e3)), "db_1k5": 20 * math.log10(abs(h(1.5e3))),
+            "m_45": math.sqrt(0.5), "re_2k": h(2e3).real, "im_2k": h(2e3).imag, "avg_m": avg}
+    err = max(abs(m[k] - v) / abs(v) for k, v in want.items())
+    check("meas/ac every measure vs closed form (rel)", err, 1e-5)
+    check("meas/ac MAX vdb = 0 dB", abs(m["pk"]), 1e-12)
+
+
+def meas_dc():
+    m = meas("meas/dc")
+    is_, r = 1e-14, 1e3
+
+    def vd(v1):  # Newton on (v1 - v)/r = is (exp(v/vt) - 1) + gmin v
+        v = 0.5 * v1 if v1 < 0.6 else 0.6
+        for _ in range(200):
+            e = math.exp(v / vt(27))
+            f = (v1 - v) / r - is_ * (e - 1) - GMIN * v
+            v -= f / (-1 / r - is_ * e / vt(27) - GMIN)
+        return v
+
+    grid = np.linspace(1, 2, 1001)
+    vg = np.array([vd(x) for x in grid])
+    v15 = vd(1.5)
+    v_on = bisect(lambda x: vd(x) - 0.6, 0.6, 1.0)
+    vin1 = bisect(lambda x: (x - vd(x)) / r - 1e-3, 1.0, 2.0)
+    want = {"v_on": v_on, "vd_1v5": v15, "i_1v5": -(1.5 - v15) / r, "vd_max": vd(2.0),
+            "i_min": -(1.5 - v15) / r, "vd_avg": float(np.sum(0.5 * (vg[1:] + vg[:-1])) / 1000),
+            "vd_pp": vd(2.0) - vd(1.0), "r_on": 1e3, "vin_1ma": vin1}
+    err = max(abs(m[k] - v) / abs(v) for k, v in want.items())
+    check("meas/dc every measure vs closed form (rel)", err, 1e-5)
+
+
+def meas_failing():
+    m = meas("meas/failing")
+    failed = [k for k in ("never", "rise9", "late", "no_targ") if m.get(k, 0) is not None]
+    check("meas/failing four measures failed", float(len(failed)), 0)
+    check("meas/failing PARAM on a failed measure prints 'failed'", 0.0 if m["from_param"] == "failed" else 1.0, 0)
+    check("meas/failing good1 = tau ln 2", abs(m["good1"] - 1e-3 * math.log(2)) / 1e-3, 1e-5)
+
+
+def meas_dc_isweep():
+    m = meas("meas/dc_isweep")
+    check("meas/dc_isweep MAX/AVG fail on i-sweep", 0.0 if m["v_max"] is None and m["v_avg"] is None else 1.0, 0)
+    check("meas/dc_isweep FIND/WHEN work", abs(m["v_half"] - 0.5) + abs(m["i_quarter"] - 2.5e-4) * 1e3, 1e-6)
+
+
 def main():
     cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
              and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",

@@ -166,7 +166,7 @@ op
 print $vecs >> $b.pts"
     done
     wrapper "$1" "$lines"
-    sed -i '/^\.[dD][cC][ 	]/d; /^\.[pP][rR][iI][nN][tT][ 	]/d' "$d/$b.ng.cir"
+    sed -i '2,${/^\.[dD][cC][ 	]/d; /^\.[pP][rR][iI][nN][tT][ 	]/d; }' "$d/$b.ng.cir"
     rm -f "$d/$b.pts"
     run_ng "$d" "$b.ng.cir" "$d/$b.ng"
     notes "$d/$b.ng"
@@ -216,5 +216,15 @@ wr dc/resistor_sweep 'v(2)'
 dcpts dc/dec_diode I1 "$(geom 1e-9 1e-2 5 10)" 'v(a)'
 dcpts dc/oct V1 "$(geom 0.125 8 2 2)" 'v(2)'
 dcpts dc/list I1 '-1e-3 0 0.5e-3 2e-3 5e-3' 'v(1)'
+
+
+# 4. .meas
+out meas/tran
+
+out meas/ac
+out meas/dc
+
+out meas/failing
+out meas/dc_isweep
 
 exit $failed
