@@ -338,6 +338,70 @@ def meas_dc_isweep():
     check("meas/dc_isweep FIND/WHEN work", abs(m["v_half"] - 0.5) + abs(m["i_quarter"] - 2.5e-4) * 1e3, 1e-6)
 
 
+def read_four(case):
+    """The .four tables of an .out golden: node -> (thd %, rows [h, f, mag, phase, nmag, nphase])."""
+    out, node = {}, None
+    with open(os.path.join(HERE, case + ".out")) as f:
+        for line in f:
+            m = re.match(r"Fourier analysis for (\S+):", line)
+            if m:
+                node = m.group(1)
+                out[node] = [None, []]
+                continue
+            m = re.search(r"THD: (\S+) %", line)
+            if m and node:
+                out[node][0] = float(m.group(1))
+                continue
+            parts = line.split()
+            if node and len(parts) == 6 and parts[0].isdigit():
+                out[node][1].append([float(x) for x in parts])
+    return {k: (v[0], np.array(v[1])) for k, v in out.items()}
+
+
+def fourier_like_ngspice(t, v, f0, n=10, grid=200):
+    """ngspice 39's .four: the last period on a 200-point grid, linear
+    interpolation, a direct DFT; sine-referenced phases in degrees."""
+    period = 1 / f0
+    t0 = t[-1] - period
+    tg = t0 + np.arange(grid) * (t[-1] - t0) / grid
+    vg = np.interp(tg, t, v)
+    k = np.arange(grid)
+    mags, phases = [np.mean(vg)], [0.0]
+    for j in range(1, n):
+        s = 2 / grid * np.sum(vg * np.sin(2 * np.pi * j * k / grid))
+        c = 2 / grid * np.sum(vg * np.cos(2 * np.pi * j * k / grid))
+        mags.append(math.hypot(s, c))
+        phases.append(math.degrees(math.atan2(c, s)))
+    mags = np.array(mags)
+    thd = 100 * math.sqrt(np.sum((mags[2:] / mags[1]) ** 2))
+    return mags, np.array(phases), thd
+
+
+def four_pure_sine():
+    thd, rows = read_four("four/pure_sine")["v(a)"]
+    want = np.array([0.2, 1, 0, 0.1, 0, 0, 0, 0, 0, 0])
+    # the 200-point chord interpolation of 1 us samples lowers each amplitude by
+    # about (w h)^2/12 (3.3e-6 at 1 kHz, 3e-5 at 3 kHz)
+    check("four/pure_sine magnitudes vs closed form", float(np.max(np.abs(rows[:, 2] - want))), 1e-5)
+    check("four/pure_sine phase of harmonic 3 = 30 deg", abs(rows[3, 3] - 30), 1e-4)
+    check("four/pure_sine THD = 10 %", abs(thd - 10), 1e-3)
+
+
+def four_clipped_sine():
+    tabs = read_four("four/clipped_sine")
+    t = table("four/clipped_sine")
+    for node in ("v(out)", "v(in)"):
+        thd, rows = tabs[node]
+        mags, ph, thd_py = fourier_like_ngspice(t["time"], t[node], 1e3)
+        # the printed table has 6 significant digits
+        check(f"four/clipped_sine {node}: algorithm reproduces magnitudes",
+              float(np.max(np.abs(rows[:, 2] - mags)) / mags[1]), 5e-6)
+        big = mags > 1e-9 * mags[1]
+        check(f"four/clipped_sine {node}: phases of non-zero harmonics",
+              float(np.max(np.abs(rows[big, 3] - ph[big]))), 1e-4)
+        check(f"four/clipped_sine {node}: THD", abs(thd - thd_py) / max(thd, 1e-9) if thd > 1e-6 else abs(thd - thd_py), 1e-5)
+
+
 def main():
     cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
              and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",

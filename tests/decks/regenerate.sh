@@ -123,6 +123,14 @@ print $2 > $b.txt"
     keep "$d/$b.txt" "$here/$1.txt"
 }
 
+# since CASE TMIN: keeps only the rows of CASE.txt whose scale is >= TMIN
+# (and the header line), where a long run matters only at its end
+since() {
+    want "$1" || return 0
+    awk -v t="$2" 'NR == 1 || $1 + 0 >= t + 0' "$here/$1.txt" > "$work/since.txt"
+    mv "$work/since.txt" "$here/$1.txt"
+}
+
 # stdout_golden DIR/NAME DEST: cleaned stdout, then stderr if any
 stdout_golden() {
     clean < "$1.stdout" > "$2"
@@ -226,5 +234,12 @@ out meas/dc
 
 out meas/failing
 out meas/dc_isweep
+
+
+# 5. .four
+out four/pure_sine
+out four/clipped_sine
+wr four/clipped_sine 'v(out) v(in)'
+since four/clipped_sine 1.99e-3
 
 exit $failed
