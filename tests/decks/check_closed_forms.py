@@ -402,6 +402,93 @@ def four_clipped_sine():
         check(f"four/clipped_sine {node}: THD", abs(thd - thd_py) / max(thd, 1e-9) if thd > 1e-6 else abs(thd - thd_py), 1e-5)
 
 
+def steps_table(case):
+    """A steps golden: header names, then rows of numbers (or 'failed')."""
+    with open(os.path.join(HERE, case + ".txt")) as f:
+        names = f.readline().split()
+        rows = [line.split() for line in f if line.strip()]
+    return {n: [float(r[i]) if r[i] != "failed" else None for r in rows] for i, n in enumerate(names)}
+
+
+def diode_is_t(is_, n, temp_c, eg=1.11, xti=3.0):
+    tk, tn = temp_c + T0, 27 + T0
+    return is_ * math.exp((tk / tn - 1) * eg / (n * vt(temp_c)) + xti / n * math.log(tk / tn))
+
+
+def temp_temp_list():
+    t = steps_table("temp/temp_list.temps")
+    for k, tc in enumerate(t["temp"]):
+        check(f"temp/temp_list at {tc:g} C: v(1) = 1 + 2e-3 (T - 27)", abs(t["v(1)"][k] - (1 + 2e-3 * (tc - 27))), 1e-12)
+        check(f"temp/temp_list at {tc:g} C: diode at 100 uA",
+              abs(t["v(2)"][k] - float(diode_v(100e-6, diode_is_t(1e-14, 1, tc), 1, tc))), 1e-12)
+
+
+def temp_tc_resistor():
+    p = printed("temp/tc_resistor")
+    want = {"v(1)": 1.16896, "v(2)": 1.16896, "v(3)": 1.128, "v(4)": 0.936}
+    check("temp/tc_resistor R (1 + tc1 dT + tc2 dT^2)", max(abs(p[k] - v) for k, v in want.items()), 1e-12)
+
+
+def diode_r(v1, r, is_, n=1.0, temp_c=27.0):
+    """Junction voltage of a diode fed from v1 through r (gmin included)."""
+    nvt = n * vt(temp_c)
+    v = min(0.5 * v1, 0.6)
+    for _ in range(200):
+        e = math.exp(v / nvt)
+        f = (v1 - v) / r - is_ * (e - 1) - GMIN * v
+        v -= f / (-1 / r - is_ * e / nvt - GMIN)
+    return v
+
+
+def step_param_lin():
+    t = steps_table("step/param_lin")
+    tr = 1e-9
+    err = 0.0
+    for r, t50, v1m in zip(t["R"], t["t50"], t["v1m"]):
+        tau = r * 100e-9
+        k = (tau / tr) * math.expm1(tr / tau)  # the 1 ns edge
+        err = max(err, abs(t50 - tau * math.log(2 * k)) / t50, abs(v1m - (1 - k * math.exp(-1e-3 / tau))) / v1m)
+    check("step/param_lin t50 = tau ln 2, v1m (rel)", err, 1e-5)
+
+
+def step_param_dec():
+    t = steps_table("step/param_dec")
+    f = np.array(t["f"])
+    check("step/param_dec f = 10^(k/10)", rel(f, 10 ** (np.arange(31) / 10)), 1e-14)
+    want = 2 / np.sqrt(1 + (f / 100) ** 2)
+    check("step/param_dec pp = 2 |H| (rel)", float(np.max(np.abs(np.array(t["pp"]) - want) / want)), 2e-5)
+
+
+def step_temp():
+    t = steps_table("step/temp")
+    err = 0.0
+    for tc, va, vr in zip(t["temp"], t["v(a)"], t["v(r)"]):
+        want = float(diode_v(100e-6, diode_is_t(1e-14, 1.05, tc), 1.05, tc))
+        err = max(err, abs(va - want), abs(vr - (1 + 3e-3 * (tc - 27))))
+    check("step/temp diode and TC1 resistor", err, 1e-9)
+
+
+def step_source():
+    t = steps_table("step/source")
+    err = max(abs(va - diode_r(v1, 1e3, 1e-14)) for v1, va in zip(t["V1"], t["v(a)"]))
+    check("step/source diode behind 1k", err, 1e-9)
+    err = max(abs(i + (v1 - va) / 1e3) for v1, va, i in zip(t["V1"], t["v(a)"], t["i(v1)"]))
+    check("step/source i(V1) = -(V1 - v)/R", err, 1e-15)
+
+
+def step_nested():
+    t = steps_table("step/nested")
+    want = [1 / (2 * math.pi * r * c) for r, c in zip(t["R"], t["C"])]
+    check("step/nested 15 runs", abs(len(want) - 15), 0)
+    check("step/nested f3db = 1/(2 pi R C) (rel)", max(abs(a - b) / b for a, b in zip(t["f3db"], want)), 1e-5)
+
+
+def step_model_param():
+    t = steps_table("step/model_param")
+    err = max(abs(v - float(diode_v(1e-3, 1e-14, n))) for n, v in zip(t["N"], t["v(a)"]))
+    check("step/model_param N Vt ln(1 + I/IS)", err, 1e-9)
+
+
 def main():
     cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
              and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",

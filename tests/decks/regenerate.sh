@@ -11,7 +11,9 @@
 # there with `ngspice -b`. A deck stays what a user feeds Resona: where
 # ngspice needs a .control block to write data, this script makes a wrapper
 # (CASE.ng.cir in the scratch folder: the deck without its .end line, then
-# the control lines below, then .end). Kinds of golden:
+# the control lines below, then quit and .end: without quit, ngspice -b runs
+# the deck's analyses a second time after the control block when it has .meas
+# lines). Kinds of golden:
 #
 #   wr  CASE 'VECTORS' ['LINES']  wrapper: LINES; run; wrdata CASE.txt VECTORS
 #                                 (set wr_singlescale, wr_vecnames, numdgt=15:
@@ -41,6 +43,7 @@ cp -R "$here" "$work/tests/decks"
 cp -R "$root/netlists/models" "$work/netlists/models"
 only=" $* "
 failed=0
+drop=
 
 want() {
     [ "$only" = "  " ] && return 0
@@ -72,6 +75,7 @@ wrapper() {
         echo 'set numdgt=15'
         echo 'option numdgt=15'
         printf '%s\n' "$2"
+        echo 'quit'
         echo '.endc'
         echo '.end'
     } >> "$d/$b.ng.cir"
@@ -96,7 +100,7 @@ show_log() { # show_log DIR/NAME: prints a failed run's output
 # notes DIR/NAME: repeats ngspice's warnings and errors of a wrapper run
 notes() {
     grep -ih 'warning\|error\|stepping\|too small\|singular\|failed' "$1.stdout" "$1.stderr" \
-        | sed "s|^|    $(basename "$1"): |" >&2 || true
+        | grep -v "can't parse '[0-9]*': ignored" | sed "s|^|    $(basename "$1"): |" >&2 || true
 }
 
 wr() {
@@ -194,12 +198,61 @@ print $vecs >> $b.pts"
     keep "$d/$b.txt" "$here/$c.txt"
 }
 
+# steps CASE SUFFIX 'COLUMNS' 'VECTORS' POINT...: references for the runs of an
+# LTspice .step (or a PSpice .temp list) made of equivalent single runs. Each
+# POINT is "VALUES|NETLIST|CONTROL": VALUES fill the first COLUMNS, NETLIST
+# lines (separated by a literal \n) go into the deck in place of its .step lines (and of the
+# lines matching $drop, if set), CONTROL lines run before "run". With VECTORS
+# set, each run prints them (16 digits); without, the .meas results of each
+# run are collected as ngspice prints them (7 digits; "failed" if failed).
+# CASE$SUFFIX.txt: a header line, then one row per POINT.
+steps() {
+    want "$1" || return 0
+    c=$1; d=$(dir_of "$1"); b=$(basename "$1"); sfx=$2; cols=$3; vecs=$4; shift 4
+    rows="$work/$b$sfx.rows"; : > "$rows"; names=""
+    k=0
+    for pt in "$@"; do
+        k=$((k + 1))
+        vals=${pt%%|*}; rest=${pt#*|}; net=${rest%%|*}; ctl=${rest#*|}
+        v="$d/$b.step$k"
+        sed '/^\.[sS][tT][eE][pP][ 	]/d' "$d/$b.cir" | sed "${drop:-/^\$^/}d" > "$v.cir"
+        # the point's netlist lines go before .end
+        awk -v net="$net" '/^\.[eE][nN][dD][ \t]*$/ && !done { print net; done = 1 } { print }' "$v.cir" > "$v.tmp"
+        sed '/^\.[eE][nN][dD][ 	]*$/d' "$v.tmp" > "$v.ng.cir"
+        {
+            echo '.control'; echo 'set numdgt=15'
+            printf '%s\n' "$ctl" | sed 's/\\n/\n/g'
+            echo 'run'
+            [ -n "$vecs" ] && echo "print $vecs > $b.step$k.pts"
+            echo 'quit'; echo '.endc'; echo '.end'
+        } >> "$v.ng.cir"
+        run_ng "$d" "$b.step$k.ng.cir" "$v.ng"
+        notes "$v.ng"
+        if [ -n "$vecs" ]; then
+            [ -s "$v.pts" ] || { show_log "$v.ng"; failed=1; }
+            names=$(awk '{ printf "%s ", $1 }' "$v.pts")
+            line=$(awk '{ printf "% .15e ", $3 }' "$v.pts")
+        else
+            # each measure once (ngspice may print them twice), in order
+            awk '/^[A-Za-z_][A-Za-z0-9_]* *= / && $1 != "Stack" { print $1, $3 }
+                 / failed!$/ { print $3, "failed" }' "$v.ng.stdout" "$v.ng.stderr" \
+                | awk '!seen[$1]++' > "$v.pts"
+            names=$(awk '{ printf "%s ", $1 }' "$v.pts")
+            line=$(awk '{ printf "%s ", $2 }' "$v.pts")
+        fi
+        echo "$vals $line" >> "$rows"
+    done
+    { echo "$cols $names"; cat "$rows"; } | awk '{ for (i = 1; i <= NF; i++) printf " %-22s", $i; printf "\n" }' \
+        | sed 's/ *$//' > "$here/$c$sfx.txt"
+    drop=
+}
+
 # geom START STOP N RATIO (plain numbers): START * RATIO^(k/N) up to STOP (DEC: RATIO 10,
 # OCT: RATIO 2), as PSpice and LTspice place the points
 geom() {
     awk -v a="$1" -v b="$2" -v n="$3" -v r="$4" 'BEGIN {
         m = int(n * log(b / a) / log(r) + 0.5)
-        for (k = 0; k <= m; k++) printf "%.17g ", a * r ^ (k / n) }'
+        for (k = 0; k <= m; k++) printf "%.15g ", a * r ^ (k / n) }'
 }
 
 # ---------------------------------------------------------------- the cases
@@ -241,5 +294,30 @@ out four/pure_sine
 out four/clipped_sine
 wr four/clipped_sine 'v(out) v(in)'
 since four/clipped_sine 1.99e-3
+
+
+# 6. .temp
+out temp/temp_list
+pr temp/tc_resistor 'v(1) v(2) v(3) v(4)'
+out temp/tc_comma
+
+drop='/^\.temp/' steps temp/temp_list .temps 'temp' 'v(1) v(2)' '0|.temp 0|' '25|.temp 25|' '50|.temp 50|'
+
+
+# 7. LTspice .step: equivalent single runs (see steps above)
+set --
+for r in 1 2 3 4 5 6 7 8 9 10; do set -- "$@" "${r}e3|.param R=${r}k|"; done
+steps step/param_lin '' 'R' '' "$@"
+set --
+for f in $(geom 1 1000 10 10); do set -- "$@" "$f|.param f=$f|"; done
+steps step/param_dec '' 'f' '' "$@"
+steps step/temp '' 'temp' 'v(a) v(r)' '-40|.temp -40|' '15|.temp 15|' '70|.temp 70|' '125|.temp 125|'
+set --
+for v in 0 1 2 3 4 5; do set -- "$@" "$v||alter V1 dc = $v"; done
+steps step/source '' 'V1' 'v(a) i(V1)' "$@"
+set --
+for c in $(geom 1e-9 4e-9 2 2); do for r in 1e3 2e3 5e3; do set -- "$@" "$r $c|.param R=$r C=$c|"; done; done
+steps step/nested '' 'R C' '' "$@"
+steps step/model_param '' 'N' 'v(a)' '1||altermod DMOD N = 1' '1.5||altermod DMOD N = 1.5' '2||altermod DMOD N = 2'
 
 exit $failed
