@@ -489,6 +489,106 @@ def step_model_param():
     check("step/model_param N Vt ln(1 + I/IS)", err, 1e-9)
 
 
+def scalars(case, occurrence=0):
+    """Lines "name = value" of an .out golden (print of scalars): the value of
+    each name's occurrence-th line (0: the first)."""
+    out, seen = {}, {}
+    with open(os.path.join(HERE, case + ".out")) as f:
+        for line in f:
+            m = re.match(r"^(\S+) = (\S+)$", line.strip())
+            if m:
+                k = seen.get(m.group(1), 0)
+                seen[m.group(1)] = k + 1
+                if k == occurrence or (k < occurrence and m.group(1) not in out):
+                    try:
+                        out[m.group(1)] = float(m.group(2))
+                    except ValueError:
+                        pass
+    return out
+
+
+def print_tables(case):
+    """The tables "Index scale col ..." that print writes to an .out golden:
+    name -> values (the first table holding a name; a table may span pages)."""
+    cols, names, cur = {}, None, None
+    with open(os.path.join(HERE, case + ".out")) as f:
+        for line in f:
+            parts = line.split()
+            if parts[:1] == ["Index"]:
+                for n, v in (cur or {}).items():
+                    cols.setdefault(n, v)
+                names = parts[1:]
+                cur = {n: [] for n in names}
+                continue
+            if names and parts and parts[0].isdigit() and len(parts) == len(names) + 1:
+                for n, x in zip(names, parts[1:]):
+                    cur[n].append(float(x.rstrip(",")))
+    for n, v in (cur or {}).items():
+        cols.setdefault(n, v)
+    return {k: np.array(v) for k, v in cols.items()}
+
+
+def control_analog_computer():
+    t = table("control/analog_computer")
+    w = 1e3
+    tt = t["time"]
+    # trapezoidal phase error at h = 10 us over 2 periods: (w h)^2/12 w t = 1e-4
+    check("control/analog_computer x = cos(w t)", float(np.max(np.abs(t["v(x)"] - np.cos(w * tt)))), 3e-4)
+    check("control/analog_computer y = -sin(w t)", float(np.max(np.abs(t["v(y)"] + np.sin(w * tt)))), 3e-4)
+    check("control/analog_computer first stored point is t = TSTEP/100, not 0", abs(tt[0] - 1e-7), 1e-20)
+
+
+def control_vectors():
+    t = print_tables("control/vectors")
+    f = t["frequency"]
+    h = 1 / (1 + 1j * f / 1e3)
+    # print writes 7 significant digits (6 for negative numbers)
+    for name, want in (("m", np.abs(h)), ("d", 20 * np.log10(np.abs(h))), ("p", np.angle(h)),
+                       ("re", h.real), ("im", h.imag), ("pdeg", np.degrees(np.angle(h)))):
+        check(f"control/vectors {name}", float(np.max(np.abs(t[name] - want) / np.abs(want))), 1e-5)
+    sc = scalars("control/vectors")
+    check("control/vectors mean(m)", abs(sc["mean_m"] - np.mean(np.abs(h))) / sc["mean_m"], 1e-6)
+
+
+def control_linearize_fft():
+    sc = scalars("control/linearize_fft")
+    n, dt = 512, 15.625e-6
+    tt = np.arange(n) * dt
+    v = np.sin(2 * np.pi * 1e3 * tt) + 0.25 * np.sin(2 * np.pi * 3e3 * tt)
+    span = tt[-1]
+    win = 1 - np.cos(2 * np.pi * (tt - span) / span)
+    spec_h = np.abs(np.fft.rfft(v * win)) / (n / 2)
+    spec_n = np.abs(np.fft.rfft(v)) / (n / 2)
+    check("control/linearize_fft frequency[8] = 8/span", abs(sc["frequency[8]"] - 8 / span) / 1e3, 1e-9)
+    # linearize interpolates the transient's 1 us points: 1e-5 of the amplitude
+    err = max(abs(sc[f"mg[{k}]"] - spec_h[k]) for k in (7, 8, 9, 23, 24, 25, 16))
+    check("control/linearize_fft hanning spectrum", err, 2e-5)
+    sc2 = scalars("control/linearize_fft", occurrence=1)
+    err = max(abs(sc2[f"mg[{k}]"] - spec_n[k]) for k in (0, 8, 16, 24, 256))
+    check("control/linearize_fft specwindow=none: 1 and 0.25", err, 2e-5)
+
+
+def control_meas_control():
+    sc = scalars("control/meas_control")
+    check("control/meas_control tau = thalf/ln 2", abs(sc["tau"] - 1e-3) / 1e-3, 5e-6)
+    check("control/meas_control ratio = ln 9/ln 2", abs(sc["ratio"] - math.log(9) / math.log(2)), 1e-5)
+
+
+def control_alter_runs():
+    sc = []
+    with open(os.path.join(HERE, "control/alter_runs.out")) as f:
+        for line in f:
+            m = re.match(r"^v\((a|b)\) = (\S+)$", line.strip())
+            if m:
+                sc.append(float(m.group(2)))
+    runs = [(1e-3, 100, 1e-14), (1e-3, 200, 1e-14), (1e-3, 200, 1e-12), (2e-3, 200, 1e-12)]
+    err = 0.0
+    for k, (i1, r2, is_) in enumerate(runs):
+        va = bisect(lambda va: va / 1e3 + (va - diode_r(va, r2, is_)) / r2 - i1, 0.0, 2.0)
+        err = max(err, abs(sc[2 * k] - va), abs(sc[2 * k + 1] - diode_r(va, r2, is_)))
+    check("control/alter_runs four operating points", err, 1e-9)
+
+
 def main():
     cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
              and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",

@@ -320,4 +320,13 @@ for c in $(geom 1e-9 4e-9 2 2); do for r in 1e3 2e3 5e3; do set -- "$@" "$r $c|.
 steps step/nested '' 'R C' '' "$@"
 steps step/model_param '' 'N' 'v(a)' '1||altermod DMOD N = 1' '1.5||altermod DMOD N = 1.5' '2||altermod DMOD N = 2'
 
+
+# 8. .control subset
+ctl control/analog_computer analog_computer.txt
+ctl control/vectors
+ctl control/linearize_fft
+ctl control/meas_control
+ctl control/alter_runs
+ctl control/ic_command
+
 exit $failed
