@@ -589,10 +589,106 @@ def control_alter_runs():
     check("control/alter_runs four operating points", err, 1e-9)
 
 
+def mos1_ids(vgs, vds, beta, vto, lam):
+    """Shichman-Hodges drain current at VBS = 0 (NMOS, vds >= 0)."""
+    vov = vgs - vto
+    if vov <= 0:
+        return 0.0
+    if vds < vov:
+        return beta * (vov - vds / 2) * vds * (1 + lam * vds)
+    return beta / 2 * vov * vov * (1 + lam * vds)
+
+
+def mos_l1_outchar():
+    t = table("mos/l1_outchar")
+    vds = t["v-sweep"]
+    vgs = np.repeat(np.arange(6.0), 101)
+    beta = 2e-5 * 10 / 1.8 * 2
+    ich = np.array([mos1_ids(g, d, beta, 0.7, 0.02) for g, d in zip(vgs, vds)])
+    # the drain-bulk junction (IS = 1e-14 per device, times M) and gmin leak
+    want = ich + 2 * 1e-14 * (1 - np.exp(-vds / vt(27))) + GMIN * vds
+    check("mos/l1_outchar Shichman-Hodges with M and LD (A)", float(np.max(np.abs(-t["i(VDS)"] - want))), 1e-13)
+
+
+def newton2(f, x, n=100):
+    """Newton with a finite-difference Jacobian for a small system f(x) = 0."""
+    x = np.array(x, dtype=float)
+    for _ in range(n):
+        fx = np.array(f(x))
+        jac = np.empty((len(x), len(x)))
+        for k in range(len(x)):
+            dx = np.zeros(len(x))
+            dx[k] = 1e-7 * max(1.0, abs(x[k]))
+            jac[:, k] = (np.array(f(x + dx)) - fx) / dx[k]
+        x = x - np.linalg.solve(jac, fx)
+    return x
+
+
+def mos_l1_geometry():
+    t = table("mos/l1_geometry")
+    m, beta = 3, 5e-5 * 20 / 0.9 * 3
+    rd, rs = 100 * 4 / m, 100 * 5 / m
+    vt27 = vt(27)
+
+    def junction(v):  # bulk-junction current (IS = 1e-14 per device, times M) and gmin
+        return m * 1e-14 * (math.exp(v / vt27) - 1) + GMIN * v
+
+    err = 0.0
+    for vgs, i in zip(t["v-sweep"], -t["i(VDS)"]):
+        def f(x):  # x = (internal drain, internal source); bulk at 0
+            vd, vs = x
+            ich = mos1_ids(vgs - vs, vd - vs, beta, 0.8, 0.01)
+            return [(5 - vd) / rd - ich + junction(-vd), ich + junction(-vs) - vs / rs]
+        vd, vs = newton2(f, [5.0, 0.0])
+        want = (5 - vd) / rd
+        err = max(err, abs(i - want) / max(want, 1e-9))
+    check("mos/l1_geometry RD = RSH NRD/M, RS = RSH NRS/M (rel)", err, 1e-8)
+
+
+def mos_l1_temp():
+    t = table("mos/l1_temp")
+    reft, tnom = 300.15, 300.15
+    kp, vto, gamma, phi, lam = 2e-5, 0.7, 0.5, 0.65, 0.02
+
+    def eg(tk):
+        return 1.16 - 7.02e-4 * tk * tk / (tk + 1108)
+
+    def pbfact(tk):
+        arg = -eg(tk) / (2 * K_B * tk) + 1.1150877 / (K_B * 2 * reft)
+        return -2 * (K_B * tk / Q_E) * (1.5 * math.log(tk / reft) + Q_E * arg)
+
+    err = 0.0
+    for tc, i in zip(t["temp-sweep"], -t["i(VDS)"]):
+        tk = tc + T0
+        ratio = tk / tnom
+        tkp = kp / (ratio * math.sqrt(ratio))
+        phio = (phi - pbfact(tnom)) / (tnom / reft)
+        tphi = tk / reft * phio + pbfact(tk)
+        tvbi = vto - gamma * math.sqrt(phi) + 0.5 * (eg(tnom) - eg(tk)) + 0.5 * (tphi - phi)
+        tvto = tvbi + gamma * math.sqrt(tphi)
+        ich = mos1_ids(2.0, 3.0, tkp * 10 / 2, tvto, lam)
+        isat = 1e-14 * math.exp(-eg(tk) / (K_B * tk / Q_E) + eg(tnom) / (K_B * tnom / Q_E))
+        want = ich + isat * (1 - math.exp(-3 / (K_B * tk / Q_E))) + GMIN * 3
+        err = max(err, abs(i - want) / want)
+    check("mos/l1_temp KP(T), VTO(T) (SPICE level-1 equations, rel)", err, 1e-8)
+
+
+def mos_inverters():
+    for lv in (1, 2, 3):
+        t = table(f"mos/l{lv}_inverter")
+        tt, vin, vout = t["time"], t["v(in)"], t["v(out)"]
+        ok = (vout[0] > 4.99 and np.max(vout[(tt > 5e-9) & (tt < 10e-9)]) < 0.01
+              and np.min(vout[(tt > 15e-9) & (tt < 21e-9)]) > 4.99)
+        # propagation delay: input at 2.5 V (rising at 2.5 ns) to output at 2.5 V
+        tpd = bisect(lambda x: np.interp(x, tt, vout) - 2.5, 2.0e-9, 6e-9) - 2.5e-9
+        check(f"mos/l{lv}_inverter switches (rail to rail)", 0.0 if ok else 1.0, 0)
+        check(f"mos/l{lv}_inverter falling delay in (0, 1 ns) [{tpd * 1e12:.1f} ps]", 0.0 if 0 < tpd < 1e-9 else 1.0, 0)
+
+
 def main():
-    cases = [v for k, v in sorted(globals().items()) if callable(v) and k.count("_") >= 1
-             and k.split("_")[0] in {"op", "ac", "dc", "meas", "four", "temp", "step", "control",
-                                     "dev", "src", "expr", "cond", "digital", "conv"}]
+    # one function per case, named <folder>_<case> after the deck
+    folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}
+    cases = [v for k, v in sorted(globals().items()) if callable(v) and k.split("_")[0] in folders]
     only = sys.argv[1:]
     for c in cases:
         if only and not any(c.__name__.startswith(o) for o in only):

@@ -329,4 +329,16 @@ ctl control/meas_control
 ctl control/alter_runs
 ctl control/ic_command
 
+
+# 9. devices: MOSFET levels 1-3
+wr mos/l1_outchar 'i(VDS)'
+wr mos/l2_outchar 'i(VDS)'
+wr mos/l3_outchar 'i(VDS)'
+
+wr mos/l1_geometry 'i(VDS)'
+wr mos/l1_temp 'i(VDS)'
+wr mos/l1_inverter 'v(in) v(out) i(VDD)'
+wr mos/l2_inverter 'v(in) v(out) i(VDD)'
+wr mos/l3_inverter 'v(in) v(out) i(VDD)'
+
 exit $failed
