@@ -685,6 +685,123 @@ def mos_inverters():
         check(f"mos/l{lv}_inverter falling delay in (0, 1 ns) [{tpd * 1e12:.1f} ps]", 0.0 if 0 < tpd < 1e-9 else 1.0, 0)
 
 
+def switch_s_relaxation():
+    m = meas("switch/s_relaxation")
+    r, c, ron, roff = 10e3, 100e-9, 100.0, 1e9
+
+    def par(a, b):
+        return a * b / (a + b)
+
+    v1, tau1 = 5 * roff / (r + roff), c * par(r, roff)
+    v2, tau2 = 5 * ron / (r + ron), c * par(r, ron)
+    t1 = tau1 * math.log((v1 - 1.5) / (v1 - 3.5))
+    t2 = tau2 * math.log((3.5 - v2) / (1.5 - v2))
+    # a switch changes state at a time point: its instant is resolved to about
+    # one step (TMAX = 50 ns) of the 8.6 us discharge
+    check("switch/s_relaxation period t1 + t2 (rel)", abs(m["period"] - (t1 + t2)) / (t1 + t2), 1e-3)
+    check("switch/s_relaxation first rise to 3.4 V (rel)",
+          abs(m["t_first"] - tau1 * math.log(v1 / (v1 - 3.4))) / m["t_first"], 1e-5)
+    check("switch/s_relaxation swings between VT -+ VH", max(abs(m["v_max"] - 3.5), abs(m["v_min"] - 1.5)), 5e-3)
+
+
+def switch_w_modes():
+    m = meas("switch/w_modes")
+    # switching instants resolved to one 1 us step of a 1 V/ms ramp: 1 mV
+    check("switch/w_modes HOLD at -2 V", abs(m["v_hold"] + 2), 1e-3)
+    check("switch/w_modes end at -2.98 V (bump inside the hysteresis ignored)", abs(m["v_end"] + 2.98), 1e-3)
+    check("switch/w_modes OPERATE starts at 1.02 ms", abs(m["t_start"] - 1.03e-3), 2e-6)
+    check("switch/w_modes HOLD starts at 3.02 ms", abs(m["t_hold"] - 3.01e-3), 2e-6)
+
+
+def coupled_transformer():
+    t = table("coupled/transformer")
+    w = 2 * np.pi * t["frequency"]
+    l1, l2, k = 1e-3, 4e-3, 0.98
+    mu = k * math.sqrt(l1 * l2)
+    vs = []
+    for wk in w:
+        a = np.array([[50 + 1j * wk * l1, -1j * wk * mu], [-1j * wk * mu, 1e3 + 1j * wk * l2]])
+        i1, i2 = np.linalg.solve(a, [1, 0])
+        vs.append(1e3 * i2)
+    check("coupled/transformer v(s) (two-port closed form)", rel(cplx(t, "s"), np.array(vs)), 1e-10)
+
+
+def coupled_transformer_tran():
+    t = table("coupled/transformer_tran")
+    w = 2 * np.pi * 1e3
+    l1, l2, k = 1e-3, 4e-3, 0.98
+    mu = k * math.sqrt(l1 * l2)
+    a = np.array([[50 + 1j * w * l1, -1j * w * mu], [-1j * w * mu, 1e3 + 1j * w * l2]])
+    h = 1e3 * np.linalg.solve(a, [1, 0])[1]
+    want = abs(h) * np.sin(w * t["time"] + np.angle(h))
+    # steady state after 200 time constants; trapezoidal error at 1 us steps ~ 1e-5
+    check("coupled/transformer_tran steady state = phasor", float(np.max(np.abs(t["v(s)"] - want))) / abs(h), 1e-4)
+    m = meas("coupled/transformer_tran")
+    check("coupled/transformer_tran PP = 2|H| (rel)", abs(m["pp"] - 2 * abs(h)) / (2 * abs(h)), 1e-5)
+
+
+def inductance_matrix(ks):
+    l = np.array([1e-3, 2e-3, 3e-3])
+    m = np.diag(l).astype(complex)
+    for (i, j), k in ks.items():
+        m[i, j] = m[j, i] = k * math.sqrt(l[i] * l[j])
+    return m
+
+
+def three_inductors(case, ks):
+    t = table(case)
+    w = 2 * np.pi * t["frequency"]
+    lm = inductance_matrix(ks)
+    vb, vc = [], []
+    for wk in w:
+        # branch currents i1 (into L1 from node a), i2, i3 (into L2, L3 from b, c):
+        # v = jw Lm i; node a: (1 - va)/10 = i1; node b: -vb/100 = i2; node c: -jwC vc = i3
+        z = 1j * wk * lm
+        a = z + np.diag([10.0, 100.0, 1 / (1j * wk * 1e-9)])
+        i = np.linalg.solve(a, [1, 0, 0])
+        vb.append(-100 * i[1])
+        vc.append(-i[2] / (1j * wk * 1e-9))
+    check(f"{case} v(b)", rel(cplx(t, "b"), np.array(vb)), 1e-9)
+    check(f"{case} v(c)", rel(cplx(t, "c"), np.array(vc)), 1e-9)
+
+
+def coupled_three_coupled():
+    three_inductors("coupled/three_coupled", {(0, 1): 0.9, (1, 2): 0.8, (0, 2): 0.7})
+
+
+def coupled_k_multi():
+    three_inductors("coupled/k_multi.pairs", {(0, 1): 0.9, (1, 2): 0.9, (0, 2): 0.9})
+    with open(os.path.join(HERE, "coupled/k_multi.out")) as f:
+        rejected = "unknown parameter (l3)" in f.read()
+    check("coupled/k_multi ngspice rejects a K over three inductors", 0.0 if rejected else 1.0, 0)
+
+
+def passive_r_model():
+    p = printed("passive/r_model")
+    want = [1.023529, 1.023529, 1.2552, 0.5115, 1.0, 1.034089, 1.44, 2e-3]
+    check("passive/r_model eight resistors", max(abs(p[f"v(r{k + 1})"] - v) for k, v in enumerate(want)), 1e-12)
+
+
+def passive_cl_model():
+    t = table("passive/cl_model")
+    w = 2 * np.pi * t["frequency"][0]
+    cs = {"c1": 1.023529e-9, "c2": 1e-4 * 99.8e-6 * 49.9e-6 + 2e-10 * (99.8e-6 + 49.9e-6),
+          "c3": 2e-9, "c4": 3.099e-9}
+    ls = {"l5": 1.046e-3, "l6": 3e-3, "l7": 0.525e-3}
+    err = max(abs((1 / complex(t[f"vr({n})"][0], t[f"vi({n})"][0])).imag / w - c) / c for n, c in cs.items())
+    check("passive/cl_model capacitances (rel)", err, 1e-12)
+    err = max(abs(t[f"vi({n})"][0] / w - v) / v for n, v in ls.items())
+    check("passive/cl_model inductances (rel)", err, 1e-12)
+
+
+def passive_pspice_forms():
+    t = table("passive/pspice_forms")
+    w = 2 * np.pi * 1e3
+    got = (t["vr(r1)"][0] / 1e-3, (1 / complex(t["vr(c1)"][0], t["vi(c1)"][0])).imag / w, t["vi(l1)"][0] / w)
+    check("passive/pspice_forms ngspice: 1k, 1n, 1m (PSpice: 2k, 2n, 3m)",
+          max(abs(g - v) / v for g, v in zip(got, (1e3, 1e-9, 1e-3))), 1e-12)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

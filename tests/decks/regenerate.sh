@@ -105,6 +105,10 @@ notes() {
 
 wr() {
     want "$1" || return 0
+    wr_run "$@"
+}
+
+wr_run() {
     d=$(dir_of "$1"); b=$(basename "$1")
     wrapper "$1" "${3:-}
 run
@@ -113,6 +117,19 @@ wrdata $b.txt $2"
     notes "$d/$b.ng"
     [ -s "$d/$b.txt" ] || show_log "$d/$b.ng"
     keep "$d/$b.txt" "$here/$1.txt"
+}
+
+# wrv CASE SUFFIX 'DROP' 'NETLIST' 'VECTORS': the reference of a deck ngspice
+# 39 rejects, from an equivalent deck: the lines matching the sed address DROP
+# removed, NETLIST lines (separated by a literal \n) added before .end; then
+# as wr, into CASE$SUFFIX.txt.
+wrv() {
+    want "$1" || return 0
+    c=$1; d=$(dir_of "$1"); b=$(basename "$1")
+    sed "2,\${$3d;}" "$d/$b.cir" \
+        | awk -v net="$4" '/^\.[eE][nN][dD][ \t]*$/ && !done { print net; done = 1 } { print }' \
+        > "$d/$b$2.cir"
+    wr_run "$(dirname "$c")/$b$2" "$5"
 }
 
 pr() {
@@ -340,5 +357,28 @@ wr mos/l1_temp 'i(VDS)'
 wr mos/l1_inverter 'v(in) v(out) i(VDD)'
 wr mos/l2_inverter 'v(in) v(out) i(VDD)'
 wr mos/l3_inverter 'v(in) v(out) i(VDD)'
+
+
+# 9. devices: switches
+out switch/s_relaxation
+out switch/w_modes
+
+
+# 9. devices: coupled inductors
+wr coupled/transformer 'vm(s) vp(s) vr(s) vi(s) real(i(V1)) imag(i(V1))'
+wr coupled/three_coupled 'vr(b) vi(b) vr(c) vi(c) real(i(V1)) imag(i(V1))'
+out coupled/k_multi
+wrv coupled/k_multi .pairs '/^K1 /' 'K12 L1 L2 0.9\nK23 L2 L3 0.9\nK13 L1 L3 0.9' 'vr(b) vi(b) vr(c) vi(c)'
+
+
+# 9. devices: passive model cards
+pr passive/r_model 'v(r1) v(r2) v(r3) v(r4) v(r5) v(r6) v(r7) v(r8)'
+wr passive/cl_model 'vr(c1) vi(c1) vr(c2) vi(c2) vr(c3) vi(c3) vr(c4) vi(c4) vr(l5) vi(l5) vr(l6) vi(l6) vr(l7) vi(l7)'
+wr passive/pspice_forms 'vr(r1) vr(c1) vi(c1) vr(l1) vi(l1)'
+out passive/value_first
+
+out coupled/transformer_tran
+wr coupled/transformer_tran 'v(in) v(s)'
+since coupled/transformer_tran 4e-3
 
 exit $failed
