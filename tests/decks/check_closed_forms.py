@@ -802,6 +802,26 @@ def passive_pspice_forms():
           max(abs(g - v) / v for g, v in zip(got, (1e3, 1e-9, 1e-3))), 1e-12)
 
 
+def bjt_ccs():
+    t = table("bjt/ccs")
+    f = t["frequency"]
+    ratio = cplx(t, "c1") / cplx(t, "c2")
+    fp = 1 / (2 * np.pi * 4.7e3 * 2e-12)
+    # gmin across Q1's reverse-biased substrate junction (5 pA of 1 mA) shifts
+    # its bias, so the stages' gains differ by about 5e-9
+    check("bjt/ccs v(c1)/v(c2) = 1/(1 + j f/fp)", rel(ratio, 1 / (1 + 1j * f / fp)), 1e-8)
+    check("bjt/ccs stage 2 flat (no CCS)", float(np.ptp(t["vdb(c2)"])), 1e-6)
+
+
+def bjt_amp_tran():
+    tabs = read_four("bjt/amp_tran")
+    t = table("bjt/amp_tran")
+    thd, rows = tabs["v(out)"]
+    mags, ph, thd_py = fourier_like_ngspice(t["time"], t["v(out)"], 1e3)
+    check("bjt/amp_tran .four table from the waveform", float(np.max(np.abs(rows[:, 2] - mags)) / mags[1]), 5e-6)
+    check("bjt/amp_tran THD from the waveform (rel)", abs(thd - thd_py) / thd, 1e-5)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

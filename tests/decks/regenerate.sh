@@ -52,12 +52,14 @@ want() {
 }
 
 # Drops what changes between runs: timings, memory figures, the date line of
-# .print tables; squeezes runs of blank lines.
+# .print tables, the progress reports of long runs ("Reference value : t");
+# squeezes runs of blank lines.
 clean() {
     sed -e '/^Note: No compatibility mode selected!/d' \
         -e '/Total analysis time/d' -e '/Total elapsed time/d' \
         -e '/DRAM/d' -e '/program size/d' -e '/pages = /d' -e '/^Stack = /d' \
         -e '/[A-Z][a-z][a-z] [A-Z][a-z][a-z] [ 0-9][0-9] [0-9][0-9]:[0-9][0-9]:[0-9][0-9]  *[0-9][0-9][0-9][0-9] *$/d' \
+        -e 's/ *Reference value : *[-+.0-9e]*//g' -e 's/\r//g' \
         -e 's/[ 	]*$//' | cat -s
 }
 
@@ -380,5 +382,14 @@ out passive/value_first
 out coupled/transformer_tran
 wr coupled/transformer_tran 'v(in) v(s)'
 since coupled/transformer_tran 4e-3
+
+
+# 9. devices: BJT
+wr bjt/ccs 'vr(c1) vi(c1) vr(c2) vi(c2) vdb(c1) vdb(c2)'
+wr bjt/amp_ac 'vdb(out) vp(out) vr(out) vi(out)'
+out bjt/amp_tran
+wr bjt/amp_tran 'v(out)'
+since bjt/amp_tran 3.99e-3
+out bjt/phase_shift
 
 exit $failed
