@@ -822,6 +822,156 @@ def bjt_amp_tran():
     check("bjt/amp_tran THD from the waveform (rel)", abs(thd - thd_py) / thd, 1e-5)
 
 
+def sources_am():
+    t = table("sources/am")
+    tt = t["time"]
+    w1, w10 = 2 * np.pi * 1e3, 2 * np.pi * 1e4
+    va = 2 * (0.5 + np.sin(w1 * tt)) * np.sin(w10 * tt)
+    check("sources/am V1 = VA (VO + sin wm t) sin wc t", float(np.max(np.abs(t["v(a)"] - va))), 1e-12)
+    tp = tt - 0.1e-3
+    ph = np.radians(30)
+    vb = np.where(tp > 0, (1 + np.sin(w1 * tp + ph)) * np.sin(w10 * tp + ph), 0)
+    check("sources/am V2: PHASES on both, PHASEC ignored (ngspice 39)", float(np.max(np.abs(t["v(b)"] - vb))), 1e-12)
+
+
+def sources_sffm():
+    t = table("sources/sffm")
+    tt = t["time"]
+    w1, w10 = 2 * np.pi * 1e3, 2 * np.pi * 1e4
+    va = 0.5 + np.sin(w10 * tt + 5 * np.sin(w1 * tt))
+    vb = 2 * np.sin(w10 * tt + np.radians(45) + 2 * np.sin(w1 * tt + np.radians(-30)))
+    check("sources/sffm V1", float(np.max(np.abs(t["v(a)"] - va))), 1e-12)
+    check("sources/sffm V2 with phases", float(np.max(np.abs(t["v(b)"] - vb))), 1e-12)
+
+
+def sources_trrandom():
+    m = meas("sources/trrandom")
+    n = 2000
+    # 4 standard errors of the mean / of the RMS over N = 2000 held values
+    check("sources/trrandom uniform mean 0.5", abs(m["u_avg"] - 0.5), 4 * math.sqrt(1 / 3) / math.sqrt(n))
+    check("sources/trrandom uniform in [-0.5, 1.5)", max(-0.5 - m["u_min"], m["u_max"] - 1.5, 0), 0)
+    check("sources/trrandom Gaussian mean 0.5", abs(m["g_avg"] - 0.5), 4 * 0.1 / math.sqrt(n))
+    check("sources/trrandom Gaussian RMS", abs(m["g_rms"] - math.sqrt(0.26)), 4 * 0.1 / math.sqrt(n))
+    check("sources/trrandom exponential mean 0.2", abs(m["e_avg"] - 0.2), 4 * 0.2 / math.sqrt(n))
+    check("sources/trrandom exponential RMS", abs(m["e_rms"] - math.sqrt(2) * 0.2), 4 * 0.2 * math.sqrt(5) / math.sqrt(n) / 2)
+
+
+def expr_bfunc_dc():
+    t = table("expr/bfunc_dc")
+    x = t["v-sweep"]
+    sg = np.sign(x)
+    want = {
+        "o01": (x > 0) * 1.0, "o02": np.clip(x, 0, 1), "o03": np.maximum(x, 0),
+        "o04": np.interp(x, [-1, 0, 1], [0, 1, 0]) + np.where(x < -1, -(x + 1) * -1, 0) * 0
+        + np.where(x < -1, (x + 1), 0) + np.where(x > 1, -(x - 1), 0),
+        "o05": 2.0 * (x != 0) + 1.0 * (x == 0), "o06": 1.0 * (x > 0) + 2.0 * (x < 0),
+        "o07": 1.0 * (x >= 0) + 2.0 * (x <= 0), "o08": sg, "o09": np.rint(x),
+        "o10": np.floor(x) + 10 * np.ceil(x),
+        "o11": np.sinh(x) + np.cosh(x) + np.tanh(x),
+        "o12": np.arcsinh(x) + np.arccosh(x + 3.5) + np.arctanh(x / 2.5),
+        "o13": np.arcsin(x / 2.5) + np.arccos(x / 2.5) + np.arctan(x),
+        "o14": np.sin(x) + np.cos(x) + np.tan(x / 2),
+        "o15": np.exp(x) + 2 * np.log(x + 3) + np.log10(x + 3),
+        "o16": np.sqrt(np.abs(x)) + np.abs(x),
+        "o17": x**3,
+        "o18": np.minimum(x, 0.5) + np.maximum(x, -0.5),
+        "o19": np.where(x > 0.5, 1.0, -1.0), "o20": 1.0 * ((x > -1) & (x < 1)),
+        "o21": 1.0 * ((x < -1) | (x > 1)), "o22": 1.0 * ~(x > 0),
+        "o23": 1.0 * (x >= 0) + 2.0 * (x <= 0) + 4.0 * (x == 0) + 8.0 * (x != 0),
+        "o24": -x + 2 * x * x - x / 4 + 0.5,
+        "o25": np.abs(x) ** 3, "o26": np.abs(x) ** 3, "o27": np.abs(x) ** 3, "o28": 3 * x**2,
+    }
+    for k, v in want.items():
+        check(f"expr/bfunc_dc {k}", float(np.max(np.abs(t[f"v({k})"] - v))), 1e-12)
+
+
+def expr_bfunc_edges():
+    p = printed("expr/bfunc_edges")
+    want = [0.5, 0, 2, 2, 0, -2, 30, -30, 7, -3.375, -2.25, -2 + 10 * -1]
+    check("expr/bfunc_edges u/u2/sgn at 0, nint halves to even, pwl ends, pwr",
+          max(abs(p[f"v(e{k + 1:02d})"] - v) for k, v in enumerate(want)), 1e-12)
+
+
+def expr_ddt_time():
+    t = table("expr/ddt_time")
+    tt = t["time"]
+    w = 2 * np.pi * 1e3
+    # ngspice 39's ddt at t_n is (x[n-1] - x[n-2])/(t[n-1] - t[n-2]): the
+    # backward difference of the two previous points, a step and a half late
+    n = np.where(tt > 20e-6)[0]
+    for node, out, scale in (("v(s)", "v(o1)", w), ("v(c)", "v(o4)", 1e4)):
+        x = t[node]
+        lag = (x[n - 1] - x[n - 2]) / (tt[n - 1] - tt[n - 2])
+        check(f"expr/ddt_time ddt({node}) = lagged backward difference (rel)",
+              float(np.max(np.abs(t[out][n] - lag))) / scale, 1e-11)
+    # so against the true derivative it is first order: error ~ 1.5 w h = 2e-2
+    check("expr/ddt_time ddt(sin) vs 2 pi f cos (rel)",
+          float(np.max(np.abs(t["v(o1)"][n] - w * np.cos(w * tt[n])))) / w, 2e-2)
+    check("expr/ddt_time time", float(np.max(np.abs(t["v(o2)"] - tt))), 1e-15)
+    check("expr/ddt_time expression of time", float(np.max(np.abs(t["v(o3)"] - 0.5 * (1 - np.exp(-tt / 0.2e-3))))), 1e-12)
+    tau = 1e-4
+    check("expr/ddt_time ddt of an RC node vs exp(-t/tau)/tau (rel)",
+          float(np.max(np.abs(t["v(o4)"][n] - np.exp(-tt[n] / tau) / tau))) * tau, 3e-2)
+
+
+def expr_temper():
+    t = table("expr/temper")
+    tc = t["temp-sweep"]
+    check("expr/temper B source temper", float(np.max(np.abs(t["v(o1)"] - tc))), 1e-12)
+    check("expr/temper resistor expression with temper", float(np.max(np.abs(t["v(t)"] - (1 + 0.004 * (tc - 27))))), 1e-12)
+
+
+def expr_nonlinear_rc():
+    t = table("expr/nonlinear_rc")
+    vb = bisect(lambda v: (2 - v) / (1 + 0.5 * (2 - v) ** 2) - v, 0.0, 2.0)
+    check("expr/nonlinear_rc R(v) divider", float(np.max(np.abs(t["v(b)"] - vb))), 1e-9)
+    # C(v) dv/dt = 1m - v/1Meg: RK4 on a fine grid
+    tt = t["time"]
+    h = 1e-8
+    n = int(round(tt[-1] / h))
+    v, tv, vv = 0.0, [0.0], [0.0]
+
+    def f(vc):
+        return (1e-3 - vc / 1e6) / (1e-6 * (1 + 0.5 * vc))
+
+    for k in range(n):
+        k1 = f(v)
+        k2 = f(v + h / 2 * k1)
+        k3 = f(v + h / 2 * k2)
+        k4 = f(v + h * k3)
+        v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if k % 10 == 9:
+            tv.append((k + 1) * h)
+            vv.append(v)
+    want = np.interp(tt, tv, vv)
+    # trapezoidal steps of 1 us on the 1 ns source edge and the charge curve
+    check("expr/nonlinear_rc C(v) charge vs RK4", float(np.max(np.abs(t["v(c)"] - want))), 1e-4)
+
+
+def expr_params():
+    p = printed("expr/params")
+    want = {"v(b)": 2, "v(c)": 3, "v(d)": 0.8, "v(e)": 3}
+    check("expr/params subcircuit parameters", max(abs(p[k] - v) for k, v in want.items()), 1e-12)
+    idiv = 4 / 2e3 + 4 / 4e3 + 4 / 2.5e3 + 4 / 2e3
+    check("expr/params micro sign: 1 uohm", abs(p["i(v1)"] + 4e6 + idiv) / 4e6, 1e-12)
+
+
+def out_has(case, *needles):
+    with open(os.path.join(HERE, case + ".out")) as f:
+        text = f.read()
+    return all(n in text for n in needles)
+
+
+def expr_ltspice_functions():
+    check("expr/ltspice_functions: atan2, table, hypot, int, idt unknown in ngspice 39",
+          0.0 if out_has("expr/ltspice_functions", *(f"no such function '{n}'" for n in
+                                                      ("atan2", "table", "hypot", "int", "idt"))) else 1.0, 0)
+
+
+def expr_logic_ops():
+    check("expr/logic_ops: ~ unknown in ngspice 39", 0.0 if out_has("expr/logic_ops", "no such function '~'") else 1.0, 0)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

@@ -102,7 +102,7 @@ show_log() { # show_log DIR/NAME: prints a failed run's output
 # notes DIR/NAME: repeats ngspice's warnings and errors of a wrapper run
 notes() {
     grep -ih 'warning\|error\|stepping\|too small\|singular\|failed' "$1.stdout" "$1.stderr" \
-        | grep -v "can't parse '[0-9]*': ignored" | sed "s|^|    $(basename "$1"): |" >&2 || true
+        | grep -v "can't parse '[0-9]*': ignored" | head -n 12 | sed "s|^|    $(basename "$1"): |" >&2 || true
 }
 
 wr() {
@@ -391,5 +391,19 @@ out bjt/amp_tran
 wr bjt/amp_tran 'v(out)'
 since bjt/amp_tran 3.99e-3
 out bjt/phase_shift
+
+
+# 10. sources and expressions
+wr sources/am 'v(a) v(b)'
+wr sources/sffm 'v(a) v(b)'
+out sources/trrandom
+wr expr/bfunc_dc 'v(o01) v(o02) v(o03) v(o04) v(o05) v(o06) v(o07) v(o08) v(o09) v(o10) v(o11) v(o12) v(o13) v(o14) v(o15) v(o16) v(o17) v(o18) v(o19) v(o20) v(o21) v(o22) v(o23) v(o24) v(o25) v(o26) v(o27) v(o28)'
+pr expr/bfunc_edges 'v(e01) v(e02) v(e03) v(e04) v(e05) v(e06) v(e07) v(e08) v(e09) v(e10) v(e11) v(e12)'
+out expr/ltspice_functions
+out expr/logic_ops
+wr expr/ddt_time 'v(s) v(o1) v(o2) v(o3) v(c) v(o4)'
+wr expr/temper 'v(o1) v(t)'
+wr expr/nonlinear_rc 'v(b) v(c)'
+pr expr/params 'v(b) v(c) v(d) v(e) i(V1)'
 
 exit $failed
