@@ -407,7 +407,13 @@ def steps_table(case):
     with open(os.path.join(HERE, case + ".txt")) as f:
         names = f.readline().split()
         rows = [line.split() for line in f if line.strip()]
-    return {n: [float(r[i]) if r[i] != "failed" else None for r in rows] for i, n in enumerate(names)}
+    def num(x):
+        try:
+            return float(x)
+        except ValueError:
+            return None if x == "failed" else x
+
+    return {n: [num(r[i]) for r in rows] for i, n in enumerate(names)}
 
 
 def diode_is_t(is_, n, temp_c, eg=1.11, xti=3.0):
@@ -970,6 +976,23 @@ def expr_ltspice_functions():
 
 def expr_logic_ops():
     check("expr/logic_ops: ~ unknown in ngspice 39", 0.0 if out_has("expr/logic_ops", "no such function '~'") else 1.0, 0)
+
+
+def cond_if_netlist():
+    check("cond/if_netlist MODE = 2: 3 V", abs(printed("cond/if_netlist")["v(out)"] - 3), 1e-12)
+    t = steps_table("cond/if_netlist.modes")
+    r3 = 9e3 * 1e6 / (9e3 + 1e6)
+    want = [2.0, 3.0, 3.6, 4 * r3 / (1e3 + r3)]
+    check("cond/if_netlist .elseif/.else/nested .if", max(abs(a - b) for a, b in zip(t["v(out)"], want)), 1e-12)
+
+
+def cond_if_lib():
+    t = {"typ": (1e-14, 1.0), "slow0": (1e-13, 1.05), "slow1": (1e-12, 1.1)}
+    check("cond/if_lib slow, HOT = 1", abs(printed("cond/if_lib")["v(a)"] - float(diode_v(1e-3, *t["slow1"]))), 1e-9)
+    c = steps_table("cond/if_lib.corners")
+    got = c["v(a)"]
+    want = [float(diode_v(1e-3, *t[k])) for k in ("typ", "slow0", "slow1")]
+    check("cond/if_lib corners typ, slow HOT=0, slow HOT=1", max(abs(a - b) for a, b in zip(got, want)), 1e-9)
 
 
 def main():

@@ -122,13 +122,13 @@ wrdata $b.txt $2"
 }
 
 # wrv CASE SUFFIX 'DROP' 'NETLIST' 'VECTORS': the reference of a deck ngspice
-# 39 rejects, from an equivalent deck: the lines matching the sed address DROP
-# removed, NETLIST lines (separated by a literal \n) added before .end; then
+# 39 rejects, from an equivalent deck: the lines matching the extended regular
+# expression DROP removed, NETLIST lines (separated by a literal \n) added before .end; then
 # as wr, into CASE$SUFFIX.txt.
 wrv() {
     want "$1" || return 0
     c=$1; d=$(dir_of "$1"); b=$(basename "$1")
-    sed "2,\${$3d;}" "$d/$b.cir" \
+    grep -Ev "$3" "$d/$b.cir" \
         | awk -v net="$4" '/^\.[eE][nN][dD][ \t]*$/ && !done { print net; done = 1 } { print }' \
         > "$d/$b$2.cir"
     wr_run "$(dirname "$c")/$b$2" "$5"
@@ -221,7 +221,7 @@ print $vecs >> $b.pts"
 # LTspice .step (or a PSpice .temp list) made of equivalent single runs. Each
 # POINT is "VALUES|NETLIST|CONTROL": VALUES fill the first COLUMNS, NETLIST
 # lines (separated by a literal \n) go into the deck in place of its .step lines (and of the
-# lines matching $drop, if set), CONTROL lines run before "run". With VECTORS
+# lines matching the extended regular expression $drop, if set), CONTROL lines run before "run". With VECTORS
 # set, each run prints them (16 digits); without, the .meas results of each
 # run are collected as ngspice prints them (7 digits; "failed" if failed).
 # CASE$SUFFIX.txt: a header line, then one row per POINT.
@@ -234,7 +234,7 @@ steps() {
         k=$((k + 1))
         vals=${pt%%|*}; rest=${pt#*|}; net=${rest%%|*}; ctl=${rest#*|}
         v="$d/$b.step$k"
-        sed '/^\.[sS][tT][eE][pP][ 	]/d' "$d/$b.cir" | sed "${drop:-/^\$^/}d" > "$v.cir"
+        sed '2,${/^\.[sS][tT][eE][pP][ 	]/d;}' "$d/$b.cir" | { if [ -n "$drop" ]; then grep -Ev "$drop"; else cat; fi; } > "$v.cir"
         # the point's netlist lines go before .end
         awk -v net="$net" '/^\.[eE][nN][dD][ \t]*$/ && !done { print net; done = 1 } { print }' "$v.cir" > "$v.tmp"
         sed '/^\.[eE][nN][dD][ 	]*$/d' "$v.tmp" > "$v.ng.cir"
@@ -320,7 +320,7 @@ out temp/temp_list
 pr temp/tc_resistor 'v(1) v(2) v(3) v(4)'
 out temp/tc_comma
 
-drop='/^\.temp/' steps temp/temp_list .temps 'temp' 'v(1) v(2)' '0|.temp 0|' '25|.temp 25|' '50|.temp 50|'
+drop='^\.temp' steps temp/temp_list .temps 'temp' 'v(1) v(2)' '0|.temp 0|' '25|.temp 25|' '50|.temp 50|'
 
 
 # 7. LTspice .step: equivalent single runs (see steps above)
@@ -370,7 +370,7 @@ out switch/w_modes
 wr coupled/transformer 'vm(s) vp(s) vr(s) vi(s) real(i(V1)) imag(i(V1))'
 wr coupled/three_coupled 'vr(b) vi(b) vr(c) vi(c) real(i(V1)) imag(i(V1))'
 out coupled/k_multi
-wrv coupled/k_multi .pairs '/^K1 /' 'K12 L1 L2 0.9\nK23 L2 L3 0.9\nK13 L1 L3 0.9' 'vr(b) vi(b) vr(c) vi(c)'
+wrv coupled/k_multi .pairs '^K1 ' 'K12 L1 L2 0.9\nK23 L2 L3 0.9\nK13 L1 L3 0.9' 'vr(b) vi(b) vr(c) vi(c)'
 
 
 # 9. devices: passive model cards
@@ -405,5 +405,14 @@ wr expr/ddt_time 'v(s) v(o1) v(o2) v(o3) v(c) v(o4)'
 wr expr/temper 'v(o1) v(t)'
 wr expr/nonlinear_rc 'v(b) v(c)'
 pr expr/params 'v(b) v(c) v(d) v(e) i(V1)'
+
+
+# 11. .if/.elseif/.else/.endif
+pr cond/if_netlist 'v(out)'
+drop='^\.param MODE' steps cond/if_netlist .modes 'MODE FINE' 'v(out)' \
+    '1 1|.param MODE=1 FINE=1|' '2 1|.param MODE=2 FINE=1|' '3 0|.param MODE=3 FINE=0|' '3 1|.param MODE=3 FINE=1|'
+pr cond/if_lib 'v(a)'
+drop='^\.(param HOT|lib models.lib)' steps cond/if_lib .corners 'corner HOT' 'v(a)' \
+    'typ 1|.param HOT=1\n.lib models.lib typ|' 'slow 0|.param HOT=0\n.lib models.lib slow|' 'slow 1|.param HOT=1\n.lib models.lib slow|'
 
 exit $failed
