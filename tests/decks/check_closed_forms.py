@@ -995,6 +995,27 @@ def cond_if_lib():
     check("cond/if_lib corners typ, slow HOT=0, slow HOT=1", max(abs(a - b) for a, b in zip(got, want)), 1e-9)
 
 
+def digital_gates_e():
+    t = table("digital/gates_e")
+    a = t["v-sweep"]
+    lo, hi = np.minimum(a, 0.3), np.maximum(a, 0.3)
+    want = {"o1": np.interp(lo, [0, 1], [0, 5]), "o2": np.interp(hi, [0, 1], [0, 5]),
+            "o3": np.interp(lo, [0, 1], [5, 0]), "o4": np.interp(hi, [0, 1], [5, 0]),
+            "o5": np.interp(np.minimum(lo, 0.6), [0.2, 0.4], [0, 1])}
+    for k, v in want.items():
+        check(f"digital/gates_e {k}", float(np.max(np.abs(t[f"v({k})"] - v))), 1e-9)
+
+
+def digital_gates_g():
+    check("digital/gates_g: ngspice 39 rejects G AND(2)",
+          0.0 if out_has("digital/gates_g", "MIF-ERROR") else 1.0, 0)
+
+
+def digital_gates_table():
+    check("digital/gates_table: ngspice 39 rejects a three-point table",
+          0.0 if out_has("digital/gates_table", "not the same size") else 1.0, 0)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

@@ -415,4 +415,11 @@ pr cond/if_lib 'v(a)'
 drop='^\.(param HOT|lib models.lib)' steps cond/if_lib .corners 'corner HOT' 'v(a)' \
     'typ 1|.param HOT=1\n.lib models.lib typ|' 'slow 0|.param HOT=0\n.lib models.lib slow|' 'slow 1|.param HOT=1\n.lib models.lib slow|'
 
+
+# 12. PSpice digital-gate E/G forms
+wr digital/gates_e 'v(o1) v(o2) v(o3) v(o4) v(o5)'
+out digital/gates_g
+
+out digital/gates_table
+
 exit $failed
