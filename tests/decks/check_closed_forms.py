@@ -1016,6 +1016,91 @@ def digital_gates_table():
           0.0 if out_has("digital/gates_table", "not the same size") else 1.0, 0)
 
 
+def conv_opamp_chain_uic():
+    t = table("conv/opamp_chain_uic")
+    x = t["time"] / 1e-3
+    # measured against the ideal chain: the uic start kicks o1 by +49 uV at
+    # the first step (the op-amps come up with their supplies), which the
+    # chain integrates: 5e-5, 2.2e-4 and 6e-4 V at 5 ms
+    check("conv/opamp_chain_uic o1 = -0.1 t/RC (V)", float(np.max(np.abs(t["v(o1)"] + 0.1 * x))), 1e-4)
+    check("conv/opamp_chain_uic o2 = 0.05 (t/RC)^2 (V)", float(np.max(np.abs(t["v(o2)"] - 0.05 * x**2))), 5e-4)
+    check("conv/opamp_chain_uic o3 = -(0.1/6)(t/RC)^3 (V)", float(np.max(np.abs(t["v(o3)"] + 0.1 / 6 * x**3))), 1e-3)
+    check("conv/opamp_chain_uic supplies on from the first stored point", abs(t["v(vcc)"][0] - 15), 1e-12)
+
+
+def conv_jfet_opamp_uic():
+    t = table("conv/jfet_opamp_uic")
+    tt = t["time"]
+    w = 2 * np.pi * 1e3
+    gm1 = 2 * math.sqrt(136.7e-6 * 65e-6)
+    a0 = gm1 * 5305 * 188.5e-6 * 1e5 * 141.5 * 75
+    gbw = gm1 / (2 * np.pi * 10e-12)
+    aw = a0 / (1 + 1j * 1e3 * a0 / gbw)
+    h = -10 / (1 + 11 / aw)
+    want = 0.1 * abs(h) * np.sin(w * tt + np.angle(h))
+    # the macromodel's single-pole open loop (A0, GBW) predicts the inverting
+    # stage to 1e-4 of its 1 V swing (lambda and the pair's exact split aside)
+    check("conv/jfet_opamp_uic inverting stage = closed loop of A0, GBW (V)",
+          float(np.max(np.abs(t["v(a)"][tt > 0.1e-3] - want[tt > 0.1e-3]))), 2e-4)
+    ideal_b = -np.concatenate([[0], np.cumsum(0.5 * (t["v(a)"][1:] + t["v(a)"][:-1]) * np.diff(tt))]) / 1e-3
+    check("conv/jfet_opamp_uic integrator stage (V)", float(np.max(np.abs(t["v(b)"] - ideal_b))), 1e-3)
+
+
+def conv_rossler_uic():
+    t = table("conv/rossler_uic")
+    a = b = 0.2
+    c = 5.7
+
+    def f(s):
+        x, y, z = s
+        return np.array([-y - z, x + a * y, b + z * (x - c)])
+
+    h, s = 1e-4, np.array([1.0, 1.0, 0.0])
+    ts, ss = [0.0], [s.copy()]
+    for k in range(int(round(20 / h))):
+        k1 = f(s)
+        k2 = f(s + h / 2 * k1)
+        k3 = f(s + h / 2 * k2)
+        k4 = f(s + h * k3)
+        s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if k % 10 == 9:
+            ts.append((k + 1) * h)
+            ss.append(s.copy())
+    ts, ss = np.array(ts), np.array(ss)
+    tt = t["time"]
+    for tmax, bound in ((5, 2e-4), (10, 6e-4), (20, 4e-3)):
+        m = tt <= tmax
+        err = max(float(np.max(np.abs(t[f"v({n})"][m] - np.interp(tt[m], ts, ss[:, i])))) for i, n in enumerate("xyz"))
+        check(f"conv/rossler_uic vs RK4 for t <= {tmax} s", err, bound)
+
+
+def conv_negative_cap():
+    t = table("conv/negative_cap")
+    tt = t["time"]
+    tau, tr = 1e3 * 0.25e-9, 1e-9
+    m = tt > tr
+    want = 1 - np.exp(-tt[m] / tau) * (tau / tr) * np.expm1(tr / tau)
+    # TMAX = 1 ns = tau/250: trapezoidal error (h/tau)^2/12 ~ 1e-6
+    check("conv/negative_cap step with 40n - 39.75n", float(np.max(np.abs(t["v(n)"][m] - want))), 1e-5)
+
+
+def conv_negative_cap_ac():
+    t = table("conv/negative_cap_ac")
+    h = 1 / (1 + 1j * 2 * np.pi * t["frequency"] * 1e3 * 0.25e-9)
+    check("conv/negative_cap_ac 1/(1 + j w R (C3 + C4))", rel(cplx(t, "n"), h), 1e-9)
+
+
+def conv_ln_nan():
+    rows = print_tables("conv/ln_nan")
+    got = [rows["v(o)"][0], rows["v(p)"][0], rows["v(q)"][0]]
+    check("conv/ln_nan ln(1), ln(1.5), sqrt(1)", max(abs(g - w) for g, w in zip(got, [0, math.log(1.5), 1])), 1e-6)
+
+
+def conv_pow_half():
+    check("conv/pow_half: ngspice 39 fails the operating point",
+          0.0 if out_has("conv/pow_half", "out of range for pwr", "run simulation(s) aborted") else 1.0, 0)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

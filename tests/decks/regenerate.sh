@@ -422,4 +422,14 @@ out digital/gates_g
 
 out digital/gates_table
 
+
+# 13. convergence on real decks
+wr conv/opamp_chain_uic 'v(o1) v(o2) v(o3) v(vcc)'
+wr conv/jfet_opamp_uic 'v(in) v(a) v(b)'
+wr conv/rossler_uic 'v(x) v(y) v(z)'
+out conv/ln_nan
+out conv/pow_half
+wr conv/negative_cap 'v(in) v(n)'
+wr conv/negative_cap_ac 'vr(n) vi(n)'
+
 exit $failed
