@@ -1101,6 +1101,63 @@ def conv_pow_half():
           0.0 if out_has("conv/pow_half", "out of range for pwr", "run simulation(s) aborted") else 1.0, 0)
 
 
+def real_sallen_key():
+    r, c1, c2, a = 10e3, 22e-9, 10e-9, 1e5
+    w0 = 1 / math.sqrt(r * r * c1 * c2)
+    q = math.sqrt(c1 / c2) / 2
+    k = 1 - 1 / (2 * q * q)
+    f3 = w0 / (2 * math.pi) * math.sqrt(k + math.sqrt(k * k + 1))
+    peak = q / math.sqrt(1 - 1 / (4 * q * q))
+    ac = steps_table("real/sallen_key.ac")
+    # the op-amp gain 1e5 moves the ideal figures by ~1e-5
+    s10 = 2j * math.pi * 10
+    h10 = abs(w0 * w0 / (s10 * s10 + s10 * w0 / q + w0 * w0)) * a / (1 + a)
+    check("real/sallen_key |H| at 10 Hz", abs(ac["dc_gain"][0] - h10), 1e-6)
+    check("real/sallen_key f3db (rel)", abs(ac["f3db"][0] - f3) / f3, 1e-4)
+    check("real/sallen_key peak Q/sqrt(1 - 1/4Q^2) (rel)", abs(ac["peak"][0] - peak) / peak, 1e-4)
+    m = meas("real/sallen_key")
+    zeta = 1 / (2 * q)
+    wd = w0 * math.sqrt(1 - zeta * zeta)
+
+    def step(t):
+        return 1 - math.exp(-zeta * w0 * t) * (math.cos(wd * t) + zeta / math.sqrt(1 - zeta * zeta) * math.sin(wd * t))
+
+    over = 1 + math.exp(-math.pi * zeta / math.sqrt(1 - zeta * zeta))
+    check("real/sallen_key step overshoot (rel)", abs(m["overshoot"] - over) / over, 1e-4)
+    t50 = 0.1e-3 + 0.5e-6 + bisect(lambda t: step(t) - 0.5, 1e-6, 1e-3)
+    check("real/sallen_key t50 (rel)", abs(m["t50"] - t50) / t50, 1e-4)
+    check("real/sallen_key .op v(out) = 0.5 A/(1 + A)", abs(print_tables("real/sallen_key")["v(out)"][0] - 0.5 * a / (1 + a)), 1e-6)
+    check("real/sallen_key: ngspice 39 drops the .meas ac lines",
+          0.0 if "dc_gain" not in meas("real/sallen_key") else 1.0, 0)
+
+
+def real_duffing_pair():
+    m = meas("real/duffing_pair")
+    d, w, f, delta, beta = 0.1, 1.5, 0.1, 1.0, 1.0
+
+    def u(amp):
+        return 2 - w * w + 0.75 * beta * amp * amp
+
+    def eq7(x):  # the paper's Eq. (7a, b) for (A1, A2)
+        a1, a2 = x
+        u1, u2 = u(a1), u(a2)
+        return [a1**2 * (u1**2 + d**2 * w**2) + (2 * d**2 * w**2 + delta**2) * a2**2 - 2 * u1 * u2 * a2**2 - f**2,
+                a2**2 * (u2**2 + d**2 * w**2) - delta**2 * a1**2]
+
+    z = 2 - w * w + 1j * d * w
+    lin = [abs(f * z / (z * z - 1)), abs(f / (z * z - 1))]
+    a1, a2 = newton2(eq7, lin)
+    # first-harmonic balance against the circuit (op-amp gain 1e6, T/400 steps):
+    # the 3rd harmonic is 3e-5 of the fundamental here, so 1e-3 covers both
+    check("real/duffing_pair A1 = v1_pp/2 vs Eq. 7 (rel)", abs(m["v1_pp"] / 2 - a1) / a1, 1e-3)
+    check("real/duffing_pair A2 = v2_pp/2 vs Eq. 7 (rel)", abs(m["v2_pp"] / 2 - a2) / a2, 1e-3)
+    check("real/duffing_pair five periods of the drive (rel)",
+          abs(m["period"] - 5 * 2 * math.pi * 1e4 * 96.4e-9 / w) / m["period"], 1e-5)
+    tabs = read_four("real/duffing_pair")
+    thd, rows = tabs["v(v1)"]
+    check("real/duffing_pair .four fundamental = A1 (rel)", abs(rows[1, 2] - a1) / a1, 1e-3)
+
+
 def main():
     # one function per case, named <folder>_<case> after the deck
     folders = {d for d in os.listdir(HERE) if os.path.isdir(os.path.join(HERE, d))}

@@ -432,4 +432,10 @@ out conv/pow_half
 wr conv/negative_cap 'v(in) v(n)'
 wr conv/negative_cap_ac 'vr(n) vi(n)'
 
+
+# real decks: several analyses and features together
+out real/sallen_key
+drop='^\.(op|tran|print|meas tran)' steps real/sallen_key .ac 'analysis' '' 'ac||'
+out real/duffing_pair
+
 exit $failed
