@@ -157,9 +157,10 @@ since() {
 # stdout_golden DIR/NAME DEST: cleaned stdout, then stderr if any
 stdout_golden() {
     clean < "$1.stdout" > "$2"
-    if [ -s "$1.stderr" ]; then
+    clean < "$1.stderr" > "$1.stderr.clean"
+    if grep -q '[^[:space:]]' "$1.stderr.clean"; then
         echo '--- stderr ---' >> "$2"
-        clean < "$1.stderr" >> "$2"
+        cat "$1.stderr.clean" >> "$2"
     fi
 }
 
@@ -179,7 +180,11 @@ ctl() {
     for f in "$@"; do keep "$d/$f" "$here/$(dirname "$c")/$f"; done
 }
 
-want version && { ngspice -v 2>&1 | sed -n '/ngspice-/p; /Creation Date/p' | sed 's/^\*\* //' > "$here/ngspice-version.txt"; }
+if want version; then
+    { ngspice -v 2>&1
+      dpkg-query -W -f='Debian package: ${Package} ${Version}\n' ngspice 2>/dev/null || true
+    } > "$here/ngspice-version.txt"
+fi
 
 # dcpts CASE SOURCE 'VALUES' 'VECTORS': the reference of a .dc sweep ngspice
 # 39 lacks (DEC, OCT, LIST): the deck without its .dc line, then one
