@@ -57,7 +57,7 @@ def printed(case):
     return out
 
 
-def meas(case, suffix=".out"):
+def read_meas(case, suffix=".out"):
     """The .meas lines of an .out golden: name -> value (None if failed)."""
     out = {}
     with open(os.path.join(HERE, case + suffix)) as f:
@@ -68,7 +68,7 @@ def meas(case, suffix=".out"):
                     out[m.group(1)] = float(m.group(2))
                 except ValueError:
                     out[m.group(1)] = m.group(2)
-            m = re.match(r"^\s*\.?meas\w*\s+\w+\s+(\w+)\s.*failed!", line, re.I)
+            m = re.match(r"^\s*\.?meas\w*\s+\w+\s+(\w+)\s.*failed!", line, re.IGNORECASE)
             if m:
                 out[m.group(1).lower()] = None
     return out
@@ -249,7 +249,7 @@ def bisect(f, a, b, n=200):
 
 
 def meas_tran():
-    m = meas("meas/tran")
+    m = read_meas("meas/tran")
     tau, tr = 1e-3, 1e-9
 
     def vout(t):  # response to the 1 ns ramp, exact for t > tr
@@ -279,7 +279,7 @@ def meas_tran():
 
 
 def meas_ac():
-    m = meas("meas/ac")
+    m = read_meas("meas/ac")
     R, L, C = 10.0, 10e-3, 2.533029591058444e-6
 
     def h(f):
@@ -301,7 +301,7 @@ def meas_ac():
 
 
 def meas_dc():
-    m = meas("meas/dc")
+    m = read_meas("meas/dc")
     is_, r = 1e-14, 1e3
 
     def vd(v1):  # Newton on (v1 - v)/r = is (exp(v/vt) - 1) + gmin v
@@ -325,7 +325,7 @@ def meas_dc():
 
 
 def meas_failing():
-    m = meas("meas/failing")
+    m = read_meas("meas/failing")
     failed = [k for k in ("never", "rise9", "late", "no_targ") if m.get(k, 0) is not None]
     check("meas/failing four measures failed", float(len(failed)), 0)
     check("meas/failing PARAM on a failed measure prints 'failed'", 0.0 if m["from_param"] == "failed" else 1.0, 0)
@@ -333,7 +333,7 @@ def meas_failing():
 
 
 def meas_dc_isweep():
-    m = meas("meas/dc_isweep")
+    m = read_meas("meas/dc_isweep")
     check("meas/dc_isweep MAX/AVG fail on i-sweep", 0.0 if m["v_max"] is None and m["v_avg"] is None else 1.0, 0)
     check("meas/dc_isweep FIND/WHEN work", abs(m["v_half"] - 0.5) + abs(m["i_quarter"] - 2.5e-4) * 1e3, 1e-6)
 
@@ -645,7 +645,7 @@ def mos_l1_geometry():
             vd, vs = x
             ich = mos1_ids(vgs - vs, vd - vs, beta, 0.8, 0.01)
             return [(5 - vd) / rd - ich + junction(-vd), ich + junction(-vs) - vs / rs]
-        vd, vs = newton2(f, [5.0, 0.0])
+        vd, _vs = newton2(f, [5.0, 0.0])
         want = (5 - vd) / rd
         err = max(err, abs(i - want) / max(want, 1e-9))
     check("mos/l1_geometry RD = RSH NRD/M, RS = RSH NRS/M (rel)", err, 1e-8)
@@ -682,7 +682,7 @@ def mos_l1_temp():
 def mos_inverters():
     for lv in (1, 2, 3):
         t = table(f"mos/l{lv}_inverter")
-        tt, vin, vout = t["time"], t["v(in)"], t["v(out)"]
+        tt, vout = t["time"], t["v(out)"]
         ok = (vout[0] > 4.99 and np.max(vout[(tt > 5e-9) & (tt < 10e-9)]) < 0.01
               and np.min(vout[(tt > 15e-9) & (tt < 21e-9)]) > 4.99)
         # propagation delay: input at 2.5 V (rising at 2.5 ns) to output at 2.5 V
@@ -692,7 +692,7 @@ def mos_inverters():
 
 
 def switch_s_relaxation():
-    m = meas("switch/s_relaxation")
+    m = read_meas("switch/s_relaxation")
     r, c, ron, roff = 10e3, 100e-9, 100.0, 1e9
 
     def par(a, b):
@@ -711,7 +711,7 @@ def switch_s_relaxation():
 
 
 def switch_w_modes():
-    m = meas("switch/w_modes")
+    m = read_meas("switch/w_modes")
     # switching instants resolved to one 1 us step of a 1 V/ms ramp: 1 mV
     check("switch/w_modes HOLD at -2 V", abs(m["v_hold"] + 2), 1e-3)
     check("switch/w_modes end at -2.98 V (bump inside the hysteresis ignored)", abs(m["v_end"] + 2.98), 1e-3)
@@ -727,7 +727,7 @@ def coupled_transformer():
     vs = []
     for wk in w:
         a = np.array([[50 + 1j * wk * l1, -1j * wk * mu], [-1j * wk * mu, 1e3 + 1j * wk * l2]])
-        i1, i2 = np.linalg.solve(a, [1, 0])
+        _i1, i2 = np.linalg.solve(a, [1, 0])
         vs.append(1e3 * i2)
     check("coupled/transformer v(s) (two-port closed form)", rel(cplx(t, "s"), np.array(vs)), 1e-10)
 
@@ -742,7 +742,7 @@ def coupled_transformer_tran():
     want = abs(h) * np.sin(w * t["time"] + np.angle(h))
     # steady state after 200 time constants; trapezoidal error at 1 us steps ~ 1e-5
     check("coupled/transformer_tran steady state = phasor", float(np.max(np.abs(t["v(s)"] - want))) / abs(h), 1e-4)
-    m = meas("coupled/transformer_tran")
+    m = read_meas("coupled/transformer_tran")
     check("coupled/transformer_tran PP = 2|H| (rel)", abs(m["pp"] - 2 * abs(h)) / (2 * abs(h)), 1e-5)
 
 
@@ -823,7 +823,7 @@ def bjt_amp_tran():
     tabs = read_four("bjt/amp_tran")
     t = table("bjt/amp_tran")
     thd, rows = tabs["v(out)"]
-    mags, ph, thd_py = fourier_like_ngspice(t["time"], t["v(out)"], 1e3)
+    mags, _ph, thd_py = fourier_like_ngspice(t["time"], t["v(out)"], 1e3)
     check("bjt/amp_tran .four table from the waveform", float(np.max(np.abs(rows[:, 2] - mags)) / mags[1]), 5e-6)
     check("bjt/amp_tran THD from the waveform (rel)", abs(thd - thd_py) / thd, 1e-5)
 
@@ -851,7 +851,7 @@ def sources_sffm():
 
 
 def sources_trrandom():
-    m = meas("sources/trrandom")
+    m = read_meas("sources/trrandom")
     n = 2000
     # 4 standard errors of the mean / of the RMS over N = 2000 held values
     check("sources/trrandom uniform mean 0.5", abs(m["u_avg"] - 0.5), 4 * math.sqrt(1 / 3) / math.sqrt(n))
@@ -868,8 +868,8 @@ def expr_bfunc_dc():
     sg = np.sign(x)
     want = {
         "o01": (x > 0) * 1.0, "o02": np.clip(x, 0, 1), "o03": np.maximum(x, 0),
-        "o04": np.interp(x, [-1, 0, 1], [0, 1, 0]) + np.where(x < -1, -(x + 1) * -1, 0) * 0
-        + np.where(x < -1, (x + 1), 0) + np.where(x > 1, -(x - 1), 0),
+        # pwl extrapolates its end segments (slopes +1 and -1 here)
+        "o04": np.where(x < -1, x + 1, np.where(x > 1, 1 - x, np.interp(x, [-1, 0, 1], [0, 1, 0]))),
         "o05": 2.0 * (x != 0) + 1.0 * (x == 0), "o06": 1.0 * (x > 0) + 2.0 * (x < 0),
         "o07": 1.0 * (x >= 0) + 2.0 * (x <= 0), "o08": sg, "o09": np.rint(x),
         "o10": np.floor(x) + 10 * np.ceil(x),
@@ -1115,7 +1115,7 @@ def real_sallen_key():
     check("real/sallen_key |H| at 10 Hz", abs(ac["dc_gain"][0] - h10), 1e-6)
     check("real/sallen_key f3db (rel)", abs(ac["f3db"][0] - f3) / f3, 1e-4)
     check("real/sallen_key peak Q/sqrt(1 - 1/4Q^2) (rel)", abs(ac["peak"][0] - peak) / peak, 1e-4)
-    m = meas("real/sallen_key")
+    m = read_meas("real/sallen_key")
     zeta = 1 / (2 * q)
     wd = w0 * math.sqrt(1 - zeta * zeta)
 
@@ -1128,11 +1128,11 @@ def real_sallen_key():
     check("real/sallen_key t50 (rel)", abs(m["t50"] - t50) / t50, 1e-4)
     check("real/sallen_key .op v(out) = 0.5 A/(1 + A)", abs(print_tables("real/sallen_key")["v(out)"][0] - 0.5 * a / (1 + a)), 1e-6)
     check("real/sallen_key: ngspice 39 drops the .meas ac lines",
-          0.0 if "dc_gain" not in meas("real/sallen_key") else 1.0, 0)
+          0.0 if "dc_gain" not in read_meas("real/sallen_key") else 1.0, 0)
 
 
 def real_duffing_pair():
-    m = meas("real/duffing_pair")
+    m = read_meas("real/duffing_pair")
     d, w, f, delta, beta = 0.1, 1.5, 0.1, 1.0, 1.0
 
     def u(amp):
@@ -1154,7 +1154,7 @@ def real_duffing_pair():
     check("real/duffing_pair five periods of the drive (rel)",
           abs(m["period"] - 5 * 2 * math.pi * 1e4 * 96.4e-9 / w) / m["period"], 1e-5)
     tabs = read_four("real/duffing_pair")
-    thd, rows = tabs["v(v1)"]
+    _thd, rows = tabs["v(v1)"]
     check("real/duffing_pair .four fundamental = A1 (rel)", abs(rows[1, 2] - a1) / a1, 1e-3)
 
 
