@@ -30,9 +30,10 @@
 #                                 out, and every data file it writes (FILES,
 #                                 names relative to the deck) is kept
 #
-# The .step decks (LTspice-only) and the .dc sweeps ngspice 39 lacks
-# (DEC/OCT/LIST) get their references from equivalent single runs: see the
-# functions step_* and dcpts below and README.md.
+# The .step decks (LTspice-only), a .temp list, the .dc sweeps ngspice 39
+# lacks (DEC/OCT/LIST) and decks ngspice rejects but can run in an equivalent
+# form get their references from equivalent runs: see steps, dcpts and wrv
+# below, and README.md.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -90,7 +91,7 @@ run_ng() { (cd "$1" && ngspice -b "$2" > "$3.stdout" 2> "$3.stderr") || true; }
 
 keep() { # keep SRC DEST: copies a data file, or reports it missing
     if [ -s "$1" ]; then cp "$1" "$2"; else
-        echo "regenerate.sh: $(basename "$2") was not written (see $(basename "$1" .txt).ng log)" >&2
+        echo "regenerate.sh: $(basename "$2") was not written (ngspice's output above)" >&2
         failed=1
     fi
 }
@@ -123,8 +124,8 @@ wrdata $b.txt $2"
 
 # wrv CASE SUFFIX 'DROP' 'NETLIST' 'VECTORS': the reference of a deck ngspice
 # 39 rejects, from an equivalent deck: the lines matching the extended regular
-# expression DROP removed, NETLIST lines (separated by a literal \n) added before .end; then
-# as wr, into CASE$SUFFIX.txt.
+# expression DROP removed, NETLIST lines (separated by a literal \n) added
+# before .end; then as wr, into CASE$SUFFIX.txt.
 wrv() {
     want "$1" || return 0
     c=$1; d=$(dir_of "$1"); b=$(basename "$1")
@@ -189,8 +190,9 @@ fi
 # dcpts CASE SOURCE 'VALUES' 'VECTORS': the reference of a .dc sweep ngspice
 # 39 lacks (DEC, OCT, LIST): the deck without its .dc line, then one
 # operating point per value (alter SOURCE dc = VALUE; op), in one ngspice
-# run (VALUES plain numbers, no scale suffixes); CASE.txt is a wrdata-like table: the sweep value ("v-sweep" or
-# "i-sweep", as ngspice names a .dc scale) and VECTORS, 16 digits.
+# run (VALUES plain numbers, no scale suffixes); CASE.txt is a wrdata-like
+# table: the sweep value ("v-sweep" or "i-sweep", as ngspice names a .dc
+# scale) and VECTORS, 16 digits.
 dcpts() {
     want "$1" || return 0
     c=$1; d=$(dir_of "$1"); b=$(basename "$1"); src=$2; vals=$3; vecs=$4
@@ -225,8 +227,9 @@ print $vecs >> $b.pts"
 # steps CASE SUFFIX 'COLUMNS' 'VECTORS' POINT...: references for the runs of an
 # LTspice .step (or a PSpice .temp list) made of equivalent single runs. Each
 # POINT is "VALUES|NETLIST|CONTROL": VALUES fill the first COLUMNS, NETLIST
-# lines (separated by a literal \n) go into the deck in place of its .step lines (and of the
-# lines matching the extended regular expression $drop, if set), CONTROL lines run before "run". With VECTORS
+# lines (separated by a literal \n) go into the deck in place of its .step
+# lines (and of the lines matching the extended regular expression $drop, if
+# set), CONTROL lines run before "run". With VECTORS
 # set, each run prints them (16 digits); without, the .meas results of each
 # run are collected as ngspice prints them (7 digits; "failed" if failed).
 # CASE$SUFFIX.txt: a header line, then one row per POINT.
@@ -271,8 +274,8 @@ steps() {
     drop=
 }
 
-# geom START STOP N RATIO (plain numbers): START * RATIO^(k/N) up to STOP (DEC: RATIO 10,
-# OCT: RATIO 2), as PSpice and LTspice place the points
+# geom START STOP N RATIO (plain numbers): START * RATIO^(k/N) up to STOP
+# (DEC: RATIO 10, OCT: RATIO 2), as PSpice and LTspice place the points
 geom() {
     awk -v a="$1" -v b="$2" -v n="$3" -v r="$4" 'BEGIN {
         m = int(n * log(b / a) / log(r) + 0.5)
