@@ -215,7 +215,9 @@ fn submit_without_sbatch_is_a_clear_error() {
             "--dir",
         ])
         .arg(work.join("c"))
-        .args(["--", "fresp", "x.cir", "--omega", "1:2:3"])
+        .args([
+            "--", "fresp", "x.cir", "--source", "V1", "--probe", "v(a)", "--omega", "1:2:3",
+        ])
         .output()
         .unwrap();
     assert!(!out.status.success());
@@ -239,6 +241,10 @@ fn submit_without_sbatch_is_a_clear_error() {
             "--",
             "fresp",
             "x.cir",
+            "--source",
+            "V1",
+            "--probe",
+            "v(a)",
             "--omega",
             "1:2:9",
             "--segments",
@@ -268,12 +274,35 @@ fn submit_without_sbatch_is_a_clear_error() {
             .current_dir(ROOT)
             .args(["slurm", "submit", "--shards", "2", "--dry-run", "--dir"])
             .arg(work.join("bad"))
-            .args(["--", "fresp", "x.cir", "--omega", "1:2:3"])
+            .args([
+                "--", "fresp", "x.cir", "--source", "V1", "--probe", "v(a)", "--omega", "1:2:3",
+            ])
             .args(bad)
             .output()
             .unwrap();
         assert!(!out.status.success(), "{bad:?} accepted");
         assert!(String::from_utf8_lossy(&out.stderr).contains(bad[0]));
+    }
+    // A command that the subcommand itself would refuse is refused before anything is
+    // written: here fresp without its required --source and --probe, and an unknown flag.
+    for bad in [
+        &["fresp", "x.cir", "--omega", "1:2:3"][..],
+        &[
+            "fresp", "x.cir", "--source", "V1", "--probe", "v(a)", "--omega", "1:2:3", "--bogus",
+        ],
+    ] {
+        let out = Command::new(BIN)
+            .current_dir(ROOT)
+            .args(["slurm", "submit", "--shards", "2", "--dry-run", "--dir"])
+            .arg(work.join("malformed"))
+            .arg("--")
+            .args(bad)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{bad:?} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("is not a valid resona command"), "{err}");
+        assert!(!work.join("malformed").join("campaign.json").exists());
     }
     std::fs::remove_dir_all(&work).ok();
 }

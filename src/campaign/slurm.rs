@@ -153,70 +153,24 @@ pub struct CampaignSize {
     pub rows: Option<usize>,
 }
 
-/// The value of option `name` (`--name V` or `--name=V`) in `args`, the last one if repeated.
-fn option_value<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
-    let mut v = None;
-    let mut it = args.iter();
-    let eq = format!("{name}=");
-    while let Some(a) = it.next() {
-        if a == name {
-            v = it.next().map(String::as_str);
-        } else if let Some(rest) = a.strip_prefix(&eq) {
-            v = Some(rest);
+impl CampaignSize {
+    /// A frequency response: `points` frequencies per sweep, `sweeps` directions (1 or 2), each
+    /// cut into `segments` units.
+    pub fn fresp(points: usize, sweeps: usize, segments: usize) -> CampaignSize {
+        CampaignSize {
+            units: sweeps * segments,
+            points: points * sweeps,
+            rows: Some(points * sweeps),
         }
     }
-    v
-}
 
-/// The campaign size of a resona command, for the commands whose units are known:
-/// `fresp` (units = sweeps × `--segments`, points = `--omega` N × sweeps) and `mc` (units =
-/// points = `--runs`; a worst-case run's corner count is not known from its arguments).
-/// `Ok(None)` for other commands; an error when the arguments cannot be read.
-pub fn campaign_size(command: &[String]) -> Result<Option<CampaignSize>, String> {
-    let Some(sub) = command.first() else {
-        return Ok(None);
-    };
-    let args = &command[1..];
-    match sub.as_str() {
-        "fresp" => {
-            let omega = option_value(args, "--omega").ok_or("fresp: no --omega LO:HI:N")?;
-            let n = crate::campaign::fresp::parse_range(omega)?.len();
-            let sweeps = match option_value(args, "--direction") {
-                None | Some("both") => 2,
-                Some("up") | Some("down") => 1,
-                Some(d) => return Err(format!("fresp: unknown --direction '{d}'")),
-            };
-            let segments: usize = match option_value(args, "--segments") {
-                None => 1,
-                Some(k) => k
-                    .parse()
-                    .ok()
-                    .filter(|&k| k > 0)
-                    .ok_or_else(|| format!("fresp: bad --segments '{k}'"))?,
-            };
-            Ok(Some(CampaignSize {
-                units: sweeps * segments,
-                points: n * sweeps,
-                rows: Some(n * sweeps),
-            }))
+    /// A Monte Carlo run of `runs` samples (one unit and one row each).
+    pub fn mc(runs: usize) -> CampaignSize {
+        CampaignSize {
+            units: runs,
+            points: runs,
+            rows: Some(runs),
         }
-        "mc" => {
-            if args.iter().any(|a| a == "--worst-case") {
-                return Ok(None);
-            }
-            let Some(runs) = option_value(args, "--runs") else {
-                return Ok(None);
-            };
-            let runs: usize = runs
-                .parse()
-                .map_err(|_| format!("mc: bad --runs '{runs}'"))?;
-            Ok(Some(CampaignSize {
-                units: runs,
-                points: runs,
-                rows: Some(runs),
-            }))
-        }
-        _ => Ok(None),
     }
 }
 
@@ -501,34 +455,19 @@ mod tests {
     }
 
     #[test]
-    fn size_of_fresp_and_mc_commands() {
-        let f = campaign_size(&s(&["fresp", "x.cir", "--omega=1:2:9", "--segments", "4"]))
-            .unwrap()
-            .unwrap();
+    fn size_of_fresp_and_mc_campaigns() {
         assert_eq!(
-            f,
+            CampaignSize::fresp(9, 2, 4),
             CampaignSize {
                 units: 8,
                 points: 18,
                 rows: Some(18)
             }
         );
-        let up = campaign_size(&s(&["fresp", "--omega", "1:2:9", "--direction", "up"]))
-            .unwrap()
-            .unwrap();
+        let up = CampaignSize::fresp(9, 1, 1);
         assert_eq!((up.units, up.points), (1, 9));
-        let mc = campaign_size(&s(&[
-            "mc", "x.cir", "--runs", "100", "fresp", "--omega", "1:2:9",
-        ]))
-        .unwrap()
-        .unwrap();
+        let mc = CampaignSize::mc(100);
         assert_eq!((mc.units, mc.rows), (100, Some(100)));
-        assert_eq!(
-            campaign_size(&s(&["mc", "--runs", "9", "--worst-case"])).unwrap(),
-            None
-        );
-        assert!(campaign_size(&s(&["fresp", "x.cir"])).is_err());
-        assert_eq!(campaign_size(&s(&["duffing"])).unwrap(), None);
     }
 
     #[test]

@@ -2,8 +2,8 @@
 
 use resona::campaign::merge::{MergeOptions, merge_files, write_atomic};
 use resona::campaign::slurm::{
-    Campaign, Counts, DEFAULT_MAX_ARRAY_SIZE, FORMAT, QueueState, SbatchOptions, ShardState,
-    Submission, campaign_size, parse_max_array_size, parse_sbatch_id, parse_squeue, shard_states,
+    Campaign, CampaignSize, Counts, DEFAULT_MAX_ARRAY_SIZE, FORMAT, QueueState, SbatchOptions,
+    ShardState, Submission, parse_max_array_size, parse_sbatch_id, parse_squeue, shard_states,
     split_arrays,
 };
 use std::collections::HashMap;
@@ -175,6 +175,36 @@ fn max_array_size(t: &TaskArgs) -> usize {
         Ok(out) => parse_max_array_size(&out).unwrap_or(DEFAULT_MAX_ARRAY_SIZE),
         Err(_) => DEFAULT_MAX_ARRAY_SIZE,
     }
+}
+
+/// The size of a campaign of the resona command `command` (its arguments after `--`), read with
+/// the command line's own parser, so that a malformed command fails before anything is
+/// submitted: fresp (`--omega` N × sweeps, units = sweeps × `--segments`) and mc (`--runs`);
+/// `None` for other commands and worst-case runs (their corner count is known only when they
+/// run).
+fn campaign_size(command: &[String]) -> Result<Option<CampaignSize>, String> {
+    use clap::Parser;
+    let argv = std::iter::once("resona".to_string()).chain(command.iter().cloned());
+    let cli = super::Cli::try_parse_from(argv).map_err(|e| {
+        format!(
+            "the command `{}` is not a valid resona command:\n{}",
+            command.join(" "),
+            e.render()
+        )
+    })?;
+    Ok(match cli.command {
+        super::Command::Fresp(f) => {
+            let grid = resona::campaign::sweep::LinearGrid::parse(&f.omega)
+                .map_err(|e| format!("fresp --omega: {e}"))?;
+            Some(CampaignSize::fresp(
+                grid.n,
+                f.direction.list().len(),
+                f.segments,
+            ))
+        }
+        super::Command::Mc(m) if !m.worst_case => m.runs.map(CampaignSize::mc),
+        _ => None,
+    })
 }
 
 /// Options of the command that `resona slurm` sets itself, or that would clash between shards.
