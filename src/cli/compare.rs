@@ -1,6 +1,7 @@
 //! `resona compare`: a circuit's frequency response against the ideal coupled-Duffing
 //! equations, on the same dimensionless grid `ω·RC`.
 
+use super::duffing::EquationArgs;
 use super::progress::Progress;
 use super::run::include_dirs;
 use resona::campaign::compare::{
@@ -31,21 +32,8 @@ pub struct CompareArgs {
     /// Number of oscillators.
     #[arg(long, default_value_t = 2)]
     pub n: usize,
-    /// Damping d.
-    #[arg(long, default_value_t = 0.1)]
-    pub d: f64,
-    /// ω0².
-    #[arg(long, default_value_t = 1.0)]
-    pub w0sq: f64,
-    /// Cubic stiffness β.
-    #[arg(long, default_value_t = 1.0)]
-    pub beta: f64,
-    /// Coupling δ.
-    #[arg(long, default_value_t = 1.0)]
-    pub delta: f64,
-    /// Drive amplitude f (volts in the circuit; Q_i = A_i/f).
-    #[arg(long, default_value_t = 0.1)]
-    pub f: f64,
+    #[command(flatten)]
+    pub eq: EquationArgs,
     /// Time scale RC in seconds (default: the netlist's parameters r·c).
     #[arg(long)]
     pub rc: Option<f64>,
@@ -139,7 +127,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
         include: include_dirs(&a.include),
         source: a.source.clone(),
         probes: a.probe.clone(),
-        model: DuffingChain::new(a.n, a.d, a.w0sq, a.beta, a.delta, a.f),
+        model: DuffingChain::new(a.n, a.eq.d, a.eq.w0sq, a.eq.beta, a.eq.delta, a.eq.f),
         omegas: a.omega.values(),
         rc: a.rc,
         direction: a.direction,

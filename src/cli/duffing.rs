@@ -12,6 +12,28 @@ use resona::signal::response::{
 };
 use std::io::Write;
 
+/// The parameters of the ideal equations (paper Eq. 1), shared by `duffing`, `hb`, `compare`
+/// and `gen chain`.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct EquationArgs {
+    /// Damping d (in a generated chain, R1 = R/d).
+    #[arg(long, default_value_t = 0.1)]
+    pub d: f64,
+    /// ω0², the squared natural frequency (in a generated chain, the restoring resistor
+    /// R/(ω0² + δ) at the ends, R/(ω0² + 2δ) inside).
+    #[arg(long, default_value_t = 1.0)]
+    pub w0sq: f64,
+    /// Cubic stiffness β (in a generated chain, R3 = R/β).
+    #[arg(long, default_value_t = 1.0)]
+    pub beta: f64,
+    /// Coupling strength δ (in a generated chain, RC = R/δ).
+    #[arg(long, default_value_t = 1.0)]
+    pub delta: f64,
+    /// Drive amplitude f, peak (volts in a circuit; Q_i = A_i/f).
+    #[arg(long, default_value_t = 0.1)]
+    pub f: f64,
+}
+
 /// Coupling argument.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum CouplingArg {
@@ -29,21 +51,8 @@ pub struct DuffingArgs {
     /// Number of oscillators.
     #[arg(long, default_value_t = 2)]
     pub n: usize,
-    /// Damping d.
-    #[arg(long, default_value_t = 0.1)]
-    pub d: f64,
-    /// ω0² (squared natural frequency).
-    #[arg(long, default_value_t = 1.0)]
-    pub w0sq: f64,
-    /// Cubic stiffness β.
-    #[arg(long, default_value_t = 1.0)]
-    pub beta: f64,
-    /// Coupling strength δ.
-    #[arg(long, default_value_t = 1.0)]
-    pub delta: f64,
-    /// Drive amplitude f (peak).
-    #[arg(long, default_value_t = 0.1)]
-    pub f: f64,
+    #[command(flatten)]
+    pub eq: EquationArgs,
     /// Frequency grid LO:HI:N (linear, N points, dimensionless ω).
     #[arg(long, value_parser = LinearGrid::parse)]
     pub omega: LinearGrid,
@@ -84,11 +93,11 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
     }
     let model = DuffingChain {
         n: args.n,
-        d: args.d,
-        w0sq: args.w0sq,
-        beta: args.beta,
-        delta: args.delta,
-        f: args.f,
+        d: args.eq.d,
+        w0sq: args.eq.w0sq,
+        beta: args.eq.beta,
+        delta: args.eq.delta,
+        f: args.eq.f,
         coupling: match args.coupling {
             CouplingArg::Position => Coupling::Position,
             CouplingArg::Velocity => Coupling::Velocity,
@@ -140,11 +149,11 @@ pub fn run(args: &DuffingArgs) -> Result<(), Box<dyn std::error::Error>> {
     eprintln!(
         "duffing: n={} d={} w0sq={} beta={} delta={} f={}: {} points in {:.2} s",
         args.n,
-        args.d,
-        args.w0sq,
-        args.beta,
-        args.delta,
-        args.f,
+        args.eq.d,
+        args.eq.w0sq,
+        args.eq.beta,
+        args.eq.delta,
+        args.eq.f,
         pts.len(),
         elapsed
     );

@@ -1,5 +1,6 @@
 //! `resona gen`: netlist generators.
 
+use super::duffing::EquationArgs;
 use resona::duffing::generate::{ChainModel, ChainSpec, chain_netlist};
 use std::path::PathBuf;
 
@@ -40,21 +41,8 @@ pub struct ChainArgs {
     /// Number of cells.
     #[arg(long)]
     pub n: usize,
-    /// Damping d (R1 = R/d).
-    #[arg(long, default_value_t = 0.1)]
-    pub d: f64,
-    /// ω0² (restoring resistor R/(ω0² + δ) at the ends, R/(ω0² + 2δ) inside).
-    #[arg(long, default_value_t = 1.0)]
-    pub w0sq: f64,
-    /// Cubic stiffness β (R3 = R/β).
-    #[arg(long, default_value_t = 1.0)]
-    pub beta: f64,
-    /// Coupling δ (RC = R/δ).
-    #[arg(long, default_value_t = 1.0)]
-    pub delta: f64,
-    /// Drive amplitude f, volts peak.
-    #[arg(long, default_value_t = 0.1)]
-    pub f: f64,
+    #[command(flatten)]
+    pub eq: EquationArgs,
     /// Drive frequency ω·RC (dimensionless).
     #[arg(long, default_value_t = 1.08)]
     pub omega: f64,
@@ -93,11 +81,11 @@ pub fn run(w: &GenWhat) -> Result<(), Box<dyn std::error::Error>> {
             };
             let spec = ChainSpec {
                 n: a.n,
-                d: a.d,
-                w0sq: a.w0sq,
-                beta: a.beta,
-                delta: a.delta,
-                f: a.f,
+                d: a.eq.d,
+                w0sq: a.eq.w0sq,
+                beta: a.eq.beta,
+                delta: a.eq.delta,
+                f: a.eq.f,
                 omega: a.omega,
                 periods: a.periods,
                 steps: a.steps,

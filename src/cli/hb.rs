@@ -5,6 +5,7 @@
 //! (`x_i ≈ A_i cos(ωt − θ_i)`); λ are the slow-flow eigenvalues; `branch` numbers the
 //! solutions at one ω by increasing A2. ω is dimensionless.
 
+use super::duffing::EquationArgs;
 use resona::campaign::sweep::LinearGrid;
 use resona::duffing::hb::HbParams;
 use std::io::Write;
@@ -12,21 +13,8 @@ use std::io::Write;
 /// Arguments of `resona hb`.
 #[derive(clap::Args, Debug)]
 pub struct HbArgs {
-    /// Damping d.
-    #[arg(long, default_value_t = 0.1)]
-    pub d: f64,
-    /// ω0².
-    #[arg(long, default_value_t = 1.0)]
-    pub w0sq: f64,
-    /// Cubic stiffness β.
-    #[arg(long, default_value_t = 1.0)]
-    pub beta: f64,
-    /// Coupling δ.
-    #[arg(long, default_value_t = 1.0)]
-    pub delta: f64,
-    /// Drive amplitude f (peak).
-    #[arg(long, default_value_t = 0.1)]
-    pub f: f64,
+    #[command(flatten)]
+    pub eq: EquationArgs,
     /// Frequency grid LO:HI:N (linear, dimensionless ω).
     #[arg(long, value_parser = LinearGrid::parse)]
     pub omega: LinearGrid,
@@ -37,15 +25,15 @@ pub struct HbArgs {
 
 /// Solve at every ω of the grid and write one row per solution.
 pub fn run(args: &HbArgs) -> Result<(), Box<dyn std::error::Error>> {
-    if !(args.d > 0.0 && args.delta != 0.0 && args.f != 0.0) {
+    if !(args.eq.d > 0.0 && args.eq.delta != 0.0 && args.eq.f != 0.0) {
         return Err(super::usage("hb needs d > 0, delta != 0 and f != 0"));
     }
     let p = HbParams {
-        d: args.d,
-        w0sq: args.w0sq,
-        beta: args.beta,
-        delta: args.delta,
-        f: args.f,
+        d: args.eq.d,
+        w0sq: args.eq.w0sq,
+        beta: args.eq.beta,
+        delta: args.eq.delta,
+        f: args.eq.f,
     };
     let out: Box<dyn Write> = match &args.output {
         Some(path) => Box::new(std::io::BufWriter::new(std::fs::File::create(path)?)),
