@@ -1,8 +1,18 @@
-//! Helpers shared by the integration tests (each test crate uses a subset).
+//! Helpers shared by the integration tests (each test binary uses a subset): the `resona`
+//! binary, the repository root, the vendor-model folder and its skip rule, ngspice tables, and
+//! the plot checks ([`plot`]).
 #![allow(dead_code)]
 
 use resona::elaborate::{ElaborateOptions, Elaborated, elaborate_with};
 use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub mod plot;
+
+/// The `resona` binary built with these tests.
+pub fn resona() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_resona"))
+}
 
 /// The repository root.
 pub fn root() -> PathBuf {

@@ -1,0 +1,26 @@
+//! Devices and analyses on circuits: closed forms, ngspice goldens, vendor models, operating point, transient, periodic steady state, harmonic balance, Floquet, solvers.
+//!
+//! One test binary; each module was one file of tests. Shared helpers are in `tests/common/`.
+
+#[macro_use]
+#[path = "../common/mod.rs"]
+mod common;
+
+mod analytic_netlists;
+mod cancel;
+mod chain_generate;
+mod controlled_sources;
+mod current_convergence;
+mod devices;
+mod eigen_props;
+mod engine_builder;
+mod floquet_chain;
+mod fourier_nonuniform;
+mod harmonic_balance;
+mod jfet_temperature;
+mod newton_modes;
+mod pss;
+mod pss_matrix_free;
+mod solvers;
+mod vendor_models;
+mod vendor_pss;
