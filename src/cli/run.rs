@@ -4,11 +4,10 @@ use super::progress::Progress;
 use resona::analysis::{Stats, TransientOptions};
 use resona::elaborate::{AnalysisRequest, UnsupportedPolicy};
 use resona::output::RawFormat;
-pub use resona::run::{include_dirs, parse_bytes};
 use resona::run::{
-    AnalysisResult, CsvEstimate, CsvOutput, DeckInfo, RunObserver, RunOptions, RunWarning,
-    run_deck,
+    AnalysisResult, CsvEstimate, CsvOutput, DeckInfo, RunObserver, RunOptions, RunWarning, run_deck,
 };
+pub use resona::run::{include_dirs, parse_bytes};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
