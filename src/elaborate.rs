@@ -151,15 +151,26 @@ pub fn elaborate(deck: &Deck) -> Result<Elaborated, NetlistError> {
 
 /// Elaborates a parsed deck with overrides.
 pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, NetlistError> {
+    elaborate_sampled(deck, eo, None)
+}
+
+/// [`elaborate_with`], drawing tolerance variates from `sampler` when there is one.
+fn elaborate_sampled(
+    deck: &Deck,
+    eo: &ElaborateOptions,
+    sampler: Option<&tolerance::Sampler>,
+) -> Result<Elaborated, NetlistError> {
     let mut warnings = deck.warnings.clone();
     let top = &deck.body;
 
     // Global parameters.
-    let mut global = Scope::root();
+    let mut global = Scope::root(sampler);
     for (k, v) in &eo.param_overrides {
         global.values.insert(k.clone(), *v);
     }
-    tolerance::enter_top();
+    if let Some(t) = sampler {
+        t.enter_top();
+    }
     global.define_all(&top.params, &top.funcs, None)?;
     let global_nodes: HashSet<String> = top
         .directives
@@ -417,13 +428,15 @@ fn unknown_node(c: &Circuit, node: &str, what: &str, loc: &Loc) -> NetlistError 
 
 /// A parameter scope: values defined here, then the parent's.
 #[derive(Clone, Debug, Default)]
-struct Scope {
+struct Scope<'t> {
     values: HashMap<String, f64>,
     funcs: HashMap<String, (Vec<String>, Expr)>,
-    parent: Option<Box<Scope>>,
+    parent: Option<Box<Scope<'t>>>,
+    /// The tolerance state of the elaboration, when it draws variates.
+    sampler: Option<&'t tolerance::Sampler>,
 }
 
-struct ScopeEnv<'a>(&'a Scope, &'a CallBudget);
+struct ScopeEnv<'a, 't>(&'a Scope<'t>, &'a CallBudget);
 
 /// Bounds the `.func` calls made while evaluating one value: a function that calls
 /// itself (possible through a redefinition) or an exponential call tree stops here.
@@ -438,13 +451,13 @@ struct CallBudget {
 const MAX_FUNC_DEPTH: usize = 32;
 const MAX_FUNC_CALLS: usize = 100_000;
 
-impl Env for ScopeEnv<'_> {
+impl Env for ScopeEnv<'_, '_> {
     fn param(&self, name: &str) -> Option<f64> {
         self.0.lookup(name)
     }
     fn call(&self, name: &str, args: &[f64]) -> Option<f64> {
         // Tolerance analysis: sampled values of agauss, gauss, ...
-        if let Some(v) = tolerance::call(name, args) {
+        if let Some(v) = self.0.sampler.and_then(|t| t.call(name, args)) {
             return Some(v);
         }
         let (formals, body) = self.0.func(name)?;
@@ -458,10 +471,7 @@ impl Env for ScopeEnv<'_> {
         }
         budget.calls.set(budget.calls.get() + 1);
         budget.depth.set(budget.depth.get() + 1);
-        let mut local = Scope {
-            parent: Some(Box::new(self.0.clone())),
-            ..Default::default()
-        };
+        let mut local = self.0.child();
         for (f, a) in formals.iter().zip(args) {
             local.values.insert(f.clone(), *a);
         }
@@ -471,13 +481,17 @@ impl Env for ScopeEnv<'_> {
     }
 }
 
-impl Scope {
-    fn root() -> Self {
-        Scope::default()
+impl<'t> Scope<'t> {
+    fn root(sampler: Option<&'t tolerance::Sampler>) -> Self {
+        Scope {
+            sampler,
+            ..Default::default()
+        }
     }
     fn child(&self) -> Self {
         Scope {
             parent: Some(Box::new(self.clone())),
+            sampler: self.sampler,
             ..Default::default()
         }
     }
@@ -570,7 +584,9 @@ impl Scope {
                     progressed = true;
                     continue;
                 }
-                tolerance::owner_param(&p.name);
+                if let Some(t) = self.sampler {
+                    t.owner_param(&p.name);
+                }
                 match p.value.eval(&ScopeEnv(self, &CallBudget::default())) {
                     Ok(v) if v.is_finite() => {
                         self.values.insert(p.name.clone(), v);
@@ -604,7 +620,7 @@ struct FlatElement<'a> {
     name: String,
     element: &'a Element,
     nodes: Vec<String>,
-    scope: std::rc::Rc<Scope>,
+    scope: std::rc::Rc<Scope<'a>>,
     /// Hierarchical prefix ("" at top level, "x1." inside x1).
     prefix: String,
     /// Pin map of the enclosing instance (to resolve node names inside expressions).
@@ -681,7 +697,7 @@ impl<'a> Flatten<'a, '_> {
         defs: &[&'a Body],
         prefix: &str,
         pins: &HashMap<String, String>,
-        scope: &Scope,
+        scope: &Scope<'a>,
         depth: usize,
     ) -> Result<(), NetlistError> {
         let scope_rc = std::rc::Rc::new(scope.clone());
@@ -758,7 +774,9 @@ impl<'a> Flatten<'a, '_> {
                 }
                 // Instance scope: defaults, overridden by instance values (evaluated in the caller's scope).
                 let mut child = scope.child();
-                tolerance::enter_instance(&name);
+                if let Some(t) = scope.sampler {
+                    t.enter_instance(&name);
+                }
                 for (k, v) in params {
                     if !def.params.iter().any(|p| &p.name == k) {
                         let names = def.params.iter().map(|p| p.name.as_str());
@@ -786,7 +804,9 @@ impl<'a> Flatten<'a, '_> {
                             )),
                         });
                     }
-                    tolerance::owner_param(k);
+                    if let Some(t) = scope.sampler {
+                        t.owner_param(k);
+                    }
                     child.values.insert(k.clone(), scope.eval(v, &el.loc)?);
                 }
                 let mut defaults = Vec::new();
@@ -913,12 +933,18 @@ fn has_branch(k: &ElementKind) -> bool {
     )
 }
 
-impl FlatElement<'_> {
+impl<'a> FlatElement<'a> {
     fn loc(&self) -> &Loc {
         &self.element.loc
     }
+    /// The tolerance state of the elaboration, when it draws variates.
+    fn sampler(&self) -> Option<&'a tolerance::Sampler> {
+        self.scope.sampler
+    }
     fn eval(&self, e: &Expr) -> Result<f64, NetlistError> {
-        tolerance::owner_element(&self.name);
+        if let Some(t) = self.sampler() {
+            t.owner_element(&self.name);
+        }
         self.scope.eval_in(e, self.loc(), Some(&self.name))
     }
     fn node(&self, b: &CircuitBuilder, k: usize) -> usize {

@@ -20,11 +20,11 @@
 //! variable name)`, through a ChaCha12 generator seeded from the three — never on evaluation
 //! order or thread.
 //!
-//! The active settings live in a thread-local for the duration of one
-//! [`elaborate_toleranced`] call (elaboration runs on one thread), so the evaluation code of
-//! the elaborator only has a few call sites into this module.
+//! The state of one [`elaborate_toleranced`] call (settings, variables drawn so far) is a
+//! [`Sampler`] it owns and lends to the elaborator, which reaches it from the parameter scopes
+//! and calls into this module at a few sites; an elaboration without tolerances has none.
 
-use super::{ElaborateOptions, Elaborated, FlatElement, elaborate_with};
+use super::{ElaborateOptions, Elaborated, FlatElement, elaborate_sampled};
 use crate::expr::Builtin;
 use crate::expr::tolerance::{Spread, ToleranceCall};
 use crate::netlist::{Deck, ElementKind, NetlistError};
@@ -138,16 +138,13 @@ struct Active {
     passives: Vec<PassiveValue>,
 }
 
-thread_local! {
-    static ACTIVE: RefCell<Option<Active>> = const { RefCell::new(None) };
-}
+/// The tolerance state of one elaboration, lent to the elaborator (which evaluates on one
+/// thread, hence the cell: expression evaluation sees it through a shared reference).
+pub(super) struct Sampler(RefCell<Active>);
 
-/// Clears the thread-local settings when dropped (also on unwinding).
-struct Guard;
-
-impl Drop for Guard {
-    fn drop(&mut self) {
-        ACTIVE.with(|a| a.borrow_mut().take());
+impl std::fmt::Debug for Sampler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Sampler")
     }
 }
 
@@ -158,22 +155,17 @@ pub fn elaborate_toleranced(
     eo: &ElaborateOptions,
     settings: &ToleranceSettings,
 ) -> Result<Sampled, NetlistError> {
-    ACTIVE.with(|a| {
-        *a.borrow_mut() = Some(Active {
-            settings: settings.clone(),
-            owner: String::new(),
-            prefix: String::new(),
-            calls: HashMap::new(),
-            variables: Vec::new(),
-            index: HashMap::new(),
-            passives: Vec::new(),
-        })
-    });
-    let guard = Guard;
-    let result = elaborate_with(deck, eo);
-    let active = ACTIVE.with(|a| a.borrow_mut().take());
-    drop(guard);
-    let active = active.expect("tolerance settings installed above");
+    let sampler = Sampler(RefCell::new(Active {
+        settings: settings.clone(),
+        owner: String::new(),
+        prefix: String::new(),
+        calls: HashMap::new(),
+        variables: Vec::new(),
+        index: HashMap::new(),
+        passives: Vec::new(),
+    }));
+    let result = elaborate_sampled(deck, eo, Some(&sampler));
+    let active = sampler.0.into_inner();
     Ok(Sampled {
         elaborated: result?,
         variables: active.variables,
@@ -222,13 +214,12 @@ impl Active {
     }
 }
 
-/// Call site: the value of a tolerance function `name(args)`, or `None` to use the
-/// built-in (nominal) value — when no tolerance analysis is active or `name` is not one.
-pub(super) fn call(name: &str, args: &[f64]) -> Option<f64> {
-    let b = Builtin::from_name(name).filter(|b| b.is_tolerance())?;
-    ACTIVE.with(|a| {
-        let mut a = a.borrow_mut();
-        let a = a.as_mut()?;
+impl Sampler {
+    /// Call site: the value of a tolerance function `name(args)`, or `None` to use the
+    /// built-in (nominal) value when `name` is not one.
+    pub(super) fn call(&self, name: &str, args: &[f64]) -> Option<f64> {
+        let b = Builtin::from_name(name).filter(|b| b.is_tolerance())?;
+        let a = &mut *self.0.borrow_mut();
         let Some(c) = ToleranceCall::new(b, args) else {
             // Invalid arguments (negative tolerance, σ count ≤ 0): NaN makes the
             // evaluation fail with the expression named.
@@ -239,45 +230,36 @@ pub(super) fn call(name: &str, args: &[f64]) -> Option<f64> {
         *n += 1;
         let t = a.variate(key, c.spread);
         Some(c.value(t))
-    })
-}
+    }
 
-/// Call site: element `name` (flattened) is being evaluated.
-pub(super) fn owner_element(name: &str) {
-    ACTIVE.with(|a| {
-        if let Some(a) = a.borrow_mut().as_mut()
-            && a.owner != name
-        {
+    /// The variate of `key` (recorded on first use).
+    fn variate(&self, key: String, spread: Spread) -> f64 {
+        self.0.borrow_mut().variate(key, spread)
+    }
+
+    /// Call site: element `name` (flattened) is being evaluated.
+    pub(super) fn owner_element(&self, name: &str) {
+        let mut a = self.0.borrow_mut();
+        if a.owner != name {
             a.owner = name.to_string();
         }
-    });
-}
+    }
 
-/// Call site: parameter `name` of the current scope is being evaluated.
-pub(super) fn owner_param(name: &str) {
-    ACTIVE.with(|a| {
-        if let Some(a) = a.borrow_mut().as_mut() {
-            a.owner = format!("{}{name}", a.prefix);
-        }
-    });
-}
+    /// Call site: parameter `name` of the current scope is being evaluated.
+    pub(super) fn owner_param(&self, name: &str) {
+        let mut a = self.0.borrow_mut();
+        a.owner = format!("{}{name}", a.prefix);
+    }
 
-/// Call site: the parameters of instance `name` (flattened) are about to be defined.
-pub(super) fn enter_instance(name: &str) {
-    ACTIVE.with(|a| {
-        if let Some(a) = a.borrow_mut().as_mut() {
-            a.prefix = format!("{name}.");
-        }
-    });
-}
+    /// Call site: the parameters of instance `name` (flattened) are about to be defined.
+    pub(super) fn enter_instance(&self, name: &str) {
+        self.0.borrow_mut().prefix = format!("{name}.");
+    }
 
-/// Call site: the scope of global parameters is about to be defined.
-pub(super) fn enter_top() {
-    ACTIVE.with(|a| {
-        if let Some(a) = a.borrow_mut().as_mut() {
-            a.prefix.clear();
-        }
-    });
+    /// Call site: the scope of global parameters is about to be defined.
+    pub(super) fn enter_top(&self) {
+        self.0.borrow_mut().prefix.clear();
+    }
 }
 
 /// A model parameter's relative tolerance and distribution: `dev`, `dev/gauss`,
@@ -344,46 +326,32 @@ pub(super) fn passive(fe: &FlatElement, value: f64) -> Result<f64, NetlistError>
     {
         v *= fe.eval(e)?;
     }
-    let active = ACTIVE.with(|a| a.borrow().is_some());
-    if !active {
+    let Some(sampler) = fe.sampler() else {
         return Ok(v);
-    }
-    let over = ACTIVE.with(|a| {
-        a.borrow().as_ref().and_then(|a| {
-            a.settings
-                .overrides
-                .iter()
-                .find(|o| o.kind == kind)
-                .copied()
-        })
-    });
+    };
+    let mut a = sampler.0.borrow_mut();
+    let over = a
+        .settings
+        .overrides
+        .iter()
+        .find(|o| o.kind == kind)
+        .copied();
     let mut factor = 1.0;
     if let Some(o) = over {
-        let t = ACTIVE.with(|a| {
-            let mut a = a.borrow_mut();
-            let a = a.as_mut().expect("active");
-            a.variate(format!("{}:tol", fe.name), o.spread)
-        });
+        let t = a.variate(format!("{}:tol", fe.name), o.spread);
         factor += o.rel * t;
     } else if let Some(m) = model {
+        // The tolerances' own expressions are evaluated with the state released.
+        drop(a);
         if let Some((rel, spread)) = model_tolerance(fe, &m.params, "dev")? {
-            let t = ACTIVE.with(|a| {
-                let mut a = a.borrow_mut();
-                a.as_mut()
-                    .expect("active")
-                    .variate(format!("{}:dev", fe.name), spread)
-            });
+            let t = sampler.variate(format!("{}:dev", fe.name), spread);
             factor += rel * t;
         }
         if let Some((rel, spread)) = model_tolerance(fe, &m.params, "lot")? {
-            let t = ACTIVE.with(|a| {
-                let mut a = a.borrow_mut();
-                a.as_mut()
-                    .expect("active")
-                    .variate(format!("lot:{}", m.name), spread)
-            });
+            let t = sampler.variate(format!("lot:{}", m.name), spread);
             factor += rel * t;
         }
+        a = sampler.0.borrow_mut();
     }
     v *= factor;
     if !(factor > 0.0 && v.is_finite()) {
@@ -394,14 +362,10 @@ pub(super) fn passive(fe: &FlatElement, value: f64) -> Result<f64, NetlistError>
             ))
             .with_hint("a tolerance of 100 % or more can make a value zero or negative"));
     }
-    ACTIVE.with(|a| {
-        if let Some(a) = a.borrow_mut().as_mut() {
-            a.passives.push(PassiveValue {
-                name: fe.name.clone(),
-                kind,
-                value: v,
-            });
-        }
+    a.passives.push(PassiveValue {
+        name: fe.name.clone(),
+        kind,
+        value: v,
     });
     Ok(v)
 }
