@@ -13,7 +13,7 @@
 //! Jacobian product (G(t) and C(t) at the instants), right-preconditioned by
 //! the block-diagonal matrix of the time-averaged Jacobians, Ḡ + jkωC̄ for
 //! harmonic k: one sparse LU per harmonic and Newton step, each on a
-//! pattern analysed once per thread.
+//! pattern analysed once per [`HbWorkspace`].
 //!
 //! For a smooth circuit the error falls geometrically with K; a solution's
 //! `truncation` (the largest magnitude of harmonic K relative to the largest
@@ -209,8 +209,8 @@ pub struct HbSolution {
 }
 
 /// The time grid, the preconditioner's factorisations and the scratch of a
-/// harmonic-balance solve, kept per thread between solves of the same
-/// circuit pattern and harmonic count (a frequency sweep).
+/// harmonic-balance solve, kept in an [`HbWorkspace`] between solves of the
+/// same circuit pattern and harmonic count (a frequency sweep).
 struct Workspace {
     /// The pattern's columns and rows, to recognise the circuit.
     col_ptr: Vec<usize>,
@@ -240,8 +240,19 @@ struct Workspace {
     states: Vec<Vec<f64>>,
 }
 
-thread_local! {
-    static WORKSPACE: std::cell::RefCell<Option<Workspace>> = const { std::cell::RefCell::new(None) };
+/// Storage reused by the harmonic-balance solves of a caller (the LU patterns and
+/// factors of the preconditioner, kept while the circuit's pattern and K stay the same).
+/// Only allocations are saved: every solve forgets the pivots it finds there, so its
+/// result depends on its inputs alone.
+#[derive(Default)]
+pub struct HbWorkspace(Option<Workspace>);
+
+impl std::fmt::Debug for HbWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HbWorkspace")
+            .field("harmonics", &self.0.as_ref().map(|w| w.harmonics))
+            .finish()
+    }
 }
 
 impl Workspace {
@@ -567,6 +578,16 @@ pub fn harmonic_balance(
     o: &HbOptions,
     guess: Option<&Spectrum>,
 ) -> Result<HbSolution, SimError> {
+    harmonic_balance_in(sys, o, guess, &mut HbWorkspace::default())
+}
+
+/// [`harmonic_balance`] reusing the storage in `workspace` (left there for the next solve).
+pub fn harmonic_balance_in(
+    sys: &mut System,
+    o: &HbOptions,
+    guess: Option<&Spectrum>,
+    workspace: &mut HbWorkspace,
+) -> Result<HbSolution, SimError> {
     if !(o.period > 0.0 && o.period.is_finite()) || o.harmonics == 0 {
         return Err(SimError::Analysis(format!(
             "harmonic balance needs a positive period and at least 1 harmonic (got T = {}, K = {})",
@@ -589,19 +610,17 @@ pub fn harmonic_balance(
         }
     }
     .coef;
-    let cached = WORKSPACE
-        .with(|c| c.borrow_mut().take())
-        .filter(|w| w.fits(sys.pattern(), k));
+    let cached = workspace.0.take().filter(|w| w.fits(sys.pattern(), k));
     let mut ws = match cached {
         Some(w) => w,
         None => Workspace::new(sys, k)?,
     };
     // The result depends on the inputs only, not on pivots kept from an
-    // earlier solve on this thread.
+    // earlier solve in the same workspace.
     ws.dc_lu.forget_pivots();
     ws.block_lu.iter_mut().for_each(|l| l.forget_pivots());
     let result = newton(sys, o, &mut ws, &mut x);
-    WORKSPACE.with(|c| *c.borrow_mut() = Some(ws));
+    workspace.0 = Some(ws);
     let (converged, newton_iterations, linear_iterations, update) = result?;
     let spectrum = Spectrum {
         harmonics: k,

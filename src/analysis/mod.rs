@@ -12,11 +12,12 @@ mod system;
 mod tran;
 
 pub use cancel::{CANCELLED, Cancel, TimeLimit};
-pub use hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
+pub use hb::{HbOptions, HbSolution, HbWorkspace, Spectrum, harmonic_balance, harmonic_balance_in};
 pub use op::{OperatingPoint, operating_point};
 pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};
 pub use pss::{
-    HbSettings, PeriodicOrbit, PssOptions, periodic_steady_state, periodic_steady_state_from,
+    HbSettings, PeriodicOrbit, PssCache, PssOptions, periodic_steady_state,
+    periodic_steady_state_cached, periodic_steady_state_from,
 };
 pub use system::{NewtonFailure, NewtonParams, SplitEvaluation, Stats, System};
 pub use tran::{

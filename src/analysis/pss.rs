@@ -22,8 +22,8 @@
 //!   exposes the states only through the stamp, not their partial derivatives
 //!   with respect to the history; the difference reuses the transient engine
 //!   unchanged and is exact for linear charges. GMRES is right-preconditioned
-//!   by a dense secant model B ≈ I − M kept from one solve to the next on the
-//!   same thread: after each solve B is corrected to be exact on the Krylov
+//!   by a dense secant model B ≈ I − M kept from one solve to the next in the
+//!   caller's [`PssCache`]: after each solve B is corrected to be exact on the Krylov
 //!   directions just explored, so along a frequency sweep (where M changes
 //!   little between neighbouring points) later solves need a few iterations
 //!   instead of tens. The model only affects the iteration count: GMRES
@@ -42,7 +42,7 @@
 
 use super::System;
 use super::floquet::linearised_multipliers;
-use super::hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
+use super::hb::{HbOptions, HbSolution, HbWorkspace, Spectrum, harmonic_balance_in};
 use super::krylov::gmres;
 use super::options::SimOptions;
 use super::tran::{TransientOptions, TransientStart, transient_from};
@@ -406,6 +406,28 @@ pub fn periodic_steady_state_from(
     guess: Option<(&[f64], &[f64])>,
     spectrum: Option<&Spectrum>,
 ) -> Result<PeriodicOrbit, SimError> {
+    periodic_steady_state_cached(sys, o, guess, spectrum, &mut PssCache::default())
+}
+
+/// What consecutive periodic-steady-state solves of one caller carry from one to the
+/// next (a frequency sweep keeps one per direction, so that each solve starts from the
+/// model its neighbour left): the secant preconditioner of matrix-free shooting and the
+/// harmonic-balance workspace. A solve from rest (no guess) drops the secant model, so it
+/// gives what a fresh cache would.
+#[derive(Debug, Default)]
+pub struct PssCache {
+    secant: Option<SecantModel>,
+    hb: HbWorkspace,
+}
+
+/// [`periodic_steady_state_from`] with the state kept between solves in `cache`.
+pub fn periodic_steady_state_cached(
+    sys: &mut System,
+    o: &PssOptions,
+    guess: Option<(&[f64], &[f64])>,
+    spectrum: Option<&Spectrum>,
+    cache: &mut PssCache,
+) -> Result<PeriodicOrbit, SimError> {
     if !(o.period > 0.0 && o.period.is_finite()) || o.steps < 10 {
         return Err(SimError::Analysis(format!(
             "periodic steady state needs a positive period and at least 10 steps (got T = {}, {} steps)",
@@ -420,8 +442,8 @@ pub fn periodic_steady_state_from(
     sys.options.vntol = saved.vntol.min(1e-9);
     sys.options.abstol = pss_abstol(saved.abstol);
     let r = match &o.harmonic_balance {
-        None => solve(sys, o, guess, &saved),
-        Some(h) => solve_hb(sys, o, h, guess, spectrum, &saved),
+        None => solve(sys, o, guess, &saved, cache),
+        Some(h) => solve_hb(sys, o, h, guess, spectrum, &saved, cache),
     };
     sys.options = saved;
     r
@@ -472,13 +494,14 @@ fn solve(
     o: &PssOptions,
     guess: Option<(&[f64], &[f64])>,
     netlist: &SimOptions,
+    cache: &mut PssCache,
 ) -> Result<PeriodicOrbit, SimError> {
-    // A point's result depends only on its inputs (guess, period), not on
-    // the solver's pivot history, and a start from rest begins a new
-    // continuation: nothing carried from other sweeps on this thread.
+    // A point's result depends only on its inputs (guess, period, cache), not
+    // on the solver's pivot history, and a start from rest begins a new
+    // continuation: no secant model carried from an earlier one.
     sys.forget_pivots();
     if guess.is_none() {
-        SECANT_MODEL.with(|c| c.borrow_mut().take());
+        cache.secant = None;
     }
     let (mut x0, mut s0) = match guess {
         Some((x, s)) => (x.to_vec(), s.to_vec()),
@@ -489,12 +512,12 @@ fn solve(
         }
     };
     if !o.error_controlled_grid {
-        return solve_on_grid(sys, o, x0, s0, Fallback::Uniform);
+        return solve_on_grid(sys, o, x0, s0, Fallback::Uniform, cache);
     }
     // Shooting on the uniform grid first: where it converges (smooth
     // circuits, and the jumps of a resonance, which a grid made from the
     // other branch's orbit can miss) nothing else is done.
-    let uniform = solve_on_grid(sys, o, x0.clone(), s0.clone(), Fallback::Skip)?;
+    let uniform = solve_on_grid(sys, o, x0.clone(), s0.clone(), Fallback::Skip, cache)?;
     if uniform.periodic {
         return Ok(uniform);
     }
@@ -509,7 +532,7 @@ fn solve(
             grid: std::mem::take(&mut grid),
             ..o.clone()
         };
-        let mut orbit = solve_on_grid(sys, &og, x0, s0, Fallback::Controlled(netlist))?;
+        let mut orbit = solve_on_grid(sys, &og, x0, s0, Fallback::Controlled(netlist), cache)?;
         periods += orbit.periods;
         orbit.periods = periods;
         if !orbit.periodic || orbit.method == "integration" || round == GRID_ROUNDS {
@@ -557,6 +580,7 @@ fn solve_on_grid(
     mut x0: Vec<f64>,
     mut s0: Vec<f64>,
     fallback: Fallback,
+    cache: &mut PssCache,
 ) -> Result<PeriodicOrbit, SimError> {
     let charges: Vec<usize> = (0..s0.len()).step_by(2).collect();
     let m = charges.len();
@@ -595,9 +619,10 @@ fn solve_on_grid(
         // Matrix-free: Newton–GMRES in charges weighted by their amplitudes
         // (the weights of the periodicity residual), so that the 2-norm GMRES
         // minimises matches the residual tested; right-preconditioned by the
-        // secant model of I − M this thread has built so far.
-        let mut model = SECANT_MODEL
-            .with(|c| c.borrow_mut().take())
+        // secant model of I − M the cache holds (from earlier solves).
+        let mut model = cache
+            .secant
+            .take()
             .filter(|s| s.weights.len() == m)
             .unwrap_or_else(|| SecantModel::identity(m));
         let mut base = one_period(sys, o, &x0, &s0, true)?;
@@ -696,7 +721,7 @@ fn solve_on_grid(
         if failed {
             model = SecantModel::identity(m);
         }
-        SECANT_MODEL.with(|c| *c.borrow_mut() = Some(model));
+        cache.secant = Some(model);
         if res <= o.tol {
             let max_mu = if have_floquet {
                 largest_modulus(&floquet)
@@ -901,13 +926,14 @@ fn harmonic_balance_adaptive(
     k: usize,
     start: Option<&Spectrum>,
     newton_iterations: &mut usize,
+    workspace: &mut HbWorkspace,
 ) -> Result<Option<HbSolution>, SimError> {
     let mut k = k.max(1);
     let mut guess = start.cloned();
     loop {
         let mut ho = HbOptions::new(o.period, k);
         ho.tol = o.tol;
-        let sol = match harmonic_balance(sys, &ho, guess.as_ref()) {
+        let sol = match harmonic_balance_in(sys, &ho, guess.as_ref(), workspace) {
             Ok(sol) => sol,
             Err(e) if integration_failed(&e) => return Ok(None),
             Err(e) => return Err(e),
@@ -957,6 +983,7 @@ fn solve_hb(
     guess: Option<(&[f64], &[f64])>,
     spectrum: Option<&Spectrum>,
     netlist: &SimOptions,
+    cache: &mut PssCache,
 ) -> Result<PeriodicOrbit, SimError> {
     sys.forget_pivots();
     let k0 = spectrum
@@ -964,17 +991,34 @@ fn solve_hb(
         .min(h.max_harmonics.max(h.harmonics));
     let mut newton_iterations = 0;
     let mut periods = 0;
-    let sol = match harmonic_balance_adaptive(sys, o, h, k0, spectrum, &mut newton_iterations)? {
+    let first = harmonic_balance_adaptive(
+        sys,
+        o,
+        h,
+        k0,
+        spectrum,
+        &mut newton_iterations,
+        &mut cache.hb,
+    )?;
+    let sol = match first {
         Some(sol) => sol,
         None => {
             // No orbit near the start (a jump): find one in the time domain
             // and restart harmonic balance from it.
-            let orbit = solve(sys, o, guess, netlist)?;
+            let orbit = solve(sys, o, guess, netlist, cache)?;
             periods += orbit.periods;
             newton_iterations += orbit.newton_iterations;
             let seed = spectrum_of(&orbit, k0);
             let again = if orbit.periodic {
-                harmonic_balance_adaptive(sys, o, h, k0, Some(&seed), &mut newton_iterations)?
+                harmonic_balance_adaptive(
+                    sys,
+                    o,
+                    h,
+                    k0,
+                    Some(&seed),
+                    &mut newton_iterations,
+                    &mut cache.hb,
+                )?
             } else {
                 None
             };
@@ -1032,22 +1076,13 @@ fn solve_hb(
 /// Sweeps per singular value allowed the SVD of the secant update.
 const SVD_SWEEPS: usize = 30;
 
-thread_local! {
-    /// The secant model of I − M left by the last matrix-free solve on this
-    /// thread (a frequency sweep runs one direction per thread, so the model
-    /// follows the sweep from one frequency to the next). Dropped whenever a
-    /// PSS starts from rest (no guess), so a sweep unit's results do not
-    /// depend on what ran on the thread before it.
-    static SECANT_MODEL: std::cell::RefCell<Option<SecantModel>> =
-        const { std::cell::RefCell::new(None) };
-}
-
 /// A dense approximation B of I − M in weighted charges, exact on every
 /// direction the last Krylov space explored (a multi-secant update), used
 /// as a right preconditioner of the next GMRES solve. Only the speed of
 /// GMRES depends on it: the operator GMRES solves with is always the true
 /// I − M, so a stale model (another frequency, even another circuit of the
 /// same size) costs iterations, never accuracy.
+#[derive(Debug)]
 struct SecantModel {
     /// The charge weights B is expressed in.
     weights: Vec<f64>,

@@ -9,11 +9,12 @@
 //! at phase 0 there). Frequencies are ω in rad/s (and f = ω/2π in Hz).
 
 use crate::analysis::{
-    HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, TimeLimit, periodic_steady_state_from,
+    HbSettings, PeriodicOrbit, PssCache, PssOptions, Spectrum, System, TimeLimit,
+    periodic_steady_state_cached,
 };
 use crate::error::SimError;
-use crate::signal::fourier::fourier_coefficients;
 use crate::output::OutputVector;
+use crate::signal::fourier::fourier_coefficients;
 
 mod runner;
 
@@ -211,6 +212,8 @@ pub fn sweep_segment(
         )));
     }
     let mut guess = run.guess.clone();
+    // Carried from point to point of this run only (never from another run).
+    let mut cache = PssCache::default();
     let outer = sys.cancel().clone();
     for k in run.compute.clone() {
         let omega = order[k];
@@ -233,13 +236,14 @@ pub fn sweep_segment(
         if let Some(limit) = &run.point_limit {
             sys.set_cancel(outer.limited(limit));
         }
-        let solved = periodic_steady_state_from(
+        let solved = periodic_steady_state_cached(
             sys,
             &po,
             guess
                 .as_ref()
                 .map(|g| (g.x0.as_slice(), g.state0.as_slice())),
             guess.as_ref().and_then(|g| g.spectrum.as_ref()),
+            &mut cache,
         );
         if run.point_limit.is_some() {
             sys.set_cancel(outer.clone());
