@@ -1,16 +1,298 @@
-//! Building the semiconductor devices (D, J, Q) from their `.model` cards, and
+//! Building the device of each flat element: passives and sources, behavioural
+//! sources, the semiconductor devices (D, J, Q) from their `.model` cards, and
 //! the POLY and TABLE controlled sources.
 
-use super::{FlatElement, behavioral_source, param};
+use super::flatten::FlatElement;
+use super::tolerance;
+use super::waveform::source_values;
 use crate::analysis::SimOptions;
 use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
-    BehavioralKind, Bjt, BjtModel, Device, Diode, DiodeModel, Jfet, JfetModel, PolyControl,
-    PolyKind, PolySource,
+    Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
+    Inductor, PolyKind, Resistor, Vccs, Vcvs, VoltageSource,
 };
-use crate::expr::Expr;
-use crate::netlist::{ElementKind, ModelDef, NetlistError, Warning};
+use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
+use crate::expr::{Expr, Program};
+use crate::netlist::{
+    BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, VoltageControl, Warning,
+};
+
+pub(super) fn finite_nonzero(fe: &FlatElement, v: f64, what: &str) -> Result<f64, NetlistError> {
+    if v == 0.0 {
+        return Err(fe
+            .err(format!("{what} of '{}' must not be zero", fe.name))
+            .with_hint(
+                "for a short circuit use a 0 V voltage source, or a small value such as 1u",
+            ));
+    }
+    Ok(v)
+}
+
+pub(super) fn param<'e>(params: &'e [(String, Expr)], name: &str) -> Option<&'e Expr> {
+    params.iter().find(|(k, _)| k == name).map(|(_, v)| v)
+}
+
+pub(super) fn build_device(
+    fe: &FlatElement,
+    b: &mut CircuitBuilder,
+    options: &SimOptions,
+    tstep: f64,
+    tstop: f64,
+    warnings: &mut Vec<Warning>,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let name = fe.name.clone();
+    let n0 = fe.node(b, 0);
+    let n1 = if fe.nodes.len() > 1 { fe.node(b, 1) } else { 0 };
+    let _ = options;
+    Ok(match &fe.element.kind {
+        ElementKind::Resistor {
+            value,
+            model,
+            params,
+            ..
+        } => {
+            let v = match (value, param(params, "r")) {
+                (Some(v), _) | (None, Some(v)) => fe.eval(v)?,
+                (None, None) => {
+                    let m = model
+                        .as_ref()
+                        .and_then(|m| fe.models.iter().find(|d| &d.name == m));
+                    match m.and_then(|m| param(&m.params, "r")) {
+                        Some(v) => fe.eval(v)?,
+                        None => return Err(fe.err(format!("resistor '{name}' has no value"))),
+                    }
+                }
+            };
+            let m = match param(params, "m") {
+                Some(e) => fe.eval(e)?,
+                None => 1.0,
+            };
+            let v = tolerance::passive(fe, v)?;
+            Box::new(Resistor::new(
+                name,
+                n0,
+                n1,
+                finite_nonzero(fe, v, "resistance")? / m,
+            ))
+        }
+        ElementKind::Capacitor {
+            value, ic, params, ..
+        } => {
+            let m = match param(params, "m") {
+                Some(e) => fe.eval(e)?,
+                None => 1.0,
+            };
+            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
+            let c = tolerance::passive(fe, fe.eval(value)?)?;
+            Box::new(Capacitor::new(name, n0, n1, c * m, ic))
+        }
+        ElementKind::Inductor { value, ic, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
+            let l = tolerance::passive(fe, fe.eval(value)?)?;
+            Box::new(Inductor::new(
+                name,
+                n0,
+                n1,
+                k,
+                finite_nonzero(fe, l, "inductance")?,
+                ic,
+            ))
+        }
+        ElementKind::VoltageSource { source, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            Box::new(VoltageSource::new(name, n0, n1, k, dc, w))
+        }
+        ElementKind::CurrentSource { source, .. } => {
+            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            Box::new(CurrentSource::new(name, n0, n1, dc, w))
+        }
+        ElementKind::Vcvs { control, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            match control {
+                VoltageControl::Linear { gain, .. } => {
+                    let (cp, cn) = (fe.control_node(b, 0), fe.control_node(b, 1));
+                    Box::new(Vcvs::new(name, n0, n1, cp, cn, k, fe.eval(gain)?))
+                }
+                VoltageControl::Value(e) => {
+                    behavioral(fe, b, n0, n1, BehavioralKind::Voltage { branch: k }, e)?
+                }
+                VoltageControl::Poly { coeffs, .. } => {
+                    poly_voltage(fe, b, n0, n1, PolyKind::Voltage { branch: k }, coeffs)?
+                }
+                VoltageControl::Table { input, points } => table(
+                    fe,
+                    b,
+                    n0,
+                    n1,
+                    BehavioralKind::Voltage { branch: k },
+                    input,
+                    points,
+                )?,
+            }
+        }
+        ElementKind::Vccs { control, .. } => match control {
+            VoltageControl::Linear { gain, .. } => {
+                let (cp, cn) = (fe.control_node(b, 0), fe.control_node(b, 1));
+                Box::new(Vccs::new(name, n0, n1, cp, cn, fe.eval(gain)?))
+            }
+            VoltageControl::Value(e) => behavioral(fe, b, n0, n1, BehavioralKind::Current, e)?,
+            VoltageControl::Poly { coeffs, .. } => {
+                poly_voltage(fe, b, n0, n1, PolyKind::Current, coeffs)?
+            }
+            VoltageControl::Table { input, points } => {
+                table(fe, b, n0, n1, BehavioralKind::Current, input, points)?
+            }
+        },
+        ElementKind::Cccs { control, .. } => match control {
+            CurrentControl::Linear { source, gain } => {
+                let kc = fe.branch_of(b, source)?;
+                Box::new(Cccs::new(name, n0, n1, kc, fe.eval(gain)?))
+            }
+            CurrentControl::Poly { sources, coeffs } => {
+                poly_current(fe, b, n0, n1, PolyKind::Current, sources, coeffs)?
+            }
+        },
+        ElementKind::Ccvs { control, .. } => {
+            let k = b.branch_of(&name).expect("branch allocated");
+            match control {
+                CurrentControl::Linear { source, gain } => {
+                    let kc = fe.branch_of(b, source)?;
+                    Box::new(Ccvs::new(name, n0, n1, kc, k, fe.eval(gain)?))
+                }
+                CurrentControl::Poly { sources, coeffs } => poly_current(
+                    fe,
+                    b,
+                    n0,
+                    n1,
+                    PolyKind::Voltage { branch: k },
+                    sources,
+                    coeffs,
+                )?,
+            }
+        }
+        ElementKind::Behavioral { output, expr, .. } => {
+            let kind = match output {
+                BehavioralOutput::Voltage => BehavioralKind::Voltage {
+                    branch: b.branch_of(&name).expect("branch allocated"),
+                },
+                BehavioralOutput::Current => BehavioralKind::Current,
+            };
+            behavioral(fe, b, n0, n1, kind, expr)?
+        }
+        ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
+            semiconductor(fe, b, options, warnings)?
+        }
+        ElementKind::Instance { .. } => unreachable!("instances are flattened"),
+    })
+}
+
+/// Builds a behavioural source: parameters substituted, node and source names
+/// mapped to the flat circuit, then compiled.
+pub(super) fn behavioral(
+    fe: &FlatElement,
+    b: &CircuitBuilder,
+    p: usize,
+    n: usize,
+    kind: BehavioralKind,
+    expr: &Expr,
+) -> Result<Box<dyn Device>, NetlistError> {
+    Ok(Box::new(behavioral_source(fe, b, p, n, kind, expr)?))
+}
+
+pub(super) fn behavioral_source(
+    fe: &FlatElement,
+    b: &CircuitBuilder,
+    p: usize,
+    n: usize,
+    kind: BehavioralKind,
+    expr: &Expr,
+) -> Result<Behavioral, NetlistError> {
+    let scope = &fe.scope;
+    // User functions (.func) are inlined before compiling.
+    let expr = &expr
+        .inline_calls(&|name| scope.func(name).cloned())
+        .map_err(|e| fe.err(format!("in '{}': {e}", fe.name)))?;
+    let substituted = expr.substitute(&|name| match name {
+        "time" | "temp" => None,
+        _ => scope.lookup(name),
+    });
+    let mapped = substituted.map_names(&|node| fe.map_node_name(node), &|src| {
+        fe.map_source_name(src)
+    });
+    let mut inputs: Vec<BehavioralInput> = Vec::new();
+    let mut error: Option<String> = None;
+    let mut keys: Vec<Expr> = Vec::new();
+    let resolve = |leaf: &Expr| -> Option<BehavioralInput> {
+        match leaf {
+            Expr::Voltage(a, bn) => {
+                let ia = b.node_index_or_none(a)?;
+                let ib = match bn {
+                    Some(x) => b.node_index_or_none(x)?,
+                    None => 0,
+                };
+                Some(BehavioralInput::Unknowns {
+                    plus: ia,
+                    minus: ib,
+                })
+            }
+            Expr::Current(s) => b
+                .branch_of(s)
+                .map(|k| BehavioralInput::Unknowns { plus: k, minus: 0 }),
+            Expr::Ident(i) if i == "time" => Some(BehavioralInput::Time),
+            Expr::Ident(i) if i == "temp" => Some(BehavioralInput::Temperature),
+            _ => None,
+        }
+    };
+    // Assign input slots in order of first appearance.
+    mapped.visit(&mut |e| {
+        if matches!(e, Expr::Voltage(..) | Expr::Current(_) | Expr::Ident(_)) && !keys.contains(e) {
+            match resolve(e) {
+                Some(inp) => {
+                    keys.push(e.clone());
+                    inputs.push(inp);
+                }
+                None => {
+                    if error.is_none() {
+                        error = Some(match e {
+                            Expr::Voltage(a, _) => {
+                                format!(
+                                    "unknown node in '{}' of '{}'",
+                                    describe_leaf(e, a),
+                                    fe.name
+                                )
+                            }
+                            Expr::Current(s) => {
+                                format!("i({s}) in '{}': no such voltage source", fe.name)
+                            }
+                            Expr::Ident(i) => format!("undefined parameter '{i}' in '{}'", fe.name),
+                            _ => "unresolved input".into(),
+                        });
+                    }
+                }
+            }
+        }
+    });
+    if let Some(e) = error {
+        return Err(fe.err(e));
+    }
+    let program = Program::compile(&mapped, &|leaf| keys.iter().position(|k| k == leaf))
+        .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))?;
+    Ok(Behavioral::new(
+        fe.name.clone(),
+        p,
+        n,
+        kind,
+        program,
+        inputs,
+    ))
+}
+
+pub(super) fn describe_leaf(_e: &Expr, a: &str) -> String {
+    format!("v({a})")
+}
 
 /// `E`/`G` `POLY(n)`: the controls are the element's control node pairs.
 pub(super) fn poly_voltage(

@@ -24,7 +24,8 @@
 //! [`Sampler`] it owns and lends to the elaborator, which reaches it from the parameter scopes
 //! and calls into this module at a few sites; an elaboration without tolerances has none.
 
-use super::{ElaborateOptions, Elaborated, FlatElement, elaborate_sampled};
+use super::flatten::FlatElement;
+use super::{ElaborateOptions, Elaborated, elaborate_sampled};
 use crate::expr::Builtin;
 use crate::expr::tolerance::{Spread, ToleranceCall};
 use crate::netlist::{Deck, ElementKind, NetlistError};

@@ -10,7 +10,8 @@
 //! reported naming the nodes and the elements of the cut set. (Nodes joined to
 //! the rest through capacitors alone are reported by the no-DC-path check.)
 
-use super::{FlatElement, UnionFind};
+use super::checks::UnionFind;
+use super::flatten::FlatElement;
 use crate::circuit::Circuit;
 use crate::devices::{Edge, EdgeKind};
 use crate::diag::Loc;
