@@ -5,7 +5,10 @@
 //! numbered, devices built, and the structure checked before anything is
 //! solved.
 
-use crate::analysis::{Method, SimOptions, SolverKind, TransientOptions};
+use crate::analysis::{
+    AcOptions, AcSpacing, DcSpacing, DcSweep, DcVariable, Method, SimOptions, SolverKind,
+    TransientOptions, sweep_values,
+};
 use crate::circuit::{Circuit, CircuitBuilder, edit_distance, is_ground};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
@@ -15,7 +18,8 @@ use crate::diag::Loc;
 use crate::expr::{Env, Expr, Program};
 use crate::netlist::{
     BehavioralOutput, Body, CurrentControl, Deck, Directive, Element, ElementKind, ModelDef,
-    NetlistError, OptionValue, SourceSpec, Subckt, TransientSource, VoltageControl, Warning,
+    NetlistError, OptionValue, SourceSpec, Subckt, SweepValues, SweepVar, TransientSource,
+    VoltageControl, Warning,
 };
 use std::collections::{HashMap, HashSet};
 
@@ -39,6 +43,10 @@ pub enum AnalysisRequest {
     Op,
     /// `.tran`
     Tran(TransientOptions),
+    /// `.ac`
+    Ac(AcOptions),
+    /// `.dc`: one sweep, or two (the second is the outer loop).
+    Dc(Vec<DcSweep>),
 }
 
 /// The result of elaboration: the flat circuit and what the netlist asks for.
@@ -103,7 +111,7 @@ impl Elaborated {
         };
         Err(NetlistError::new(first.loc.clone(), format!("{}{more}", first.message))
             .with_hint(
-                "Resona runs .op and .tran; to run those and only warn about the rest, allow unsupported directives (resona run --allow-unsupported)",
+                "Resona runs .op, .tran, .ac and .dc; to run those and only warn about the rest, allow unsupported directives (resona run --allow-unsupported)",
             ))
     }
 }
@@ -113,9 +121,12 @@ fn collect_unsupported(body: &Body, out: &mut Vec<Unsupported>) {
     for d in &body.directives {
         let directive = d.name().to_string();
         let message = match d {
-            Directive::Ac { .. }
-            | Directive::Dc { .. }
-            | Directive::Step { .. }
+            Directive::Dc { sweeps, .. }
+                if sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
+            {
+                "'.dc' over a parameter (PARAM NAME) is not run by Resona (it sweeps V and I sources and TEMP)".to_string()
+            }
+            Directive::Step { .. }
             | Directive::Meas(_)
             | Directive::Four { .. }
             | Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
@@ -307,6 +318,46 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
                     grid: Vec::new(),
                 }));
             }
+            Directive::Ac { sweep, loc } => {
+                let err = |m: String| NetlistError::new(loc.clone(), m);
+                let points = global.eval(&sweep.points, loc)?;
+                if !(points >= 1.0 && points.fract() == 0.0 && points < 1e9) {
+                    return Err(err(format!(
+                        ".ac needs a whole number of points N ≥ 1, got {points}"
+                    )));
+                }
+                let opts = AcOptions {
+                    spacing: match sweep.spacing {
+                        crate::netlist::AcSpacing::Dec => AcSpacing::Dec,
+                        crate::netlist::AcSpacing::Oct => AcSpacing::Oct,
+                        crate::netlist::AcSpacing::Lin => AcSpacing::Lin,
+                    },
+                    points: points as usize,
+                    fstart: global.eval(&sweep.fstart, loc)?,
+                    fstop: global.eval(&sweep.fstop, loc)?,
+                };
+                opts.validate().map_err(err)?;
+                analyses.push(AnalysisRequest::Ac(opts));
+            }
+            Directive::Dc { sweeps, loc }
+                if !sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
+            {
+                let mut out = Vec::new();
+                for s in sweeps {
+                    out.push(dc_sweep_of(&circuit, &global, s)?);
+                }
+                let total: f64 = out.iter().map(|s| s.values.len() as f64).product();
+                if total > crate::analysis::MAX_DC_POINTS as f64 {
+                    return Err(NetlistError::new(
+                        loc.clone(),
+                        format!(
+                            ".dc asks for {total:.3e} points, more than {}",
+                            crate::analysis::MAX_DC_POINTS
+                        ),
+                    ));
+                }
+                analyses.push(AnalysisRequest::Dc(out));
+            }
             // Directives Resona does not run were reported by the reader.
             Directive::Other { .. } => {}
             Directive::Nodeset { loc, .. } => warnings.push(Warning {
@@ -351,6 +402,59 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         warnings,
         unsupported,
     })
+}
+
+/// One `.dc` sweep with its values evaluated and its source checked.
+fn dc_sweep_of(
+    circuit: &Circuit,
+    global: &Scope,
+    s: &crate::netlist::Sweep,
+) -> Result<DcSweep, NetlistError> {
+    let loc = &s.loc;
+    let var = match &s.var {
+        SweepVar::Source(name) => {
+            let found = circuit.devices().iter().any(|d| d.name() == name);
+            let is_source = name.starts_with('v') || name.starts_with('i');
+            if !found || !is_source {
+                let e = NetlistError::new(
+                    loc.clone(),
+                    format!(".dc sweeps '{name}', which is not a V or I source of the circuit"),
+                );
+                let names = circuit.devices().iter().map(|d| d.name());
+                return Err(match closest_name(name, names) {
+                    Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+                    None => e,
+                });
+            }
+            DcVariable::Source(name.clone())
+        }
+        SweepVar::Temp => DcVariable::Temp,
+        SweepVar::Param(p) => {
+            return Err(NetlistError::new(
+                loc.clone(),
+                format!(".dc PARAM {p} is not run by Resona"),
+            ));
+        }
+    };
+    let ev = |e: &Expr| global.eval(e, loc);
+    let values = match &s.values {
+        SweepValues::Linear { start, stop, step } => {
+            sweep_values(DcSpacing::Lin, ev(start)?, ev(stop)?, ev(step)?)
+        }
+        SweepValues::Dec {
+            start,
+            stop,
+            points,
+        } => sweep_values(DcSpacing::Dec, ev(start)?, ev(stop)?, ev(points)?),
+        SweepValues::Oct {
+            start,
+            stop,
+            points,
+        } => sweep_values(DcSpacing::Oct, ev(start)?, ev(stop)?, ev(points)?),
+        SweepValues::List(v) => v.iter().map(ev).collect::<Result<Vec<_>, _>>().map(Ok)?,
+    }
+    .map_err(|m| NetlistError::new(loc.clone(), format!(".dc: {m}")))?;
+    Ok(DcSweep { var, values })
 }
 
 fn top_loc(deck: &Deck) -> Loc {
@@ -1042,11 +1146,21 @@ fn build_device(
         ElementKind::VoltageSource { source, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
-            Box::new(VoltageSource::new(name, n0, n1, k, dc, w))
+            let (mag, phase) = ac_value(fe, source)?;
+            Box::new(
+                VoltageSource::new(name, n0, n1, k, dc, w)
+                    .with_dc_given(source.dc.is_some())
+                    .with_ac(mag, phase),
+            )
         }
         ElementKind::CurrentSource { source, .. } => {
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
-            Box::new(CurrentSource::new(name, n0, n1, dc, w))
+            let (mag, phase) = ac_value(fe, source)?;
+            Box::new(
+                CurrentSource::new(name, n0, n1, dc, w)
+                    .with_dc_given(source.dc.is_some())
+                    .with_ac(mag, phase),
+            )
         }
         ElementKind::Vcvs { control, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
@@ -1235,6 +1349,21 @@ fn describe_leaf(_e: &Expr, a: &str) -> String {
 
 /// Evaluates a source's DC value and transient waveform (ngspice defaults:
 /// PULSE TR/TF default to TSTEP, PW/PER to TSTOP).
+/// A source's `AC mag [phase]`: magnitude (V or A), phase (degrees); (0, 0) without `AC`.
+fn ac_value(fe: &FlatElement, s: &SourceSpec) -> Result<(f64, f64), NetlistError> {
+    match &s.ac {
+        Some((mag, phase)) => Ok((
+            fe.eval(mag)?,
+            phase
+                .as_ref()
+                .map(|p| fe.eval(p))
+                .transpose()?
+                .unwrap_or(0.0),
+        )),
+        None => Ok((0.0, 0.0)),
+    }
+}
+
 fn source_values(
     fe: &FlatElement,
     s: &SourceSpec,

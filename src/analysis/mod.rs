@@ -1,7 +1,9 @@
-//! Analyses: DC operating point, transient and periodic steady state, over a
-//! shared [`System`].
+//! Analyses: DC operating point, DC sweep, small-signal AC, transient and periodic
+//! steady state, over a shared [`System`].
 
+mod ac;
 mod cancel;
+mod dc;
 mod floquet;
 mod hb;
 mod krylov;
@@ -11,7 +13,9 @@ mod pss;
 mod system;
 mod tran;
 
+pub use ac::{AcOptions, AcSpacing, AcSummary, MAX_AC_POINTS, ac_analysis};
 pub use cancel::{CANCELLED, Cancel, TimeLimit};
+pub use dc::{DcSpacing, DcSummary, DcSweep, DcVariable, MAX_DC_POINTS, dc_sweep, sweep_values};
 pub use hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
 pub use op::{OperatingPoint, operating_point};
 pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};

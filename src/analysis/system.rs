@@ -117,6 +117,8 @@ pub struct System {
     /// Whether devices limit their junction voltages (off only inside
     /// [`System::evaluate_split`]).
     junction_limiting: bool,
+    /// Whether DC solutions use the sources' written DC values ([`System::set_dc_values`]).
+    dc_values: bool,
     /// The cancellation request the analyses check.
     cancel: Cancel,
     /// Newton iterations until the clock is read again for `cancel`.
@@ -167,6 +169,7 @@ impl System {
             nonlinear_devices,
             forced: Vec::new(),
             junction_limiting: true,
+            dc_values: false,
             cancel: Cancel::new(),
             clock_countdown: 0,
             interrupted: None,
@@ -242,6 +245,14 @@ impl System {
     /// list releases them.
     pub fn set_forced_voltages(&mut self, forced: Vec<(usize, f64)>) {
         self.forced = forced;
+    }
+
+    /// Whether DC solutions take the independent sources' written DC values
+    /// (`DC 0.25 PULSE(…)` gives 0.25 V), as SPICE's `.op` and `.dc` do, or
+    /// their waveforms' values at t = 0, as the transient's initial point
+    /// does (the default).
+    pub fn set_dc_values(&mut self, on: bool) {
+        self.dc_values = on;
     }
 
     /// The bound circuit.
@@ -348,6 +359,7 @@ impl System {
             temp: self.options.temp,
             init_junctions: p.init_junctions,
             limiting: self.junction_limiting,
+            dc_values: self.dc_values,
         };
         let mut stamp = Stamp::new(
             self.pattern.slot_map(),

@@ -9,11 +9,11 @@
 //! amplitude (V). Frequencies here are always the dimensionless `ω·RC`.
 
 use crate::analysis::System;
+use crate::campaign::fresp::{ResponsePoint, SweepOptions, sweep_direction};
 use crate::campaign::sweep::{Direction, Directions};
 use crate::duffing::{DrivePhase, DuffingChain, SweepPoint, sweep};
-use crate::error::SimError;
-use crate::campaign::fresp::{ResponsePoint, SweepOptions, sweep_direction};
 use crate::elaborate::load::load_netlist;
+use crate::error::SimError;
 use crate::output::resolve_vectors;
 use crate::signal::response::{Extremum, find_extrema, find_jumps};
 use rayon::prelude::*;

@@ -173,7 +173,9 @@ mod tests {
                 .collect::<Vec<_>>()
         );
         assert_eq!(parse_range("2.015:2.015:1").unwrap(), [2.015]);
-        for bad in ["1:2", "0:1:5", "2:1:5", "1:1:2", "1:2:0", "a:2:3", "1:2:x", "1:inf:3"] {
+        for bad in [
+            "1:2", "0:1:5", "2:1:5", "1:1:2", "1:2:0", "a:2:3", "1:2:x", "1:inf:3",
+        ] {
             assert!(LinearGrid::parse(bad).is_err(), "{bad}");
         }
     }
@@ -183,7 +185,10 @@ mod tests {
         assert_eq!(Directions::Both.list(), [Direction::Up, Direction::Down]);
         assert_eq!(Directions::Down.list(), [Direction::Down]);
         assert_eq!(Directions::from(Direction::Up), Directions::Up);
-        assert_eq!(Direction::parse(Direction::Down.as_str()), Some(Direction::Down));
+        assert_eq!(
+            Direction::parse(Direction::Down.as_str()),
+            Some(Direction::Down)
+        );
         assert_eq!(Direction::parse("both"), None);
     }
 }

@@ -1,15 +1,15 @@
 //! `resona compare`: a circuit's frequency response against the ideal coupled-Duffing
 //! equations, on the same dimensionless grid `ω·RC`.
 
+use super::progress::Progress;
 use super::run::include_dirs;
 use resona::campaign::compare::{
     CompareSetup, Comparison, compare_with_progress, extrema, max_deviation, near_jumps,
 };
+use resona::campaign::fresp::Direction;
 use resona::campaign::sweep::{Directions, LinearGrid};
 use resona::duffing::DuffingChain;
-use resona::campaign::fresp::Direction;
 use resona::plot::{CurveStyle, OverlayCurve, PlotOptions, overlay};
-use super::progress::Progress;
 use resona::signal::response::{Extremum, ExtremumKind};
 use std::io::Write;
 use std::path::PathBuf;

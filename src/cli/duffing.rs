@@ -3,10 +3,10 @@
 //! ω is dimensionless (time in units of the oscillator time scale); `Q_i = A_i/f` with `A_i`
 //! the peak amplitude of the drive-frequency harmonic of `x_i` in the periodic steady state.
 
+use resona::campaign::sweep::{Direction, Directions, LinearGrid};
 use resona::duffing::{
     Coupling, DrivePhase, DuffingChain, Shooter, ShootingOptions, SweepPoint, sweep_with_callback,
 };
-use resona::campaign::sweep::{Direction, Directions, LinearGrid};
 use resona::signal::response::{
     ExtremumKind, find_extrema, find_extrema_refined, find_jumps, hysteresis_intervals,
 };

@@ -3,9 +3,7 @@
 use super::progress::Progress;
 use super::{Jobs, UnitTimeout, usage};
 use resona::analysis::HbSettings;
-use resona::campaign::fresp::{
-    FrespObserver, FrespSpec, ResponsePoint, SweepUnit, run_fresp,
-};
+use resona::campaign::fresp::{FrespObserver, FrespSpec, ResponsePoint, SweepUnit, run_fresp};
 use resona::campaign::shard::Shard;
 use resona::campaign::sweep::{Directions, LinearGrid};
 use std::path::{Path, PathBuf};

@@ -220,7 +220,9 @@ pub fn run(a: &McArgs) -> Result<(), Box<dyn std::error::Error>> {
         p.finish();
     }
     if a.output.is_none() {
-        std::io::stdout().lock().write_all(outcome.csv().as_bytes())?;
+        std::io::stdout()
+            .lock()
+            .write_all(outcome.csv().as_bytes())?;
     }
     let unit = outcome.unit_name;
     let failed = outcome.failed().len();

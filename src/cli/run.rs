@@ -1,14 +1,13 @@
-//! `resona run`: operating point and transient of a netlist.
+//! `resona run`: the analyses of a netlist (`.op`, `.dc`, `.ac`, `.tran`).
 
 use super::progress::Progress;
 use resona::analysis::{Stats, TransientOptions};
 use resona::elaborate::{AnalysisRequest, UnsupportedPolicy};
 use resona::output::RawFormat;
-pub use resona::run::{include_dirs, parse_bytes};
 use resona::run::{
-    AnalysisResult, CsvEstimate, CsvOutput, DeckInfo, RunObserver, RunOptions, RunWarning,
-    run_deck,
+    AnalysisResult, CsvEstimate, CsvOutput, DeckInfo, RunObserver, RunOptions, RunWarning, run_deck,
 };
+pub use resona::run::{include_dirs, parse_bytes};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -27,7 +26,9 @@ pub enum RawFormatArg {
 pub struct RunArgs {
     /// The netlist to run.
     pub netlist: PathBuf,
-    /// Write the transient waveforms as CSV here (default: standard output).
+    /// Write the CSV of the .tran, .ac or .dc here (default: standard output); a deck
+    /// with several of them writes one file each, FILE's name with .tran, .ac or .dc
+    /// before its extension (out.tran.csv, out.ac.csv, out.ac2.csv for a second .ac).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Also write a SPICE raw file here (ASCII, or binary with --raw-format binary).
@@ -60,7 +61,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub verbose: bool,
     /// Run the analyses Resona supports even when the netlist asks for others
-    /// (.ac, .dc, .step, .meas, .four, .control, ...), warning about those; without it
+    /// (.step, .meas, .four, .control, ...), warning about those; without it
     /// such a netlist is an error.
     #[arg(long = "allow-unsupported")]
     pub allow_unsupported: bool,
@@ -75,8 +76,8 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         Some(m) => Some(parse_bytes(m).map_err(super::usage)?),
         None => None,
     };
-    // When the transient's CSV goes to standard output, the operating point goes to standard
-    // error, so that standard output is one CSV.
+    // When the CSVs go to standard output, the operating point goes to standard error, so
+    // that standard output holds only CSV.
     let csv = match &a.output {
         Some(p) => CsvOutput::File(p.clone()),
         None => CsvOutput::Writer(Box::new(std::io::BufWriter::new(std::io::stdout()))),
@@ -126,7 +127,7 @@ impl RunObserver for Terminal<'_> {
             && deck
                 .analyses
                 .iter()
-                .any(|an| matches!(an, AnalysisRequest::Tran(_)));
+                .any(|an| !matches!(an, AnalysisRequest::Op));
         if self.a.verbose {
             eprintln!(
                 "{}: \"{}\", {} unknowns",
@@ -190,6 +191,30 @@ impl RunObserver for Terminal<'_> {
                 );
                 for (name, v) in &op.values {
                     let _ = writeln!(out, "{name} = {v:.9e}");
+                }
+            }
+            AnalysisResult::Ac(r) => {
+                if !self.a.quiet {
+                    let to = r.csv.as_ref().map(|p| format!(", wrote {}", p.display()));
+                    eprintln!(
+                        "ac: {} frequencies, {} unknowns (operating point by {}){}",
+                        r.points,
+                        self.unknowns,
+                        r.op_method,
+                        to.unwrap_or_default()
+                    );
+                }
+            }
+            AnalysisResult::Dc(r) => {
+                if !self.a.quiet {
+                    let to = r.csv.as_ref().map(|p| format!(", wrote {}", p.display()));
+                    eprintln!(
+                        "dc: {} points, {} Newton iterations, {} needed gmin or source stepping{}",
+                        r.points,
+                        r.iterations,
+                        r.stepped,
+                        to.unwrap_or_default()
+                    );
                 }
             }
             AnalysisResult::Tran(r) => {

@@ -1,7 +1,7 @@
 //! Independent current source.
 
 use super::waveform::SourceFunction;
-use super::{Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
+use super::{Binder, Complex64, Device, Edge, EdgeKind, LoadContext, Waveform};
 use crate::mna::Stamp;
 
 /// An independent current source: value(t) amperes flow from `p` through the
@@ -27,8 +27,21 @@ impl CurrentSource {
             name: name.into(),
             p,
             n,
-            source: SourceFunction { dc, waveform },
+            source: SourceFunction::new(dc, waveform),
         }
+    }
+
+    /// Sets the small-signal value `AC mag phase`: magnitude (A, peak), phase (degrees).
+    pub fn with_ac(mut self, mag: f64, phase_deg: f64) -> Self {
+        self.source.ac = Some((mag, phase_deg));
+        self
+    }
+
+    /// Marks whether the DC value was written (`.op` and `.dc` use it over the
+    /// waveform's t = 0 value only then; default: written).
+    pub fn with_dc_given(mut self, given: bool) -> Self {
+        self.source.dc_given = given;
+        self
     }
 }
 
@@ -38,8 +51,17 @@ impl Device for CurrentSource {
     }
     fn bind(&mut self, _b: &mut Binder) {}
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
-        let v = self.source.value(ctx.mode, ctx.time);
+        let v = self.source.load_value(ctx);
         out.current(self.p, self.n, v * ctx.source_factor);
+    }
+    fn ac_excitation(&self, rhs: &mut [Complex64]) {
+        // As the DC value: flowing out of `p`, into `n`.
+        let (re, im) = self.source.ac_phasor();
+        rhs[self.p] -= Complex64::new(re, im);
+        rhs[self.n] += Complex64::new(re, im);
+    }
+    fn dc_source(&mut self) -> Option<&mut SourceFunction> {
+        Some(&mut self.source)
     }
     fn set_frequency(&mut self, hz: f64) -> Result<(), String> {
         self.source.set_frequency(&self.name, hz)

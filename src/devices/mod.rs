@@ -37,6 +37,7 @@ pub use vsource::VoltageSource;
 pub use waveform::{SourceFunction, Waveform};
 
 use crate::mna::{ConductanceSlots, PatternBuilder, Slot, Stamp};
+pub use rustfft::num_complex::Complex64;
 
 /// What an analysis asks a device to be.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -177,6 +178,10 @@ pub struct LoadContext<'a> {
     /// iterate; off where the caller damps its own iteration (harmonic
     /// balance), so that devices are evaluated exactly at `x`.
     pub limiting: bool,
+    /// In DC: independent sources take their written DC value rather than
+    /// their waveform at t = 0 (SPICE's `.op` and `.dc`; off for the
+    /// transient's initial point).
+    pub dc_values: bool,
 }
 
 impl LoadContext<'_> {
@@ -330,6 +335,16 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     }
     /// The frequency (Hz) of a sinusoidal independent source.
     fn frequency(&self) -> Option<f64> {
+        None
+    }
+    /// Adds the device's small-signal excitation (an independent source's
+    /// `AC mag phase`, as a peak phasor) to the right-hand side `rhs` of the
+    /// AC system (index 0 = ground), with the signs its DC value has in the
+    /// real right-hand side.
+    fn ac_excitation(&self, _rhs: &mut [Complex64]) {}
+    /// An independent source's value, to set its DC value (a `.dc` sweep);
+    /// `None` for any other device.
+    fn dc_source(&mut self) -> Option<&mut SourceFunction> {
         None
     }
     /// Scales the device's principal value (resistance, capacitance, gain…),

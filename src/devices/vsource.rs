@@ -1,7 +1,7 @@
 //! Independent voltage source (a branch-current unknown).
 
 use super::waveform::SourceFunction;
-use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext, Waveform};
+use super::{AnalysisMode, Binder, Complex64, Device, Edge, EdgeKind, LoadContext, Waveform};
 use crate::mna::{Slot, Stamp};
 
 /// An independent voltage source: v(p) − v(n) = value(t). Its branch current
@@ -32,9 +32,22 @@ impl VoltageSource {
             p,
             n,
             branch,
-            source: SourceFunction { dc, waveform },
+            source: SourceFunction::new(dc, waveform),
             slots: [Slot::default(); 4],
         }
+    }
+
+    /// Sets the small-signal value `AC mag phase`: magnitude (V, peak), phase (degrees).
+    pub fn with_ac(mut self, mag: f64, phase_deg: f64) -> Self {
+        self.source.ac = Some((mag, phase_deg));
+        self
+    }
+
+    /// Marks whether the DC value was written (`.op` and `.dc` use it over the
+    /// waveform's t = 0 value only then; default: written).
+    pub fn with_dc_given(mut self, given: bool) -> Self {
+        self.source.dc_given = given;
+        self
     }
 
     /// The source value at `time` in `mode`, before source stepping.
@@ -72,10 +85,14 @@ impl Device for VoltageSource {
         out.add(nk, -1.0);
         out.add(kp, 1.0);
         out.add(kn, -1.0);
-        out.add_rhs(
-            self.branch,
-            self.value(ctx.mode, ctx.time) * ctx.source_factor,
-        );
+        out.add_rhs(self.branch, self.source.load_value(ctx) * ctx.source_factor);
+    }
+    fn ac_excitation(&self, rhs: &mut [Complex64]) {
+        let (re, im) = self.source.ac_phasor();
+        rhs[self.branch] += Complex64::new(re, im);
+    }
+    fn dc_source(&mut self) -> Option<&mut SourceFunction> {
+        Some(&mut self.source)
     }
     fn set_frequency(&mut self, hz: f64) -> Result<(), String> {
         self.source.set_frequency(&self.name, hz)

@@ -239,23 +239,60 @@ impl Waveform {
     }
 }
 
-/// The value of an independent source: a DC value and an optional transient
-/// waveform. The operating point uses the waveform at t = 0 when one is given.
+/// The value of an independent source: a DC value, an optional transient
+/// waveform and an optional small-signal (`AC`) value. As in SPICE, `.op` and
+/// `.dc` use the DC value when one was written (`DC 0.25 PULSE(…)`), the
+/// transient's initial point uses the waveform at t = 0 (see
+/// [`LoadContext::dc_values`](super::LoadContext::dc_values)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SourceFunction {
     /// DC value (V or A).
     pub dc: f64,
+    /// Whether the DC value was written (`DC v` or a bare value) rather than defaulted.
+    pub dc_given: bool,
     /// Transient waveform, if any.
     pub waveform: Option<Waveform>,
+    /// Small-signal value `AC mag phase`: magnitude (V or A, peak) and phase (degrees).
+    pub ac: Option<(f64, f64)>,
 }
 
 impl SourceFunction {
-    /// The value in `mode` at `time` (s), before source stepping.
+    /// A source of DC value `dc` (written) and an optional waveform, no AC value.
+    pub fn new(dc: f64, waveform: Option<Waveform>) -> Self {
+        SourceFunction {
+            dc,
+            dc_given: true,
+            waveform,
+            ac: None,
+        }
+    }
+    /// The value in `mode` at `time` (s), before source stepping; in DC the
+    /// waveform's value at t = 0 when there is one.
     pub fn value(&self, mode: super::AnalysisMode, time: f64) -> f64 {
         match (&self.waveform, mode) {
             (Some(w), super::AnalysisMode::Transient) => w.value(time),
             (Some(w), super::AnalysisMode::Dc) => w.value(0.0),
             (None, _) => self.dc,
+        }
+    }
+    /// The value a load at `ctx` uses, before source stepping: the written DC
+    /// value in a DC solution that asks for DC values (`.op`, `.dc`), otherwise
+    /// [`SourceFunction::value`].
+    pub fn load_value(&self, ctx: &super::LoadContext) -> f64 {
+        if ctx.mode == super::AnalysisMode::Dc && ctx.dc_values && self.dc_given {
+            self.dc
+        } else {
+            self.value(ctx.mode, ctx.time)
+        }
+    }
+    /// The small-signal phasor (V or A, peak) as (real, imaginary), zero without `AC`.
+    pub fn ac_phasor(&self) -> (f64, f64) {
+        match self.ac {
+            Some((mag, deg)) => {
+                let ph = deg.to_radians();
+                (mag * ph.cos(), mag * ph.sin())
+            }
+            None => (0.0, 0.0),
         }
     }
     /// Sets the frequency (Hz) of a SIN waveform; `name` is for the error.

@@ -19,8 +19,8 @@ use std::sync::Arc;
 /// Deepest `.include` / `.lib` nesting accepted.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// Directives read but not run, each reported with a warning (`.ac`, `.dc`, `.step`,
-/// `.meas`, `.four` are parsed into typed [`Directive`]s, the others kept as
+/// Directives read but not run, each reported with a warning (`.step`, `.meas`, `.four`
+/// are parsed into typed [`Directive`]s, the others kept as
 /// [`Directive::Other`]). Elaboration lists them as unsupported too
 /// (`crate::elaborate::Elaborated::unsupported`): a directive that starts to run comes out
 /// of both.
@@ -28,8 +28,6 @@ const NOT_RUN: &[&str] = &[
     ".four",
     ".meas",
     ".measure",
-    ".ac",
-    ".dc",
     ".step",
     ".noise",
     ".tf",
@@ -44,8 +42,8 @@ const NOT_RUN: &[&str] = &[
 ];
 
 const KNOWN: &str = ".subckt .ends .param .func .include .inc .lib .endl .model .options \
-                     .tran .op .ic .nodeset .save .print .probe .temp .global .title .control \
-                     .end, and (not run) .four .meas .ac .dc .step .noise .tf";
+                     .tran .op .ac .dc .ic .nodeset .save .print .probe .temp .global .title \
+                     .control .end, and (not run) .four .meas .step .noise .tf";
 
 /// Most `.step` directives (nested sweeps) a deck may have, as in LTspice.
 pub const MAX_STEP_DEPTH: usize = 3;
@@ -350,10 +348,14 @@ impl<'o> Reader<'o> {
                         ".four" => sweep::four(&st)?,
                         _ => measure::meas(&st)?,
                     };
-                    self.warn(
-                        loc,
-                        format!("'{head}' is not run by Resona (kept as an unexecuted directive)"),
-                    );
+                    if !matches!(head.as_str(), ".ac" | ".dc") {
+                        self.warn(
+                            loc,
+                            format!(
+                                "'{head}' is not run by Resona (kept as an unexecuted directive)"
+                            ),
+                        );
+                    }
                     self.body().directives.push(d);
                 }
                 name if NOT_RUN.contains(&name) => {

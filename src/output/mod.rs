@@ -4,7 +4,9 @@ mod raw;
 mod vectors;
 
 pub use raw::{RawFileWriter, RawFormat, write_raw};
-pub use vectors::{OutputVector, resolve_vectors};
+pub use vectors::{
+    AcPart, AcVector, OutputVector, is_ac_only, resolve_ac_vectors, resolve_vectors,
+};
 
 use crate::error::SimError;
 use std::io::Write;

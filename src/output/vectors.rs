@@ -108,3 +108,187 @@ pub fn resolve_vectors(circuit: &Circuit, names: &[String]) -> Result<Vec<Output
     }
     Ok(out)
 }
+
+/// Which real number of a complex (`.ac`) value a column holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AcPart {
+    /// Magnitude |z| (`vm`, `im`, `mag()`).
+    Magnitude,
+    /// Phase arg z, radians, in (−π, π] (`vp`, `ip`, `ph()`; ngspice's default unit).
+    Phase,
+    /// 20·log10 |z|, dB (`vdb`, `idb`, `db()`).
+    Db,
+    /// Real part (`vr`, `ir`, `real()`).
+    Real,
+    /// Imaginary part (`vi`, `ii`, `imag()`).
+    Imag,
+}
+
+/// One column of an `.ac` CSV: a part of a complex output vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AcVector {
+    /// The column's name, e.g. `vm(out)`, `vdb(a,b)`, `ip(v1)`, `mag(i(v1))`.
+    pub name: String,
+    /// The complex vector (its `name` is the plain `v(..)`/`i(..)` form).
+    pub vector: OutputVector,
+    /// Which part.
+    pub part: AcPart,
+}
+
+impl AcVector {
+    /// The column's value in the phasor solution `x` (index 0 = ground).
+    pub fn value(&self, x: &[crate::devices::Complex64]) -> f64 {
+        let z = x[self.vector.plus] - x[self.vector.minus];
+        match self.part {
+            AcPart::Magnitude => z.norm(),
+            AcPart::Phase => z.im.atan2(z.re),
+            AcPart::Db => 20.0 * z.norm().log10(),
+            AcPart::Real => z.re,
+            AcPart::Imag => z.im,
+        }
+    }
+}
+
+/// Prefixed forms `vm(..)`, `ip(..)` … and the part each names.
+const AC_PREFIXES: &[(&str, AcPart)] = &[
+    ("vm", AcPart::Magnitude),
+    ("vp", AcPart::Phase),
+    ("vdb", AcPart::Db),
+    ("vr", AcPart::Real),
+    ("vi", AcPart::Imag),
+    ("im", AcPart::Magnitude),
+    ("ip", AcPart::Phase),
+    ("idb", AcPart::Db),
+    ("ir", AcPart::Real),
+    ("ii", AcPart::Imag),
+];
+
+/// Function forms `mag(v(..))` … and the part each names.
+const AC_FUNCTIONS: &[(&str, AcPart)] = &[
+    ("mag", AcPart::Magnitude),
+    ("ph", AcPart::Phase),
+    ("db", AcPart::Db),
+    ("real", AcPart::Real),
+    ("imag", AcPart::Imag),
+];
+
+/// The part and the plain vector of an `.ac`-only name (`vm(out)` → magnitude
+/// of `v(out)`, `db(i(v1))` → dB of `i(v1)`); `None` for plain names.
+fn ac_form(name: &str) -> Option<(AcPart, String)> {
+    let (head, rest) = name.split_once('(')?;
+    let inner = rest.strip_suffix(')')?;
+    let head = head.trim();
+    if let Some((_, part)) = AC_FUNCTIONS.iter().find(|(f, _)| *f == head) {
+        return Some((*part, inner.trim().to_string()));
+    }
+    let (_, part) = AC_PREFIXES.iter().find(|(p, _)| *p == head)?;
+    Some((*part, format!("{}({inner})", &head[..1])))
+}
+
+/// Whether `name` asks for a part of a complex vector (`vm(..)`, `vdb(..)`,
+/// `mag(..)`, …), which only `.ac` has.
+pub fn is_ac_only(name: &str) -> bool {
+    ac_form(&name.trim().to_ascii_lowercase()).is_some()
+}
+
+/// Resolves the columns of an `.ac` CSV. `vm vp vdb vr vi` of `(node)` or
+/// `(a,b)`, `im ip idb ir ii` of `(element)` and `mag ph db real imag` of a
+/// vector are one column each; a plain `v(..)`, `i(..)` or node name, `all`,
+/// and an empty list (every node voltage) give two columns each, magnitude
+/// and phase (`vm(out),vp(out)`).
+pub fn resolve_ac_vectors(circuit: &Circuit, names: &[String]) -> Result<Vec<AcVector>, String> {
+    let both = |out: &mut Vec<AcVector>, v: OutputVector| {
+        let (m, p) = if v.kind == UnknownKind::Voltage {
+            ("vm", "vp")
+        } else {
+            ("im", "ip")
+        };
+        let inner = &v.name[1..];
+        out.push(AcVector {
+            name: format!("{m}{inner}"),
+            vector: v.clone(),
+            part: AcPart::Magnitude,
+        });
+        out.push(AcVector {
+            name: format!("{p}{inner}"),
+            vector: v,
+            part: AcPart::Phase,
+        });
+    };
+    let mut out = Vec::new();
+    if names.is_empty() {
+        for v in resolve_vectors(circuit, &[])? {
+            both(&mut out, v);
+        }
+        return Ok(out);
+    }
+    for raw in names {
+        let name = raw.trim().to_ascii_lowercase();
+        match ac_form(&name) {
+            Some((part, plain)) => {
+                let mut vs = resolve_vectors(circuit, std::slice::from_ref(&plain))
+                    .map_err(|e| e.replace(&format!("'{plain}'"), &format!("'{raw}'")))?;
+                let vector = vs.remove(0);
+                let head = name.split_once('(').map(|(h, _)| h.trim()).unwrap_or("");
+                let name = if AC_FUNCTIONS.iter().any(|(f, _)| *f == head) {
+                    format!("{head}({})", vector.name)
+                } else {
+                    format!("{head}{}", &vector.name[1..])
+                };
+                out.push(AcVector { name, vector, part });
+            }
+            None => {
+                for v in resolve_vectors(circuit, std::slice::from_ref(&name))? {
+                    both(&mut out, v);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::devices::Complex64;
+
+    #[test]
+    fn ac_forms_are_recognised() {
+        assert_eq!(
+            ac_form("vm(out)"),
+            Some((AcPart::Magnitude, "v(out)".into()))
+        );
+        assert_eq!(ac_form("vdb(a,b)"), Some((AcPart::Db, "v(a,b)".into())));
+        assert_eq!(ac_form("ip(v1)"), Some((AcPart::Phase, "i(v1)".into())));
+        assert_eq!(
+            ac_form("mag(i(v1))"),
+            Some((AcPart::Magnitude, "i(v1)".into()))
+        );
+        assert_eq!(ac_form("v(out)"), None);
+        assert_eq!(ac_form("i(v1)"), None);
+        assert_eq!(ac_form("out"), None);
+        assert!(is_ac_only("VM(out)") && !is_ac_only("v(vm)"));
+    }
+
+    #[test]
+    fn parts_of_a_phasor() {
+        let x = [Complex64::new(0.0, 0.0), Complex64::new(-1.0, 1.0)];
+        let v = |part| AcVector {
+            name: String::new(),
+            vector: OutputVector {
+                name: "v(a)".into(),
+                plus: 1,
+                minus: 0,
+                kind: UnknownKind::Voltage,
+            },
+            part,
+        };
+        assert!((v(AcPart::Magnitude).value(&x) - 2f64.sqrt()).abs() < 1e-15);
+        assert!((v(AcPart::Phase).value(&x) - 0.75 * std::f64::consts::PI).abs() < 1e-15);
+        assert!((v(AcPart::Db).value(&x) - 10.0 * 2f64.log10()).abs() < 1e-14);
+        assert_eq!(
+            (v(AcPart::Real).value(&x), v(AcPart::Imag).value(&x)),
+            (-1.0, 1.0)
+        );
+    }
+}

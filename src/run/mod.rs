@@ -1,5 +1,12 @@
-//! Running what a deck asks for: its analyses in netlist order (`.op`, `.tran`; an operating
-//! point when it asks for none) and their outputs (the transient's CSV, raw file and plot).
+//! Running what a deck asks for: its analyses in netlist order (`.op`, `.dc`, `.ac`, `.tran`;
+//! an operating point when it asks for none) and their outputs (the CSVs of `.tran`, `.ac` and
+//! `.dc`, the transient's raw file and plot).
+//!
+//! CSV files: with [`CsvOutput::File`], a deck with one analysis that writes rows (`.tran`,
+//! `.ac` or `.dc`) writes that file; a deck with several writes one file each, named by
+//! [`csv_paths`] (`out.csv` → `out.tran.csv`, `out.ac.csv`, `out.dc.csv`, then `out.ac2.csv`
+//! for a second `.ac`), so none overwrites another. [`CsvOutput::Writer`] gets them one after
+//! another, each with its header.
 //!
 //! [`run_deck`] prints nothing: it reports to a [`RunObserver`] as it goes (the deck read,
 //! warnings, the transient's progress, each analysis finished) and returns a [`DeckReport`].
@@ -17,8 +24,10 @@
 //! # Ok::<(), resona::run::RunError>(())
 //! ```
 
+mod sweeps;
 mod tran;
 
+pub use sweeps::{AcResult, DcResult};
 pub use tran::{
     CSV_FIELD_BYTES, CSV_WARN_BYTES, CsvEstimate, TranResult, Waveforms, check_plot_memory,
 };
@@ -28,10 +37,11 @@ use crate::elaborate::load::{load_netlist, with_source_line};
 use crate::elaborate::{AnalysisRequest, UnsupportedPolicy};
 use crate::error::SimError;
 use crate::netlist::{NetlistError, Warning};
-use crate::output::{RawFormat, resolve_vectors};
+use crate::output::{RawFormat, is_ac_only, resolve_ac_vectors, resolve_vectors};
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use sweeps::CsvTarget;
 
 /// An error of a library runner ([`run_deck`], the campaigns of [`crate::campaign`]).
 #[derive(Debug, thiserror::Error)]
@@ -95,15 +105,17 @@ pub fn parse_bytes(s: &str) -> Result<u64, String> {
     }
 }
 
-/// Where the transient's rows go as CSV (`time,<vector>,…`, one row per accepted point).
+/// Where the rows of `.tran` (`time,<vector>,…`, one row per accepted point), `.ac`
+/// (`frequency,vm(out),vp(out),…`) and `.dc` (`v-sweep,<vector>,…`) go as CSV.
 #[derive(Default)]
 pub enum CsvOutput {
     /// Nowhere.
     #[default]
     None,
-    /// This file (created, or replaced).
+    /// This file (created, or replaced); with several analyses writing rows, the files
+    /// [`csv_paths`] names.
     File(PathBuf),
-    /// This writer (e.g. standard output); every transient's CSV goes to it in turn.
+    /// This writer (e.g. standard output); every analysis's CSV goes to it in turn.
     Writer(Box<dyn Write>),
 }
 
@@ -128,7 +140,7 @@ pub struct RunOptions {
     /// Memory limit for results held in memory (the plot's waveforms), bytes; overrides
     /// `.options maxmem`.
     pub max_memory: Option<u64>,
-    /// The transient's CSV.
+    /// The CSVs of `.tran`, `.ac` and `.dc`.
     pub csv: CsvOutput,
     /// Also a SPICE raw file of the transient, in this encoding.
     pub raw: Option<(PathBuf, RawFormat)>,
@@ -146,7 +158,7 @@ pub struct DeckInfo {
     pub title: String,
     /// Unknowns of the circuit (node voltages and branch currents, ground excluded).
     pub unknowns: usize,
-    /// The saved vectors, as named in the CSV header.
+    /// The saved vectors of the transient and `.dc`, as named in their CSV headers.
     pub vectors: Vec<String>,
     /// The analyses to run, in order.
     pub analyses: Vec<AnalysisRequest>,
@@ -170,6 +182,10 @@ pub enum AnalysisResult {
     Op(OpResult),
     /// `.tran`: finished, or stopped by an error (see [`TranResult::error`]).
     Tran(TranResult),
+    /// `.ac`.
+    Ac(AcResult),
+    /// `.dc`.
+    Dc(DcResult),
 }
 
 /// A warning of a run.
@@ -182,6 +198,9 @@ pub enum RunWarning {
     /// The plot could not be written after the transient had failed (the transient's error
     /// is the run's).
     Plot(String),
+    /// An output asked for does not apply to an analysis (the raw file and the plot are the
+    /// transient's).
+    Output(String),
 }
 
 impl fmt::Display for RunWarning {
@@ -190,6 +209,7 @@ impl fmt::Display for RunWarning {
             RunWarning::Netlist(w) => write!(f, "{w}"),
             RunWarning::LargeCsv(m) => write!(f, "run: warning: {m}"),
             RunWarning::Plot(m) => f.write_str(m),
+            RunWarning::Output(m) => write!(f, "run: warning: {m}"),
         }
     }
 }
@@ -223,6 +243,52 @@ pub struct DeckReport {
     pub stats: Stats,
 }
 
+/// Where an `.ac` or `.dc` writes: its file, else the writer, else nowhere.
+fn target<'a>(path: &'a Option<PathBuf>, writer: &'a mut Option<Box<dyn Write>>) -> CsvTarget<'a> {
+    match (path, writer) {
+        (Some(p), _) => CsvTarget::File(p),
+        (None, Some(w)) => CsvTarget::Writer(w),
+        (None, None) => CsvTarget::None,
+    }
+}
+
+/// The CSV file of each analysis in `analyses` when the rows go to the file `base`: `base`
+/// itself when at most one of them writes rows (`.tran`, `.ac`, `.dc`); otherwise `base` with
+/// `.tran`, `.ac` or `.dc` put before its extension, numbered from the second of a kind on
+/// (`out.csv` → `out.tran.csv`, `out.ac.csv`, `out.ac2.csv`). `None` for `.op`.
+pub fn csv_paths(base: &Path, analyses: &[AnalysisRequest]) -> Vec<Option<PathBuf>> {
+    let kind = |a: &AnalysisRequest| match a {
+        AnalysisRequest::Op => None,
+        AnalysisRequest::Tran(_) => Some("tran"),
+        AnalysisRequest::Ac(_) => Some("ac"),
+        AnalysisRequest::Dc(_) => Some("dc"),
+    };
+    let tabular = analyses.iter().filter(|a| kind(a).is_some()).count();
+    let mut seen = std::collections::HashMap::new();
+    analyses
+        .iter()
+        .map(|a| {
+            let k = kind(a)?;
+            if tabular <= 1 {
+                return Some(base.to_path_buf());
+            }
+            let n = seen.entry(k).or_insert(0);
+            *n += 1;
+            let tag = if *n == 1 {
+                k.to_string()
+            } else {
+                format!("{k}{n}")
+            };
+            let stem = base.file_stem().unwrap_or_default().to_string_lossy();
+            let name = match base.extension() {
+                Some(e) => format!("{stem}.{tag}.{}", e.to_string_lossy()),
+                None => format!("{stem}.{tag}"),
+            };
+            Some(base.with_file_name(name))
+        })
+        .collect()
+}
+
 /// Reads the netlist `path`, runs its analyses in order (an operating point when it asks for
 /// none) and writes the outputs `opts` asks for. A deck that asks for something unsupported
 /// fails under [`UnsupportedPolicy::Error`] before anything runs. A failed analysis ends the
@@ -239,7 +305,13 @@ pub fn run_deck(
     for w in &el.warnings {
         observer.warning(&RunWarning::Netlist(w.clone()));
     }
-    let vectors = resolve_vectors(&el.circuit, &el.saves)?;
+    // `.print ac vm(out)` and the like name parts of complex vectors: the `.ac` columns.
+    let real_saves: Vec<String> = (el.saves.iter())
+        .filter(|s| !is_ac_only(s))
+        .cloned()
+        .collect();
+    let vectors = resolve_vectors(&el.circuit, &real_saves)?;
+    let ac_vectors = resolve_ac_vectors(&el.circuit, &el.saves)?;
     let title = el.circuit.title.clone();
     let analyses = if el.analyses.is_empty() {
         vec![AnalysisRequest::Op]
@@ -259,16 +331,28 @@ pub fn run_deck(
         analyses: analyses.clone(),
     };
     observer.loaded(&deck);
-    let (csv_path, mut csv_writer) = match opts.csv {
-        CsvOutput::None => (None, None),
-        CsvOutput::File(p) => (Some(p), None),
-        CsvOutput::Writer(w) => (None, Some(w)),
+    let (csv_files, mut csv_writer) = match opts.csv {
+        CsvOutput::None => (vec![None; analyses.len()], None),
+        CsvOutput::File(p) => (csv_paths(&p, &analyses), None),
+        CsvOutput::Writer(w) => (vec![None; analyses.len()], Some(w)),
     };
+    let has_tran = analyses
+        .iter()
+        .any(|a| matches!(a, AnalysisRequest::Tran(_)));
+    if !has_tran && (opts.raw.is_some() || opts.plot.is_some()) {
+        observer.warning(&RunWarning::Output(
+            "the raw file and the plot are written for a .tran only; this deck has none".into(),
+        ));
+    }
     let mut results = Vec::new();
-    for an in &analyses {
+    for (an, csv_path) in analyses.iter().zip(&csv_files) {
         let result = match an {
             AnalysisRequest::Op => {
-                let op = operating_point(&mut sys, None)?;
+                // `.op` takes the sources' DC values (`DC 0.25 PULSE(…)` is 0.25 V).
+                sys.set_dc_values(true);
+                let op = operating_point(&mut sys, None);
+                sys.set_dc_values(false);
+                let op = op?;
                 let values = sys
                     .circuit()
                     .unknowns()
@@ -293,11 +377,25 @@ pub fn run_deck(
                     &mut sys, &deck, t, &vectors, outputs, observer,
                 )?)
             }
+            AnalysisRequest::Ac(a) => AnalysisResult::Ac(sweeps::run_ac(
+                &mut sys,
+                &deck,
+                a,
+                &ac_vectors,
+                target(csv_path, &mut csv_writer),
+            )?),
+            AnalysisRequest::Dc(d) => AnalysisResult::Dc(sweeps::run_dc(
+                &mut sys,
+                &deck,
+                d,
+                &vectors,
+                target(csv_path, &mut csv_writer),
+            )?),
         };
         observer.analysis_done(&result, &sys.stats);
         let failed = match &result {
             AnalysisResult::Tran(r) => r.error.clone(),
-            AnalysisResult::Op(_) => None,
+            _ => None,
         };
         results.push(result);
         if let Some(e) = failed {

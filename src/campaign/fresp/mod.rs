@@ -12,8 +12,8 @@ use crate::analysis::{
     HbSettings, PeriodicOrbit, PssOptions, Spectrum, System, TimeLimit, periodic_steady_state_from,
 };
 use crate::error::SimError;
-use crate::signal::fourier::fourier_coefficients;
 use crate::output::OutputVector;
+use crate::signal::fourier::fourier_coefficients;
 
 mod runner;
 

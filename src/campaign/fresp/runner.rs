@@ -423,7 +423,11 @@ impl FrespOutcome {
 
 /// Probe `k`'s amplitude at a periodic point, NaN elsewhere.
 fn amplitude(p: &ResponsePoint, k: usize) -> f64 {
-    if p.periodic { p.amplitudes[k] } else { f64::NAN }
+    if p.periodic {
+        p.amplitudes[k]
+    } else {
+        f64::NAN
+    }
 }
 
 /// CSV header: `sweep,omega,freq_hz,A(<probe>)…,phase(<probe>)…,stable,periodic,floquet_max,periods,error`.

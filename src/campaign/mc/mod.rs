@@ -20,12 +20,12 @@ pub use runner::{
 };
 
 use crate::analysis::{Cancel, System, transient};
+use crate::campaign::fresp::{SweepOptions, sweep_direction};
+use crate::campaign::sweep::Direction;
 use crate::elaborate::tolerance::{
     Draws, KindTolerance, Sampled, ToleranceSettings, Variable, elaborate_toleranced,
 };
 use crate::elaborate::{AnalysisRequest, ElaborateOptions};
-use crate::campaign::fresp::{SweepOptions, sweep_direction};
-use crate::campaign::sweep::Direction;
 use crate::netlist::Deck;
 use crate::output::resolve_vectors;
 use measure::{Measure, eval_fresp, eval_transient};
@@ -191,7 +191,8 @@ impl Campaign {
             draws: draws.clone(),
             overrides: self.overrides.clone(),
         };
-        elaborate_toleranced(&self.deck, &self.eo, &settings).map_err(crate::elaborate::load::with_source_line)
+        elaborate_toleranced(&self.deck, &self.eo, &settings)
+            .map_err(crate::elaborate::load::with_source_line)
     }
 
     /// Runs one unit with the given variates.

@@ -8,7 +8,9 @@ use super::stats::{Assertion, summarize};
 use super::worst::Plan;
 use super::{Analysis, Campaign, FrespSetup, Outcome};
 use crate::analysis::{Cancel, TimeLimit};
-use crate::campaign::journal::{UnitJournal, UnitJournalContent, csv_line, journal_path, write_output};
+use crate::campaign::journal::{
+    UnitJournal, UnitJournalContent, csv_line, journal_path, write_output,
+};
 use crate::campaign::shard::Shard;
 use crate::campaign::sweep::{Direction, LinearGrid};
 use crate::elaborate::ElaborateOptions;
@@ -378,14 +380,17 @@ impl McOutcome {
             ));
             if worst {
                 for (what, want) in [("max", s.max), ("min", s.min)] {
-                    if let Some((u, o)) = self.rows.iter().find(|(_, o)| o.measures[k] == Some(want))
+                    if let Some((u, o)) =
+                        self.rows.iter().find(|(_, o)| o.measures[k] == Some(want))
                     {
                         let settings: Vec<String> = self
                             .campaign
                             .columns
                             .iter()
                             .zip(&o.values)
-                            .map(|(c, v)| format!("{c}={}", v.map(format_number).unwrap_or_default()))
+                            .map(|(c, v)| {
+                                format!("{c}={}", v.map(format_number).unwrap_or_default())
+                            })
                             .collect();
                         lines.push(format!(
                             "    {what} {want:.6e} at {} {u}: {}",
@@ -707,10 +712,7 @@ pub fn run_mc(spec: &McSpec, observer: &dyn McObserver) -> Result<McOutcome, Run
     let journal_error: Mutex<Option<String>> = Mutex::new(None);
     let record = |u: usize, o: &Outcome| {
         if let Some(j) = &journal
-            && let Err(e) = j
-                .lock()
-                .expect("journal lock")
-                .append(&row_fields(u, o))
+            && let Err(e) = j.lock().expect("journal lock").append(&row_fields(u, o))
         {
             journal_error.lock().expect("lock").get_or_insert(e);
         }
