@@ -267,8 +267,12 @@ pub(crate) fn node_values(st: &Stmt) -> R<Vec<(String, Expr)>> {
     node_values_of(st, &st.toks[1..])
 }
 
-/// One output vector: `f(a[, b])` (lowercase, `v(a,b)`), `all`, `@dev[param]`, or a bare
-/// node name (as `v(name)`).
+/// Functions of a complex vector an output may name: `mag(v(out))`, `db(i(v1))`.
+const VECTOR_FUNCTIONS: &[&str] = &["mag", "ph", "db", "real", "imag"];
+
+/// One output vector: `f(a[, b])` (lowercase, `v(a,b)`), a function of one (`mag(i(v1))`),
+/// `all`, `@dev[param]`, or a bare node name (as `v(name)`).
+
 pub(crate) fn output_vector<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, String> {
     move |i| {
         let (i, f) = word(i)?;
@@ -279,6 +283,19 @@ pub(crate) fn output_vector<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResul
                 match j.first() {
                     Some(a) if a.kind == Kind::RParen => break,
                     Some(a) if a.kind == Kind::Comma => {}
+                    // A vector inside a function of it: `mag(i(v1))`, `db(v(out))`
+                    // (one level: the inner vector is not a function again).
+                    Some(a)
+                        if a.kind == Kind::Word
+                            && j.take_from(1).first().map(|t| t.kind) == Some(Kind::LParen)
+                            && VECTOR_FUNCTIONS.contains(&fname.as_str())
+                            && !VECTOR_FUNCTIONS.contains(&st.lower(&a).as_str()) =>
+                    {
+                        let (rest, inner) = output_vector(st)(j)?;
+                        args.push(inner);
+                        j = rest;
+                        continue;
+                    }
                     Some(a) if a.kind == Kind::Word => args.push(st.lower(&a)),
                     Some(a) => return fail(st.err_tok(&a, "bad output vector")),
                     None => return fail(st.err_tok(&f, "missing ')' in output vector")),
