@@ -7,8 +7,10 @@ use std::path::PathBuf;
 /// Arguments of `resona plot`.
 #[derive(clap::Args, Debug)]
 pub struct PlotArgs {
-    /// CSV files: one gives a frequency response (columns sweep, omega, …) or
-    /// waveforms (column time); two or more give an overlay.
+    /// CSV files: one gives a frequency response (columns sweep, omega, …), a
+    /// Bode plot of an .ac (column frequency: magnitude in dB and phase in
+    /// degrees against log frequency) or waveforms (column time); two or more
+    /// give an overlay.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// The plot file, .png or .svg (default: the first CSV with .png).

@@ -5,13 +5,15 @@
 //! - [`frequency_response`]: amplitude against drive frequency, up and down
 //!   sweeps told apart, jumps marked, unstable points hollow;
 //! - [`overlay`]: two or more labelled curves (circuit against ODE);
-//! - [`histogram`]: Monte Carlo spreads with the mean and ±σ marked.
+//! - [`histogram`]: Monte Carlo spreads with the mean and ±σ marked;
+//! - [`bode`]: magnitude (dB) and phase of an `.ac` against log frequency.
 //!
 //! Text is drawn with an embedded Noto Sans face, so PNGs need no system
 //! fonts; SVGs name the `sans-serif` family and leave the glyphs to the viewer.
 //! [`table`] reads the CSV files that `resona` writes and turns them into
 //! these plots.
 
+pub mod bode;
 mod chart;
 mod envelope;
 mod histogram;
@@ -20,6 +22,7 @@ pub mod table;
 
 use std::path::{Path, PathBuf};
 
+pub use bode::{BodeCurve, bode, bode_curves};
 pub use envelope::min_max_envelope;
 pub use histogram::{bin_counts, histogram};
 pub use response::{

@@ -466,6 +466,12 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
             .map(|r| v[r])
             .collect())
     };
+    // An `.ac` CSV (a `frequency` column): a Bode plot.
+    if tables.len() == 1 && req.x.is_none() && first.find("frequency").is_some() {
+        let freq = first.numbers("frequency")?;
+        let curves = super::bode_curves(first, &req.y)?;
+        return super::bode(out, &title, &freq, &curves, &req.opts);
+    }
     if tables.len() == 1 {
         let (x, ys) = columns(first, req)?;
         return match first.kind() {
