@@ -393,3 +393,84 @@ fn transient_starts_from_the_waveform_at_zero() {
     let v2 = column(&h, &rows, "v(2)");
     assert!((v2[0] + 1.0).abs() < 1e-9, "v(2)(0) = {}", v2[0]);
 }
+
+// ---- failures and several analyses ---------------------------------------------------------
+
+/// Runs `resona run DECK -o out.csv` in a scratch folder; returns (exit code, stderr, folder).
+fn cli(deck: &str, tag: &str) -> (i32, String, PathBuf) {
+    let dir = scratch(tag);
+    std::fs::write(dir.join("deck.cir"), deck).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_resona"))
+        .current_dir(&dir)
+        .args(["run", "deck.cir", "-o", "out.csv"])
+        .output()
+        .unwrap();
+    let code = out.status.code().unwrap_or(-1);
+    (code, String::from_utf8_lossy(&out.stderr).into_owned(), dir)
+}
+
+/// A singular matrix at one frequency (an L‖C tank at ω = 1/√(LC) exactly, driven by a
+/// current source): the error names `.ac`, the frequency and the node; exit 1; the rows
+/// before it stay in the CSV.
+#[test]
+fn ac_singular_matrix_names_the_frequency() {
+    let deck =
+        "tank\nI1 0 a DC 0 AC 1\nL1 a 0 1\nC1 a 0 1\n.ac lin 3 0.1 0.15915494309189535\n.end\n";
+    let (code, err, dir) = cli(deck, "acfail");
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains(".ac: singular matrix at f = 1.5915494309189535e-1 Hz"),
+        "{err}"
+    );
+    assert!(err.contains("node a") && !err.contains("panicked"), "{err}");
+    let (_, rows) = read_csv(&dir.join("out.csv"));
+    assert_eq!(rows.len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A sweep point without a solution (1/(V(a) + 2) at V1 = −2): the error names `.dc` and
+/// the value; exit 1; the three points before it stay in the CSV.
+#[test]
+fn dc_failure_names_the_sweep_value() {
+    let deck =
+        "pole\nV1 a 0 0\nR1 a 0 1k\nB1 b 0 V = {1/(V(a)+2)}\nR2 b 0 1k\n.dc V1 1 -3 -1\n.end\n";
+    let (code, err, dir) = cli(deck, "dcfail");
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains(".dc at V1 = -2e0 V: no DC operating point"),
+        "{err}"
+    );
+    let (h, rows) = read_csv(&dir.join("out.csv"));
+    assert_eq!(h[0], "v-sweep");
+    assert_eq!(rows.len(), 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `.op` + `.dc` + `.ac` + `.tran` in one deck: each CSV in its own file (out.dc.csv,
+/// out.ac.csv, out.tran.csv), none overwritten; the operating point on standard output.
+/// The swept source's DC value is restored after the `.dc` (the `.ac`'s operating point
+/// and the transient start from DC 1 V).
+#[test]
+fn several_analyses_write_several_files() {
+    let deck = "rc\nV1 in 0 DC 1 AC 1\nR1 in out 1k\nC1 out 0 159.1549430918953n\n.op\n\
+                .dc V1 0 2 1\n.ac dec 1 100 10k\n.tran 1u 10u\n.print ac vdb(out)\n.end\n";
+    let (code, err, dir) = cli(deck, "multi");
+    assert_eq!(code, 0, "{err}");
+    let (h, rows) = read_csv(&dir.join("out.dc.csv"));
+    assert_eq!(h, ["v-sweep", "v(in)", "v(out)"]);
+    assert_eq!(rows.len(), 3);
+    assert!((rows[2][2] - 2.0).abs() < 1e-12);
+    let (h, rows) = read_csv(&dir.join("out.ac.csv"));
+    assert_eq!(h, ["frequency", "vdb(out)"]);
+    assert_eq!(rows.len(), 3);
+    // |H(1 kHz)| = 1/√2: −3.0103 dB.
+    assert!((rows[1][1] + 10.0 * 2f64.log10()).abs() < 1e-9);
+    let (h, rows) = read_csv(&dir.join("out.tran.csv"));
+    assert_eq!(h, ["time", "v(in)", "v(out)"]);
+    assert!(
+        (rows[0][2] - 1.0).abs() < 1e-9,
+        "the transient starts at DC 1 V"
+    );
+    assert!(!dir.join("out.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -408,3 +408,39 @@ pub fn run_deck(
         stats: sys.stats,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{AcOptions, AcSpacing, TransientOptions};
+
+    #[test]
+    fn csv_paths_keep_one_file_and_split_several() {
+        let ac = AnalysisRequest::Ac(AcOptions {
+            spacing: AcSpacing::Dec,
+            points: 1,
+            fstart: 1.0,
+            fstop: 10.0,
+        });
+        let tran = AnalysisRequest::Tran(TransientOptions::new(1.0, 2.0));
+        let base = Path::new("dir/out.csv");
+        let one = csv_paths(base, &[AnalysisRequest::Op, tran.clone()]);
+        assert_eq!(one, vec![None, Some(PathBuf::from("dir/out.csv"))]);
+        let many = csv_paths(base, &[ac.clone(), tran, ac]);
+        let names: Vec<PathBuf> = many.into_iter().flatten().collect();
+        assert_eq!(
+            names,
+            ["dir/out.ac.csv", "dir/out.tran.csv", "dir/out.ac2.csv"].map(PathBuf::from)
+        );
+        let bare = csv_paths(
+            Path::new("out"),
+            &[
+                AnalysisRequest::Dc(Vec::new()),
+                AnalysisRequest::Op,
+                AnalysisRequest::Dc(Vec::new()),
+            ],
+        );
+        assert_eq!(bare[0], Some(PathBuf::from("out.dc")));
+        assert_eq!(bare[2], Some(PathBuf::from("out.dc2")));
+    }
+}
