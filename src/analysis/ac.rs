@@ -112,6 +112,10 @@ pub struct AcSummary {
     pub op_iterations: usize,
 }
 
+/// Receives each frequency (Hz) of an `.ac` and the phasors of every unknown (index 0 =
+/// ground); an error stops the sweep.
+pub type AcSink<'a> = dyn FnMut(f64, &[Complex64]) -> Result<(), SimError> + 'a;
+
 /// Runs the `.ac` analysis `opts` on `sys`: the operating point (sources at
 /// their DC values, as `.op`), the linearisation there, then one complex
 /// solve per frequency. `sink` gets each frequency (Hz) and the phasors of
@@ -120,7 +124,7 @@ pub struct AcSummary {
 pub fn ac_analysis(
     sys: &mut System,
     opts: &AcOptions,
-    sink: &mut dyn FnMut(f64, &[Complex64]) -> Result<(), SimError>,
+    sink: &mut AcSink<'_>,
 ) -> Result<AcSummary, SimError> {
     opts.validate().map_err(SimError::Analysis)?;
     sys.set_dc_values(true);

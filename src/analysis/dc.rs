@@ -142,6 +142,10 @@ pub struct DcSummary {
     pub stepped: usize,
 }
 
+/// Receives each `.dc` point: the inner variable's value and the solution (index 0 =
+/// ground); an error stops the sweep.
+pub type DcSink<'a> = dyn FnMut(f64, &[f64]) -> Result<(), SimError> + 'a;
+
 /// Runs the `.dc` sweeps `sweeps` (one, or two: `sweeps[0]` inner, `sweeps[1]`
 /// outer) on `sys`. `sink` gets the inner variable's value and the solution
 /// (index 0 = ground) at every point, in sweep order; an error from it stops
@@ -150,7 +154,7 @@ pub struct DcSummary {
 pub fn dc_sweep(
     sys: &mut System,
     sweeps: &[DcSweep],
-    sink: &mut dyn FnMut(f64, &[f64]) -> Result<(), SimError>,
+    sink: &mut DcSink<'_>,
 ) -> Result<DcSummary, SimError> {
     if sweeps.is_empty() || sweeps.len() > 2 {
         return Err(SimError::Analysis(format!(
@@ -212,7 +216,7 @@ fn run_points(
     sys: &mut System,
     sweeps: &[DcSweep],
     targets: &[Target],
-    sink: &mut dyn FnMut(f64, &[f64]) -> Result<(), SimError>,
+    sink: &mut DcSink<'_>,
 ) -> Result<DcSummary, SimError> {
     let outer: Vec<Option<f64>> = match sweeps.get(1) {
         Some(s) => s.values.iter().copied().map(Some).collect(),

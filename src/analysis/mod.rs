@@ -13,9 +13,11 @@ mod pss;
 mod system;
 mod tran;
 
-pub use ac::{AcOptions, AcSpacing, AcSummary, MAX_AC_POINTS, ac_analysis};
+pub use ac::{AcOptions, AcSink, AcSpacing, AcSummary, MAX_AC_POINTS, ac_analysis};
 pub use cancel::{CANCELLED, Cancel, TimeLimit};
-pub use dc::{DcSpacing, DcSummary, DcSweep, DcVariable, MAX_DC_POINTS, dc_sweep, sweep_values};
+pub use dc::{
+    DcSink, DcSpacing, DcSummary, DcSweep, DcVariable, MAX_DC_POINTS, dc_sweep, sweep_values,
+};
 pub use hb::{HbOptions, HbSolution, Spectrum, harmonic_balance};
 pub use op::{OperatingPoint, operating_point};
 pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};

@@ -272,7 +272,6 @@ const VECTOR_FUNCTIONS: &[&str] = &["mag", "ph", "db", "real", "imag"];
 
 /// One output vector: `f(a[, b])` (lowercase, `v(a,b)`), a function of one (`mag(i(v1))`),
 /// `all`, `@dev[param]`, or a bare node name (as `v(name)`).
-
 pub(crate) fn output_vector<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, String> {
     move |i| {
         let (i, f) = word(i)?;

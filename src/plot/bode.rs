@@ -210,7 +210,7 @@ fn draw<DB: DrawingBackend>(
             (lo - pad, hi + pad)
         }
     };
-    let panels: [(&DrawingArea<DB, Shift>, &str, (f64, f64), bool); 2] = [
+    let panels = [
         (&upper, "magnitude (dB)", range(&|c| &c.db), true),
         (&lower, "phase (°)", range(&|c| &c.phase_deg), false),
     ];
