@@ -474,3 +474,68 @@ fn several_analyses_write_several_files() {
     assert!(!dir.join("out.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The vendors' TL082/AD633 macromodels linearised (their BJT, JFET and diode charges,
+/// controlled and behavioural sources): the `.ac` of the vendor-model Duffing pair at
+/// ω·RC = 1.08 with a 10 mV drive against the amplitude at the drive frequency of a
+/// 100-period transient of the same deck (last 20 periods). Tolerance 1e-3 relative: the
+/// transient's residual nonlinearity at 30 mV (the cubic term, 3e-4 of the stiffness) and
+/// its sampling at TMAX = T/100 (measured: 2.6e-4 and 1.4e-4).
+#[test]
+fn ac_of_vendor_models_matches_a_small_signal_transient() {
+    needs_vendor_models!();
+    let text = std::fs::read_to_string(common::root().join("netlists/duffing_pair_vendor.cir"))
+        .unwrap()
+        .replace(".param F=0.1 WN=1.08", ".param F=0.01 WN=1.08");
+    assert!(text.contains("F=0.01"));
+    let dir = scratch("vendor");
+    let run_text = |name: &str, text: String| -> (Vec<String>, Vec<Vec<f64>>) {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let csv = dir.join(format!("{name}.csv"));
+        let opts = RunOptions {
+            csv: CsvOutput::File(csv.clone()),
+            include_dirs: vec![common::vendor_dir()],
+            ..RunOptions::default()
+        };
+        run_deck(&p, opts, &mut ()).unwrap();
+        read_csv(&csv)
+    };
+    let mut ac = String::new();
+    for line in text.lines() {
+        let l = line.to_ascii_lowercase();
+        if l.starts_with("vdrv") {
+            ac.push_str("VDRV drive 0 DC 0 AC {F}\n");
+        } else if l.starts_with(".tran") {
+            ac.push_str(".ac lin 1 {W/(2*pi)} {W/(2*pi)}\n");
+        } else if l.starts_with(".save") {
+            ac.push_str(".print ac vm(v1) vm(v2)\n");
+        } else {
+            ac.push_str(line);
+            ac.push('\n');
+        }
+    }
+    let (ah, arows) = run_text("ac.cir", ac);
+    let (th, trows) = run_text("tran.cir", text);
+    let w = 1.08 / (10e3 * 96.4e-9);
+    let period = 2.0 * PI / w;
+    let t = column(&th, &trows, "time");
+    let tend = *t.last().unwrap();
+    for name in ["v(v1)", "v(v2)"] {
+        let v = column(&th, &trows, name);
+        let (mut s, mut c) = (0.0, 0.0);
+        let k0 = t.iter().position(|&x| x >= tend - 20.0 * period).unwrap();
+        for k in k0..t.len() - 1 {
+            let dt = t[k + 1] - t[k];
+            s += 0.5 * dt * (v[k] * (w * t[k]).sin() + v[k + 1] * (w * t[k + 1]).sin());
+            c += 0.5 * dt * (v[k] * (w * t[k]).cos() + v[k + 1] * (w * t[k + 1]).cos());
+        }
+        let tran = 2.0 * s.hypot(c) / (tend - t[k0]);
+        let small = column(&ah, &arows, &format!("vm{}", &name[1..]))[0];
+        assert!(
+            (small / tran - 1.0).abs() < 1e-3,
+            "{name}: .ac {small} vs transient {tran}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,5 +1,5 @@
-//! The grammars of the directives Resona reads but does not run yet (`.ac`, `.dc`,
-//! `.step`, `.meas`, `.four`, `.temp` lists) and of `.control` blocks: good inputs give
+//! The grammars of the sweeping and measuring directives (`.ac`, `.dc`, `.step`, `.meas`,
+//! `.four`, `.temp` lists) and of `.control` blocks: good inputs give
 //! the typed structure, bad inputs the documented message at file:line:col.
 
 use resona::expr::Expr;
@@ -35,7 +35,7 @@ fn v(node: &str) -> Expr {
     Expr::Voltage(node.into(), None)
 }
 
-/// `.ac` with each spacing; the warning that it is not run; errors.
+/// `.ac` with each spacing; no warning (it runs); errors.
 #[test]
 fn ac() {
     let Directive::Ac { sweep, loc } = one(".AC DEC 10 1 1Meg") else {
@@ -55,10 +55,7 @@ fn ac() {
         matches!(one(".ac lin 101 1 100"), Directive::Ac { sweep, .. } if sweep.spacing == AcSpacing::Lin)
     );
     let d = parse("t\n.ac dec 10 1 1k\n");
-    assert_eq!(
-        d.warnings[0].to_string(),
-        "t.cir:2:1: warning: '.ac' is not run by Resona (kept as an unexecuted directive)"
-    );
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
     let e = err("t\n.ac log 10 1 1k\n");
     assert_eq!(e.message, ".ac needs DEC, OCT or LIN, found 'log'");
     assert_eq!(e.loc.to_string(), "t.cir:2:5");
@@ -564,7 +561,7 @@ fn control_errors() {
 }
 
 /// The reader warns about each directive and `.control` block it does not run, so the
-/// caller can refuse or allow them.
+/// caller can refuse or allow them (`.dc` and `.ac` run: no warning).
 #[test]
 fn not_run_warnings() {
     let d = parse(
@@ -574,7 +571,6 @@ fn not_run_warnings() {
     assert_eq!(
         w,
         [
-            "t.cir:2:1: warning: '.dc' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:3:1: warning: '.step' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:4:1: warning: '.meas' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:5:1: warning: '.four' is not run by Resona (kept as an unexecuted directive)",

@@ -8,7 +8,7 @@ use resona::netlist::{ParseOptions, parse_str};
 use std::path::PathBuf;
 use std::process::Command;
 
-const DECK: &str = "ac deck\nV1 in 0 DC 1 AC 1\nR1 in out 1k\nC1 out 0 1u\n.op\n.ac dec 10 1 1k\n.temp 0 50\n.control\nrun\n.endc\n";
+const DECK: &str = "ac deck\nV1 in 0 DC 1 AC 1\nR1 in out 1k\nC1 out 0 1u\n.op\n.noise v(out) v1 dec 10 1 1k\n.temp 0 50\n.control\nrun\n.endc\n";
 
 /// Elaboration lists each unsupported item in netlist order; the default policy refuses
 /// the first with its location, `Warn` lets the deck through.
@@ -24,7 +24,7 @@ fn library_policy() {
     assert_eq!(
         items,
         [
-            (".ac", "ac.cir:6:1".to_string()),
+            (".noise", "ac.cir:6:1".to_string()),
             (".temp", "ac.cir:7:1".to_string()),
             (".control", "ac.cir:8:1".to_string()),
         ]
@@ -35,7 +35,7 @@ fn library_policy() {
         .unwrap_err();
     assert_eq!(
         e.message,
-        "'.ac' is not run by Resona (and 2 more unsupported directives)"
+        "'.noise' is not run by Resona (and 2 more unsupported directives)"
     );
     assert_eq!(e.loc.to_string(), "ac.cir:6:1");
     assert!(e.hint.unwrap().contains("--allow-unsupported"));
@@ -93,7 +93,7 @@ fn run_refuses_unless_allowed() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     let want = format!(
-        "{}:6:1: error: '.ac' is not run by Resona (and 2 more unsupported directives)\n    6 | .ac dec 10 1 1k\n      | ^^^",
+        "{}:6:1: error: '.noise' is not run by Resona (and 2 more unsupported directives)\n    6 | .noise v(out) v1 dec 10 1 1k\n      | ^^^^^^",
         p.display()
     );
     assert!(err.contains(&want), "{err}");
@@ -109,7 +109,7 @@ fn run_refuses_unless_allowed() {
     assert!(out.status.success(), "{err}");
     assert!(
         err.contains(&format!(
-            "{}:6:1: warning: '.ac' is not run by Resona",
+            "{}:6:1: warning: '.noise' is not run by Resona",
             p.display()
         )),
         "{err}"
