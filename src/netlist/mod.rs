@@ -2,7 +2,7 @@
 //!
 //! [`parse_file`] and [`parse_str`] turn a netlist into a [`Deck`]: typed elements,
 //! `.param`/`.model`/`.subckt`/`.func` definitions, directives (also those Resona does not
-//! run yet: `.ac`, `.dc`, `.step`, `.meas`, `.four`, `.temp` lists) and `.control` blocks,
+//! run yet: `.step`, `.meas`, `.four`, `.temp` lists) and `.control` blocks,
 //! with every value kept as an unevaluated [`Expr`](crate::expr::Expr) (values may depend
 //! on subcircuit parameters).
 //!
