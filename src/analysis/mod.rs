@@ -1,7 +1,9 @@
-//! Analyses: DC operating point, transient and periodic steady state, over a
-//! shared [`System`].
+//! Analyses: DC operating point, DC sweep, small-signal AC, transient and periodic
+//! steady state, over a shared [`System`].
 
+mod ac;
 mod cancel;
+mod dc;
 mod floquet;
 mod hb;
 mod krylov;
@@ -11,7 +13,11 @@ mod pss;
 mod system;
 mod tran;
 
+pub use ac::{AcOptions, AcSink, AcSpacing, AcSummary, MAX_AC_POINTS, ac_analysis};
 pub use cancel::{CANCELLED, Cancel, TimeLimit};
+pub use dc::{
+    DcSink, DcSpacing, DcSummary, DcSweep, DcVariable, MAX_DC_POINTS, dc_sweep, sweep_values,
+};
 pub use hb::{HbOptions, HbSolution, HbWorkspace, Spectrum, harmonic_balance, harmonic_balance_in};
 pub use op::{OperatingPoint, operating_point};
 pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};

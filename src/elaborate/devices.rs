@@ -4,7 +4,7 @@
 
 use super::flatten::FlatElement;
 use super::tolerance;
-use super::waveform::source_values;
+use super::waveform::{ac_value, source_values};
 use crate::analysis::SimOptions;
 use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
@@ -103,11 +103,21 @@ pub(super) fn build_device(
         ElementKind::VoltageSource { source, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
-            Box::new(VoltageSource::new(name, n0, n1, k, dc, w))
+            let (mag, phase) = ac_value(fe, source)?;
+            Box::new(
+                VoltageSource::new(name, n0, n1, k, dc, w)
+                    .with_dc_given(source.dc.is_some())
+                    .with_ac(mag, phase),
+            )
         }
         ElementKind::CurrentSource { source, .. } => {
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
-            Box::new(CurrentSource::new(name, n0, n1, dc, w))
+            let (mag, phase) = ac_value(fe, source)?;
+            Box::new(
+                CurrentSource::new(name, n0, n1, dc, w)
+                    .with_dc_given(source.dc.is_some())
+                    .with_ac(mag, phase),
+            )
         }
         ElementKind::Vcvs { control, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");

@@ -5,10 +5,14 @@
 //! numbered, devices built, and the structure checked before anything is
 //! solved.
 
-use crate::analysis::{SimOptions, TransientOptions};
+use crate::analysis::{
+    AcOptions, AcSpacing, DcSpacing, DcSweep, DcVariable, SimOptions, TransientOptions,
+    sweep_values,
+};
 use crate::circuit::{Circuit, CircuitBuilder, edit_distance};
 use crate::diag::Loc;
-use crate::netlist::{Body, Deck, Directive, NetlistError, Warning};
+use crate::expr::Expr;
+use crate::netlist::{Body, Deck, Directive, NetlistError, SweepValues, SweepVar, Warning};
 use std::collections::{HashMap, HashSet};
 
 mod checks;
@@ -41,6 +45,10 @@ pub enum AnalysisRequest {
     Op,
     /// `.tran`
     Tran(TransientOptions),
+    /// `.ac`
+    Ac(AcOptions),
+    /// `.dc`: one sweep, or two (the second is the outer loop).
+    Dc(Vec<DcSweep>),
 }
 
 /// The result of elaboration: the flat circuit and what the netlist asks for.
@@ -105,7 +113,7 @@ impl Elaborated {
         };
         Err(NetlistError::new(first.loc.clone(), format!("{}{more}", first.message))
             .with_hint(
-                "Resona runs .op and .tran; to run those and only warn about the rest, allow unsupported directives (resona run --allow-unsupported)",
+                "Resona runs .op, .tran, .ac and .dc; to run those and only warn about the rest, allow unsupported directives (resona run --allow-unsupported)",
             ))
     }
 }
@@ -115,9 +123,12 @@ fn collect_unsupported(body: &Body, out: &mut Vec<Unsupported>) {
     for d in &body.directives {
         let directive = d.name().to_string();
         let message = match d {
-            Directive::Ac { .. }
-            | Directive::Dc { .. }
-            | Directive::Step { .. }
+            Directive::Dc { sweeps, .. }
+                if sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
+            {
+                "'.dc' over a parameter (PARAM NAME) is not run by Resona (it sweeps V and I sources and TEMP)".to_string()
+            }
+            Directive::Step { .. }
             | Directive::Meas(_)
             | Directive::Four { .. }
             | Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
@@ -299,6 +310,46 @@ fn elaborate_sampled(
                 }));
             }
             // Directives Resona does not run were reported by the reader.
+            Directive::Ac { sweep, loc } => {
+                let err = |m: String| NetlistError::new(loc.clone(), m);
+                let points = global.eval(&sweep.points, loc)?;
+                if !(points >= 1.0 && points.fract() == 0.0 && points < 1e9) {
+                    return Err(err(format!(
+                        ".ac needs a whole number of points N ≥ 1, got {points}"
+                    )));
+                }
+                let opts = AcOptions {
+                    spacing: match sweep.spacing {
+                        crate::netlist::AcSpacing::Dec => AcSpacing::Dec,
+                        crate::netlist::AcSpacing::Oct => AcSpacing::Oct,
+                        crate::netlist::AcSpacing::Lin => AcSpacing::Lin,
+                    },
+                    points: points as usize,
+                    fstart: global.eval(&sweep.fstart, loc)?,
+                    fstop: global.eval(&sweep.fstop, loc)?,
+                };
+                opts.validate().map_err(err)?;
+                analyses.push(AnalysisRequest::Ac(opts));
+            }
+            Directive::Dc { sweeps, loc }
+                if !sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
+            {
+                let mut out = Vec::new();
+                for s in sweeps {
+                    out.push(dc_sweep_of(&circuit, &global, s)?);
+                }
+                let total: f64 = out.iter().map(|s| s.values.len() as f64).product();
+                if total > crate::analysis::MAX_DC_POINTS as f64 {
+                    return Err(NetlistError::new(
+                        loc.clone(),
+                        format!(
+                            ".dc asks for {total:.3e} points, more than {}",
+                            crate::analysis::MAX_DC_POINTS
+                        ),
+                    ));
+                }
+                analyses.push(AnalysisRequest::Dc(out));
+            }
             Directive::Other { .. } => {}
             Directive::Nodeset { loc, .. } => warnings.push(Warning {
                 loc: loc.clone(),
@@ -342,6 +393,59 @@ fn elaborate_sampled(
         warnings,
         unsupported,
     })
+}
+
+/// One `.dc` sweep with its values evaluated and its source checked.
+fn dc_sweep_of(
+    circuit: &Circuit,
+    global: &Scope,
+    s: &crate::netlist::Sweep,
+) -> Result<DcSweep, NetlistError> {
+    let loc = &s.loc;
+    let var = match &s.var {
+        SweepVar::Source(name) => {
+            let found = circuit.devices().iter().any(|d| d.name() == name);
+            let is_source = name.starts_with('v') || name.starts_with('i');
+            if !found || !is_source {
+                let e = NetlistError::new(
+                    loc.clone(),
+                    format!(".dc sweeps '{name}', which is not a V or I source of the circuit"),
+                );
+                let names = circuit.devices().iter().map(|d| d.name());
+                return Err(match closest_name(name, names) {
+                    Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+                    None => e,
+                });
+            }
+            DcVariable::Source(name.clone())
+        }
+        SweepVar::Temp => DcVariable::Temp,
+        SweepVar::Param(p) => {
+            return Err(NetlistError::new(
+                loc.clone(),
+                format!(".dc PARAM {p} is not run by Resona"),
+            ));
+        }
+    };
+    let ev = |e: &Expr| global.eval(e, loc);
+    let values = match &s.values {
+        SweepValues::Linear { start, stop, step } => {
+            sweep_values(DcSpacing::Lin, ev(start)?, ev(stop)?, ev(step)?)
+        }
+        SweepValues::Dec {
+            start,
+            stop,
+            points,
+        } => sweep_values(DcSpacing::Dec, ev(start)?, ev(stop)?, ev(points)?),
+        SweepValues::Oct {
+            start,
+            stop,
+            points,
+        } => sweep_values(DcSpacing::Oct, ev(start)?, ev(stop)?, ev(points)?),
+        SweepValues::List(v) => v.iter().map(ev).collect::<Result<Vec<_>, _>>().map(Ok)?,
+    }
+    .map_err(|m| NetlistError::new(loc.clone(), format!(".dc: {m}")))?;
+    Ok(DcSweep { var, values })
 }
 
 fn top_loc(deck: &Deck) -> Loc {

@@ -141,3 +141,18 @@ pub(super) fn source_values(
     };
     Ok((dc, w))
 }
+
+/// A source's `AC mag [phase]`: magnitude (V or A), phase (degrees); (0, 0) without `AC`.
+pub(super) fn ac_value(fe: &FlatElement, s: &SourceSpec) -> Result<(f64, f64), NetlistError> {
+    match &s.ac {
+        Some((mag, phase)) => Ok((
+            fe.eval(mag)?,
+            phase
+                .as_ref()
+                .map(|p| fe.eval(p))
+                .transpose()?
+                .unwrap_or(0.0),
+        )),
+        None => Ok((0.0, 0.0)),
+    }
+}

@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod ac_dc_decks;
 mod analytic_netlists;
 mod cancel;
 mod chain_generate;
