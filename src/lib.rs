@@ -62,6 +62,7 @@ pub mod generate;
 pub mod linalg;
 pub mod load;
 pub mod mc;
+pub mod measure;
 pub mod merge;
 pub mod mna;
 pub mod netlist;

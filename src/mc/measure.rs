@@ -19,64 +19,16 @@
 //!
 //! A measure that does not exist for a sample (no second resonance, a crossing that never
 //! happens, a time outside the run) is `None`: an empty CSV cell.
+//!
+//! Each measure parses into the representation of `.meas` ([`MeasKind`]) and is evaluated
+//! by the engine of [`crate::measure`], the same code as a deck's `.meas` lines: `max` is
+//! `MAX`, `at` is `FIND ... AT=`, `when` is `WHEN ... RISE|FALL|CROSS=N`, `amp` is
+//! `FIND ... AT=` on the amplitude curve, `res`/`antires` (and their amplitudes) the
+//! engine's local extrema.
 
-use crate::response::{ExtremumKind, find_extrema};
-
-/// Which crossings `when` counts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Edge {
-    /// Upward through the level.
-    Rise,
-    /// Downward.
-    Fall,
-    /// Either.
-    Cross,
-}
-
-/// What a measure computes.
-#[derive(Debug, Clone, PartialEq)]
-pub enum MeasureKind {
-    /// Largest value in a window.
-    Max(Window),
-    /// Smallest value in a window.
-    Min(Window),
-    /// Max − min in a window.
-    Pp(Window),
-    /// Root mean square over a window.
-    Rms(Window),
-    /// Time average over a window.
-    Avg(Window),
-    /// Value at a time, s.
-    At(f64),
-    /// Time of the `count`-th crossing of `level`.
-    When {
-        /// The level (V or A).
-        level: f64,
-        /// Which crossings count.
-        edge: Edge,
-        /// 1-based.
-        count: usize,
-    },
-    /// K-th resonance frequency (1-based).
-    ResFreq(usize),
-    /// K-th resonance amplitude.
-    ResAmp(usize),
-    /// K-th anti-resonance frequency.
-    AntiResFreq(usize),
-    /// K-th anti-resonance amplitude.
-    AntiResAmp(usize),
-    /// Amplitude at a frequency (rad/s, or Hz with `--hz`).
-    AmpAt(f64),
-}
-
-/// A time window; `None` ends are the ends of the output.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Window {
-    /// Start, s.
-    pub from: Option<f64>,
-    /// End, s.
-    pub to: Option<f64>,
-}
+use crate::expr::Expr;
+use crate::measure::{Crossing, CrossingCount, MeasKind, MeasPoint, MeasStat, MeasWindow};
+use crate::output::{Plot, PlotKind};
 
 /// A named measure of one output vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,21 +37,16 @@ pub struct Measure {
     pub name: String,
     /// The output vector, as written (`v(out)`).
     pub vector: String,
-    /// What it computes.
-    pub kind: MeasureKind,
+    /// What it computes, in the representation of `.meas`; its signal is `vector`.
+    pub kind: MeasKind,
+    /// True for a frequency-response measure (`res`, `amp`, ...).
+    pub fresp: bool,
 }
 
 impl Measure {
     /// True for measures of a frequency response, false for transient ones.
     pub fn is_fresp(&self) -> bool {
-        matches!(
-            self.kind,
-            MeasureKind::ResFreq(_)
-                | MeasureKind::ResAmp(_)
-                | MeasureKind::AntiResFreq(_)
-                | MeasureKind::AntiResAmp(_)
-                | MeasureKind::AmpAt(_)
-        )
+        self.fresp
     }
 }
 
@@ -189,17 +136,20 @@ pub fn parse_measure(text: &str) -> Result<Measure, String> {
             Ok(())
         }
     };
-    let window = || -> Result<Window, String> {
+    let signal = Expr::Ident(vector.clone());
+    let number = |v: f64| Some(Expr::Number(v));
+    let window = || -> Result<MeasWindow, String> {
         match args.len() {
-            1 => Ok(Window::default()),
+            1 => Ok(MeasWindow::default()),
             3 => {
                 let (from, to) = (num(1, "FROM")?, num(2, "TO")?);
                 if to <= from {
                     return Err(bad("the window needs FROM < TO"));
                 }
-                Ok(Window {
-                    from: Some(from),
-                    to: Some(to),
+                Ok(MeasWindow {
+                    from: number(from),
+                    to: number(to),
+                    ..MeasWindow::default()
                 })
             }
             _ => Err(bad(&format!(
@@ -208,41 +158,58 @@ pub fn parse_measure(text: &str) -> Result<Measure, String> {
             ))),
         }
     };
+    let stat = |stat: MeasStat, window: MeasWindow| MeasKind::Stat {
+        stat,
+        expr: signal.clone(),
+        window,
+    };
     let kind = match func.as_str() {
-        "max" => MeasureKind::Max(window()?),
-        "min" => MeasureKind::Min(window()?),
-        "pp" => MeasureKind::Pp(window()?),
-        "rms" => MeasureKind::Rms(window()?),
-        "avg" => MeasureKind::Avg(window()?),
+        "max" => stat(MeasStat::Max, window()?),
+        "min" => stat(MeasStat::Min, window()?),
+        "pp" => stat(MeasStat::Pp, window()?),
+        "rms" => stat(MeasStat::Rms, window()?),
+        "avg" => stat(MeasStat::Avg, window()?),
         "at" => {
             nargs(2, 2)?;
-            MeasureKind::At(num(1, "a time T")?)
+            MeasKind::Find {
+                expr: signal.clone(),
+                at: MeasPoint::At(Expr::Number(num(1, "a time T")?)),
+            }
         }
         "when" => {
             nargs(2, 4)?;
             let level = num(1, "a LEVEL")?;
-            let edge = match args.get(2).map(String::as_str) {
-                None | Some("cross") => Edge::Cross,
-                Some("rise") => Edge::Rise,
-                Some("fall") => Edge::Fall,
-                Some(o) => return Err(bad(&format!("'{o}': expected rise, fall or cross"))),
-            };
-            let count = if args.len() == 4 {
+            let n = if args.len() == 4 {
                 count(3, "the crossing number N")?
             } else {
                 1
             };
-            MeasureKind::When { level, edge, count }
+            let n = CrossingCount::Nth(n as u32);
+            let crossing = match args.get(2).map(String::as_str) {
+                None | Some("cross") => Crossing::Cross(n),
+                Some("rise") => Crossing::Rise(n),
+                Some("fall") => Crossing::Fall(n),
+                Some(o) => return Err(bad(&format!("'{o}': expected rise, fall or cross"))),
+            };
+            MeasKind::When(MeasPoint::Cross {
+                signal: signal.clone(),
+                level: Expr::Number(level),
+                td: None,
+                crossing: Some(crossing),
+                from: None,
+                to: None,
+            })
         }
         "res" | "resamp" | "antires" | "antiresamp" => {
             nargs(2, 2)?;
-            let k = count(1, "the index K")?;
-            match func.as_str() {
-                "res" => MeasureKind::ResFreq(k),
-                "resamp" => MeasureKind::ResAmp(k),
-                "antires" => MeasureKind::AntiResFreq(k),
-                _ => MeasureKind::AntiResAmp(k),
-            }
+            let k = count(1, "the index K")? as u32;
+            let s = match func.as_str() {
+                "res" => MeasStat::LocalMaxAt(k),
+                "resamp" => MeasStat::LocalMax(k),
+                "antires" => MeasStat::LocalMinAt(k),
+                _ => MeasStat::LocalMin(k),
+            };
+            stat(s, MeasWindow::default())
         }
         "amp" => {
             nargs(2, 2)?;
@@ -250,7 +217,10 @@ pub fn parse_measure(text: &str) -> Result<Measure, String> {
             if w <= 0.0 {
                 return Err(bad("the frequency must be positive"));
             }
-            MeasureKind::AmpAt(w)
+            MeasKind::Find {
+                expr: signal.clone(),
+                at: MeasPoint::At(Expr::Number(w)),
+            }
         }
         _ => {
             return Err(bad(&format!(
@@ -259,120 +229,46 @@ pub fn parse_measure(text: &str) -> Result<Measure, String> {
             )));
         }
     };
-    Ok(Measure { name, vector, kind })
+    let fresp = matches!(func.as_str(), "res" | "resamp" | "antires" | "antiresamp" | "amp");
+    Ok(Measure {
+        name,
+        vector,
+        kind,
+        fresp,
+    })
 }
 
-/// Linear interpolation of `(t, y)` at `x` (None outside `[t₀, t_last]`).
-fn interpolate(t: &[f64], y: &[f64], x: f64) -> Option<f64> {
-    if t.is_empty() || x < t[0] || x > t[t.len() - 1] || !x.is_finite() {
-        return None;
+/// The signal a measure of this module measures (its vector, by name).
+fn signal_name(kind: &MeasKind) -> &str {
+    let e = match kind {
+        MeasKind::Stat { expr, .. } | MeasKind::Find { expr, .. } => expr,
+        MeasKind::When(MeasPoint::Cross { signal, .. }) => signal,
+        _ => return "",
+    };
+    match e {
+        Expr::Ident(n) => n,
+        _ => "",
     }
-    let i = t.partition_point(|&v| v < x);
-    if i < t.len() && t[i] == x {
-        return Some(y[i]);
-    }
-    let (t0, t1, y0, y1) = (t[i - 1], t[i], y[i - 1], y[i]);
-    if t1 == t0 {
-        return Some(y1);
-    }
-    Some(y0 + (y1 - y0) * (x - t0) / (t1 - t0))
 }
 
-/// The samples inside `w` with the interpolated values at its ends.
-fn windowed(t: &[f64], y: &[f64], w: &Window) -> Option<(Vec<f64>, Vec<f64>)> {
-    if t.is_empty() {
-        return None;
-    }
-    let from = w.from.unwrap_or(t[0]);
-    let to = w.to.unwrap_or(t[t.len() - 1]);
-    let ya = interpolate(t, y, from)?;
-    let yb = interpolate(t, y, to)?;
-    let mut tt = vec![from];
-    let mut yy = vec![ya];
-    for (&ti, &yi) in t.iter().zip(y) {
-        if ti > from && ti < to {
-            tt.push(ti);
-            yy.push(yi);
-        }
-    }
-    if to > from {
-        tt.push(to);
-        yy.push(yb);
-    }
-    Some((tt, yy))
+fn evaluate(kind: &MeasKind, plot: Plot, scale: &[f64], y: &[f64]) -> Option<f64> {
+    let mut plot = plot.with_real(signal_name(kind), "", y.to_vec());
+    plot.scale = scale.to_vec();
+    crate::measure::measure(kind, &plot, &|_| None)
+        .ok()
+        .map(|m| m.value())
+        .filter(|v| v.is_finite())
 }
 
 /// Evaluates a transient measure on a waveform `y(t)` (`t` non-decreasing, s).
-pub fn eval_transient(kind: &MeasureKind, t: &[f64], y: &[f64]) -> Option<f64> {
-    let fold = |w: &Window, f: &dyn Fn(f64, f64) -> f64| -> Option<f64> {
-        let (_, yy) = windowed(t, y, w)?;
-        yy.into_iter().reduce(f)
-    };
-    let integral = |w: &Window, g: &dyn Fn(f64) -> f64| -> Option<f64> {
-        let (tt, yy) = windowed(t, y, w)?;
-        let span = tt[tt.len() - 1] - tt[0];
-        if span <= 0.0 {
-            return None;
-        }
-        let s: f64 = tt
-            .windows(2)
-            .zip(yy.windows(2))
-            .map(|(a, b)| 0.5 * (a[1] - a[0]) * (g(b[0]) + g(b[1])))
-            .sum();
-        Some(s / span)
-    };
-    let v = match kind {
-        MeasureKind::Max(w) => fold(w, &f64::max)?,
-        MeasureKind::Min(w) => fold(w, &f64::min)?,
-        MeasureKind::Pp(w) => fold(w, &f64::max)? - fold(w, &f64::min)?,
-        MeasureKind::Rms(w) => integral(w, &|v| v * v)?.sqrt(),
-        MeasureKind::Avg(w) => integral(w, &|v| v)?,
-        MeasureKind::At(x) => interpolate(t, y, *x)?,
-        MeasureKind::When { level, edge, count } => {
-            let mut seen = 0;
-            let mut found = None;
-            for i in 1..t.len() {
-                let (a, b) = (y[i - 1] - level, y[i] - level);
-                let rising = a < 0.0 && b >= 0.0;
-                let falling = a > 0.0 && b <= 0.0;
-                let hit = match edge {
-                    Edge::Rise => rising,
-                    Edge::Fall => falling,
-                    Edge::Cross => rising || falling,
-                };
-                if hit {
-                    seen += 1;
-                    if seen == *count {
-                        found = Some(t[i - 1] + (t[i] - t[i - 1]) * a / (a - b));
-                        break;
-                    }
-                }
-            }
-            found?
-        }
-        _ => return None,
-    };
-    v.is_finite().then_some(v)
+pub fn eval_transient(kind: &MeasKind, t: &[f64], y: &[f64]) -> Option<f64> {
+    evaluate(kind, Plot::new("", PlotKind::Tran, "time"), t, y)
 }
 
 /// Evaluates a frequency-response measure on `amp(ω)` (`omega` strictly increasing, in the
 /// unit the measure's frequencies use; NaN amplitudes where there is no periodic response).
-pub fn eval_fresp(kind: &MeasureKind, omega: &[f64], amp: &[f64]) -> Option<f64> {
-    let nth = |want: ExtremumKind, k: usize| {
-        find_extrema(omega, amp)
-            .into_iter()
-            .filter(|e| e.kind == want)
-            .nth(k - 1)
-    };
-    let v = match kind {
-        MeasureKind::ResFreq(k) => nth(ExtremumKind::Max, *k)?.omega,
-        MeasureKind::ResAmp(k) => nth(ExtremumKind::Max, *k)?.value,
-        MeasureKind::AntiResFreq(k) => nth(ExtremumKind::Min, *k)?.omega,
-        MeasureKind::AntiResAmp(k) => nth(ExtremumKind::Min, *k)?.value,
-        MeasureKind::AmpAt(w) => interpolate(omega, amp, *w)?,
-        _ => return None,
-    };
-    v.is_finite().then_some(v)
+pub fn eval_fresp(kind: &MeasKind, omega: &[f64], amp: &[f64]) -> Option<f64> {
+    evaluate(kind, Plot::new("", PlotKind::Other, "omega"), omega, amp)
 }
 
 #[cfg(test)]
@@ -380,30 +276,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parses_and_rejects() {
+    fn parses_into_the_meas_representation_and_rejects() {
         let m = parse_measure("F1 = res(v(v1), 2)").unwrap();
-        assert_eq!(
-            (m.name.as_str(), m.vector.as_str(), &m.kind),
-            ("f1", "v(v1)", &MeasureKind::ResFreq(2))
-        );
+        assert_eq!((m.name.as_str(), m.vector.as_str(), m.fresp), ("f1", "v(v1)", true));
+        assert!(matches!(
+            &m.kind,
+            MeasKind::Stat { stat: MeasStat::LocalMaxAt(2), expr: Expr::Ident(v), .. } if v == "v(v1)"
+        ));
         let m = parse_measure("t=when(v(a,b), 0.5, fall, 3)").unwrap();
-        assert_eq!(m.vector, "v(a,b)");
-        assert_eq!(
-            m.kind,
-            MeasureKind::When {
-                level: 0.5,
-                edge: Edge::Fall,
-                count: 3
-            }
-        );
+        assert_eq!((m.vector.as_str(), m.fresp), ("v(a,b)", false));
+        assert!(matches!(
+            &m.kind,
+            MeasKind::When(MeasPoint::Cross {
+                level: Expr::Number(l),
+                crossing: Some(Crossing::Fall(CrossingCount::Nth(3))),
+                td: None,
+                ..
+            }) if *l == 0.5
+        ));
         let m = parse_measure("r=rms(v(out), 1m, 2m)").unwrap();
-        assert_eq!(
-            m.kind,
-            MeasureKind::Rms(Window {
-                from: Some(1e-3),
-                to: Some(2e-3)
-            })
-        );
+        assert!(matches!(
+            &m.kind,
+            MeasKind::Stat { stat: MeasStat::Rms, window: MeasWindow { from: Some(Expr::Number(a)), to: Some(Expr::Number(b)), .. }, .. }
+                if *a == 1e-3 && *b == 2e-3
+        ));
         for bad in [
             "f1",
             "1f=max(v(a))",
@@ -420,8 +316,9 @@ mod tests {
     }
 
     /// A sine of amplitude 2 over 3 whole periods: max, min, pp, rms = 2/√2, avg = 0,
-    /// at(T/4) = 2, the 2nd rising crossing of 0 at two periods (t = 0 starts at 0, not below) (dense sampling, so the
-    /// tolerances are those of linear interpolation on 3000 points).
+    /// at(T/4) = 2, the 2nd rising crossing of 0 at two periods (t = 0 starts at 0, not
+    /// below) (dense sampling, so the tolerances are those of linear interpolation on
+    /// 3000 points).
     #[test]
     fn transient_measures_of_a_sine() {
         let n = 3001;
@@ -430,25 +327,31 @@ mod tests {
             .iter()
             .map(|&x| 2.0 * (2.0 * std::f64::consts::PI * x).sin())
             .collect();
-        let e = |k: MeasureKind| eval_transient(&k, &t, &y).unwrap();
-        let w = Window::default();
-        assert!((e(MeasureKind::Max(w)) - 2.0).abs() < 1e-4);
-        assert!((e(MeasureKind::Pp(w)) - 4.0).abs() < 1e-4);
-        assert!((e(MeasureKind::Rms(w)) - 2f64.sqrt()).abs() < 1e-5);
-        assert!(e(MeasureKind::Avg(w)).abs() < 1e-9);
-        assert!((e(MeasureKind::At(0.25)) - 2.0).abs() < 1e-4);
-        let when = MeasureKind::When {
-            level: 0.0,
-            edge: Edge::Rise,
-            count: 2,
-        };
-        assert!((e(when) - 2.0).abs() < 1e-9);
-        let never = MeasureKind::When {
-            level: 3.0,
-            edge: Edge::Cross,
-            count: 1,
-        };
-        assert_eq!(eval_transient(&never, &t, &y), None);
-        assert_eq!(eval_transient(&MeasureKind::At(4.0), &t, &y), None);
+        let e = |s: &str| eval_transient(&parse_measure(s).unwrap().kind, &t, &y);
+        assert!((e("m=max(v(a))").unwrap() - 2.0).abs() < 1e-4);
+        assert!((e("m=pp(v(a))").unwrap() - 4.0).abs() < 1e-4);
+        assert!((e("m=rms(v(a))").unwrap() - 2f64.sqrt()).abs() < 1e-5);
+        assert!(e("m=avg(v(a))").unwrap().abs() < 1e-9);
+        assert!((e("m=at(v(a), 0.25)").unwrap() - 2.0).abs() < 1e-4);
+        assert!((e("m=when(v(a), 0, rise, 2)").unwrap() - 2.0).abs() < 1e-9);
+        assert_eq!(e("m=when(v(a), 3)"), None);
+        assert_eq!(e("m=at(v(a), 4)"), None);
+        assert_eq!(e("m=max(v(a), 1, 4)"), None);
+    }
+
+    /// Resonances of a curve with two peaks (at 2 and 6) and a dip between (at 4),
+    /// sampled exactly on them: the parabola refinement returns the grid points.
+    #[test]
+    fn frequency_response_measures() {
+        let w: Vec<f64> = (0..=16).map(|i| i as f64 * 0.5).collect();
+        let a: Vec<f64> = w.iter().map(|&x| 2.0 + (std::f64::consts::PI * x / 4.0).sin()).collect();
+        let e = |s: &str| eval_fresp(&parse_measure(s).unwrap().kind, &w, &a);
+        assert!((e("f=res(v(a), 1)").unwrap() - 2.0).abs() < 1e-2);
+        assert!((e("f=resamp(v(a), 1)").unwrap() - 3.0).abs() < 1e-2);
+        assert!((e("f=antires(v(a), 1)").unwrap() - 6.0).abs() < 1e-2);
+        assert!((e("f=antiresamp(v(a), 1)").unwrap() - 1.0).abs() < 1e-2);
+        assert_eq!(e("f=res(v(a), 3)"), None);
+        assert_eq!(e("f=amp(v(a), 1.25)"), Some(0.5 * (a[2] + a[3])));
+        assert_eq!(e("f=amp(v(a), 9)"), None);
     }
 }

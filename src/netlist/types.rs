@@ -760,6 +760,16 @@ pub enum MeasStat {
     MinAt,
     /// `MAX_AT`: the abscissa of the maximum.
     MaxAt,
+    /// The k-th local maximum (k ≥ 1, counted from the start of the scale), refined by
+    /// the parabola through it and its neighbours. No `.meas` spelling: `resona mc
+    /// --measure` writes it `resamp(V, K)`.
+    LocalMax(u32),
+    /// The abscissa of [`MeasStat::LocalMax`] (`res(V, K)`).
+    LocalMaxAt(u32),
+    /// The k-th local minimum (`antiresamp(V, K)`).
+    LocalMin(u32),
+    /// The abscissa of [`MeasStat::LocalMin`] (`antires(V, K)`).
+    LocalMinAt(u32),
 }
 
 /// The window a statistic is taken over: `FROM=`/`TO=` (and `TD=`), or LTspice's

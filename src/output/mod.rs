@@ -1,9 +1,14 @@
 //! Output vectors and writers: CSV (csv crate) and SPICE ASCII raw files.
 
+pub mod cfmt;
+mod plot;
 mod raw;
+mod raw_read;
 mod vectors;
 
-pub use raw::{RawFileWriter, RawFormat, write_raw};
+pub use plot::{Plot, PlotKind, Values, Vector};
+pub use raw::{RAW_COMMAND, RawFileWriter, RawFormat, raw_date, write_plot, write_raw};
+pub use raw_read::{looks_like_raw, read_raw, read_raw_file};
 pub use vectors::{OutputVector, resolve_vectors};
 
 use crate::error::SimError;

@@ -1,7 +1,8 @@
 //! SPICE raw files, ASCII or binary, as ngspice writes them; waveform viewers
 //! such as ngspice's own, gaw and LTspice open them.
 
-use super::OutputVector;
+use super::{OutputVector, Plot};
+use rustfft::num_complex::Complex64;
 use crate::mna::UnknownKind;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,6 +18,38 @@ pub enum RawFormat {
     Binary,
 }
 
+/// The `Command:` line's value: the simulator and the format, so that readers that
+/// pick a dialect by this line (spicelib, PyLTspice) read Resona's files as ngspice's.
+pub const RAW_COMMAND: &str = concat!("resona ", env!("CARGO_PKG_VERSION"), " (ngspice raw format)");
+
+/// Local time as ngspice's `Date:` line writes it (C's `asctime` with two blanks
+/// before the year): `Mon Dec 21 14:07:06  2026`.
+pub fn raw_date() -> String {
+    raw_date_of(&chrono::Local::now().naive_local())
+}
+
+fn raw_date_of(t: &chrono::NaiveDateTime) -> String {
+    t.format("%a %b %e %H:%M:%S  %Y").to_string()
+}
+
+/// The header lines up to `Variables:` (exclusive).
+fn write_preamble(
+    w: &mut impl Write,
+    title: &str,
+    plot: &str,
+    flags: &str,
+    nvars: usize,
+    points: usize,
+) -> std::io::Result<()> {
+    writeln!(w, "Title: {title}")?;
+    writeln!(w, "Date: {}", raw_date())?;
+    writeln!(w, "Plotname: {plot}")?;
+    writeln!(w, "Flags: {flags}")?;
+    writeln!(w, "No. Variables: {nvars}")?;
+    writeln!(w, "No. Points: {points}")?;
+    writeln!(w, "Command: {RAW_COMMAND}")
+}
+
 fn write_header(
     w: &mut impl Write,
     title: &str,
@@ -25,12 +58,7 @@ fn write_header(
     points: usize,
     format: RawFormat,
 ) -> std::io::Result<()> {
-    writeln!(w, "Title: {title}")?;
-    writeln!(w, "Date: resona")?;
-    writeln!(w, "Plotname: {plot}")?;
-    writeln!(w, "Flags: real")?;
-    writeln!(w, "No. Variables: {}", vectors.len() + 1)?;
-    writeln!(w, "No. Points: {points}")?;
+    write_preamble(w, title, plot, "real", vectors.len() + 1, points)?;
     writeln!(w, "Variables:")?;
     writeln!(w, "\t0\ttime\ttime")?;
     for (i, v) in vectors.iter().enumerate() {
@@ -44,6 +72,64 @@ fn write_header(
         RawFormat::Ascii => writeln!(w, "Values:"),
         RawFormat::Binary => writeln!(w, "Binary:"),
     }
+}
+
+/// Writes a whole [`Plot`] (`.op`, `.ac`, `.dc`, one run of a `.step`, ...) in ngspice's
+/// format: real plots as doubles, complex ones (`Flags: complex`) as pairs of doubles,
+/// the scale too (ngspice writes an `.ac` frequency as a complex number with a zero
+/// imaginary part); ASCII complex values as `re,im`. A stepped plot gets `Flags: ...
+/// stepped` (LTspice's convention). Several plots may follow each other in one file:
+/// call this once per plot.
+pub fn write_plot(w: &mut impl Write, plot: &Plot, format: RawFormat) -> std::io::Result<()> {
+    let complex = plot.is_complex();
+    let n = plot.scale.len();
+    if let Some(v) = plot.vectors.iter().find(|v| v.values.len() != n) {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("vector {} has {} points, the scale {n}", v.name, v.values.len()),
+        ));
+    }
+    let mut flags = if complex { "complex" } else { "real" }.to_string();
+    if !plot.steps.is_empty() {
+        flags.push_str(" stepped");
+    }
+    write_preamble(w, &plot.title, &plot.name, &flags, plot.vectors.len() + 1, n)?;
+    writeln!(w, "Variables:")?;
+    writeln!(w, "\t0\t{}\t{}", plot.scale_name, plot.scale_unit)?;
+    for (i, v) in plot.vectors.iter().enumerate() {
+        writeln!(w, "\t{}\t{}\t{}", i + 1, v.name, v.unit)?;
+    }
+    let values = |i: usize| {
+        std::iter::once(Complex64::new(plot.scale[i], 0.0))
+            .chain(plot.vectors.iter().map(move |v| v.values.at(i)))
+    };
+    match format {
+        RawFormat::Ascii => {
+            writeln!(w, "Values:")?;
+            for i in 0..n {
+                for (j, z) in values(i).enumerate() {
+                    let lead = if j == 0 { format!(" {i}\t") } else { "\t".to_string() };
+                    if complex {
+                        writeln!(w, "{lead}{:.15e},{:.15e}", z.re, z.im)?;
+                    } else {
+                        writeln!(w, "{lead}{:.15e}", z.re)?;
+                    }
+                }
+            }
+        }
+        RawFormat::Binary => {
+            writeln!(w, "Binary:")?;
+            for i in 0..n {
+                for z in values(i) {
+                    w.write_all(&z.re.to_le_bytes())?;
+                    if complex {
+                        w.write_all(&z.im.to_le_bytes())?;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn write_binary_point(w: &mut impl Write, t: f64, row: &[f64]) -> std::io::Result<()> {
