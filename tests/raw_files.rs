@@ -11,7 +11,9 @@ use rustfft::num_complex::Complex64;
 use std::path::PathBuf;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/raw").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/raw")
+        .join(name)
 }
 
 fn one(name: &str) -> Plot {
@@ -45,7 +47,10 @@ fn ngspice_transient_binary_and_ascii() {
         assert_eq!((p.scale_name.as_str(), p.scale.len()), ("time", 94));
         let names: Vec<&str> = p.vectors.iter().map(|v| v.name.as_str()).collect();
         assert_eq!(names, ["v(in)", "v(out)", "i(v1)"]);
-        assert_eq!(p.title, "rc low-pass for raw-file goldens (r = 1k, c = 1u, rc = 1 ms)");
+        assert_eq!(
+            p.title,
+            "rc low-pass for raw-file goldens (r = 1k, c = 1u, rc = 1 ms)"
+        );
         // The step response, to ngspice's accuracy at reltol = 1e-6 on a 1 ns edge
         // (the edge delays the response by 0.5 ns: 5e-7 of the value).
         for (t, v) in p.scale.iter().zip(real(p, "v(out)")) {
@@ -116,7 +121,10 @@ fn resona_writes_what_it_reads_both_ways() {
         let back = read_raw(&bytes).unwrap();
         assert_eq!(back.len(), all.len());
         for (p, q) in all.iter().zip(&back) {
-            assert_eq!((p.kind, &p.name, &p.scale_name), (q.kind, &q.name, &q.scale_name));
+            assert_eq!(
+                (p.kind, &p.name, &p.scale_name),
+                (q.kind, &q.name, &q.scale_name)
+            );
             assert_eq!(p.vectors.len(), q.vectors.len());
             let close = |a: f64, b: f64| match format {
                 RawFormat::Binary => a.to_bits() == b.to_bits(),
@@ -148,13 +156,22 @@ fn header_lines_for_dialect_detection() {
     let date = head.lines().find_map(|l| l.strip_prefix("Date: ")).unwrap();
     let f: Vec<&str> = date.split(' ').collect();
     // "Mon", "Dec", ["", ]"21", "14:07:06", "", "2026"
-    assert!(["Mon", "Tue", "Wed", "Thu", "Fri", "Sat", "Sun"].contains(&f[0]), "{date}");
+    assert!(
+        ["Mon", "Tue", "Wed", "Thu", "Fri", "Sat", "Sun"].contains(&f[0]),
+        "{date}"
+    );
     assert!(date.contains("  20") && date.len() >= 24, "{date}");
 }
 
 /// An LTspice-format file: UTF-16LE header, the scale as float64 and the rest as
 /// float32; with the flags given.
-fn ltspice_file(plotname: &str, flags: &str, vars: &[(&str, &str)], body: &[u8], points: usize) -> Vec<u8> {
+fn ltspice_file(
+    plotname: &str,
+    flags: &str,
+    vars: &[(&str, &str)],
+    body: &[u8],
+    points: usize,
+) -> Vec<u8> {
     let mut h = format!(
         "Title: * C:\\sim\\rc.asc\nDate: Mon Dec 21 14:07:06 2026\nPlotname: {plotname}\nFlags: {flags}\nNo. Variables: {}\nNo. Points: {points:>12}\nOffset:   0.0000000000000000e+000\nCommand: Linear Technology Corporation LTspice XVII\nBackannotation: u1 1 2\nVariables:\n",
         vars.len()
@@ -237,7 +254,10 @@ fn ltspice_fastaccess_double_and_ac() {
     let p = &read_raw(&bytes).unwrap()[0];
     assert_eq!(p.kind, PlotKind::Ac);
     assert_eq!(p.scale, vec![10.0, 100.0]);
-    assert_eq!(complex(p, "V(out)"), &[Complex64::new(1.0, -0.5), Complex64::new(0.5, -0.25)]);
+    assert_eq!(
+        complex(p, "V(out)"),
+        &[Complex64::new(1.0, -0.5), Complex64::new(0.5, -0.25)]
+    );
 }
 
 #[test]
@@ -248,7 +268,10 @@ fn broken_files_are_errors_naming_what_is_wrong() {
     assert!(e.contains("ends after 4 of 5 points"), "{e}");
     let e = read_raw(b"Title: x\nPlotname: Transient Analysis\nFlags: real\nNo. Variables: 2\nNo. Points: 1\nVariables:\n\t0\ttime\ttime\n\t1\tv(a)\tvoltage\nValues:\n 0\t0.0\n\tabc\n").unwrap_err();
     assert!(e.contains("bad value 'abc'") && e.contains("v(a)"), "{e}");
-    let e = read_raw(b"Title: x\nNo. Variables: 2\nNo. Points: 1\nVariables:\n\t0\ttime\ttime\nValues:\n").unwrap_err();
+    let e = read_raw(
+        b"Title: x\nNo. Variables: 2\nNo. Points: 1\nVariables:\n\t0\ttime\ttime\nValues:\n",
+    )
+    .unwrap_err();
     assert!(e.contains("'No. Variables: 2' but 1 variable lines"), "{e}");
     let e = read_raw(b"Title: x\nNo. Points: many\n").unwrap_err();
     assert!(e.contains("is not a count"), "{e}");

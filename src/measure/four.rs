@@ -20,7 +20,7 @@
 //! = 100·√(Σ_{k≥2} (M_k/M₁)²) %, over the rows printed.
 
 use crate::fourier::fourier_coefficients;
-use crate::output::cfmt::{c_g, c_e};
+use crate::output::cfmt::{c_e, c_g};
 use crate::output::{Plot, PlotKind, format_number};
 use std::f64::consts::PI;
 use std::io::Write;
@@ -85,7 +85,9 @@ pub fn four(
         return Err(".four needs a transient".into());
     }
     if !(freq.is_finite() && freq > 0.0) {
-        return Err(format!(".four: the fundamental must be positive, got {freq}"));
+        return Err(format!(
+            ".four: the fundamental must be positive, got {freq}"
+        ));
     }
     if harmonics < 1 {
         return Err(".four: NHARM must be at least 1".into());
@@ -294,11 +296,21 @@ mod tests {
         let f2 = four(&p, "v(a)", 1e3, 3, FourPeriods::Last(2)).unwrap();
         assert_eq!(f2.rows.len(), 4);
         assert!((f2.rows[3].magnitude - 0.1).abs() < 1e-9);
-        assert_eq!(four(&p, "v(a)", 1e3, 3, FourPeriods::All).unwrap().periods, 3);
+        assert_eq!(
+            four(&p, "v(a)", 1e3, 3, FourPeriods::All).unwrap().periods,
+            3
+        );
         // Too many periods, a missing vector: errors naming them.
         let e = four(&p, "v(a)", 1e3, 9, FourPeriods::Last(4)).unwrap_err();
-        assert!(e.contains("4 whole period(s)") && e.contains("(3 period(s))"), "{e}");
-        assert!(four(&p, "v(b)", 1e3, 9, FourPeriods::Last(1)).unwrap_err().contains("no vector v(b)"));
+        assert!(
+            e.contains("4 whole period(s)") && e.contains("(3 period(s))"),
+            "{e}"
+        );
+        assert!(
+            four(&p, "v(b)", 1e3, 9, FourPeriods::Last(1))
+                .unwrap_err()
+                .contains("no vector v(b)")
+        );
     }
 
     #[test]
@@ -307,9 +319,30 @@ mod tests {
             vector: "v(out)".into(),
             freq: 1e3,
             rows: vec![
-                FourRow { k: 0, freq: 0.0, magnitude: -1.3145e-15, phase_deg: 0.0, norm_magnitude: 0.0, norm_phase_deg: 0.0 },
-                FourRow { k: 1, freq: 1e3, magnitude: 0.814296, phase_deg: 7.72718e-08, norm_magnitude: 1.0, norm_phase_deg: 0.0 },
-                FourRow { k: 4, freq: 4e3, magnitude: 8.33623e-15, phase_deg: -98.773, norm_magnitude: 1.02373e-14, norm_phase_deg: -98.773 },
+                FourRow {
+                    k: 0,
+                    freq: 0.0,
+                    magnitude: -1.3145e-15,
+                    phase_deg: 0.0,
+                    norm_magnitude: 0.0,
+                    norm_phase_deg: 0.0,
+                },
+                FourRow {
+                    k: 1,
+                    freq: 1e3,
+                    magnitude: 0.814296,
+                    phase_deg: 7.72718e-08,
+                    norm_magnitude: 1.0,
+                    norm_phase_deg: 0.0,
+                },
+                FourRow {
+                    k: 4,
+                    freq: 4e3,
+                    magnitude: 8.33623e-15,
+                    phase_deg: -98.773,
+                    norm_magnitude: 1.02373e-14,
+                    norm_phase_deg: -98.773,
+                },
             ],
             thd_percent: 29.06524,
             from: 2e-3,
@@ -322,15 +355,33 @@ mod tests {
         let s = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = s.lines().map(|l| l.trim_end()).collect();
         assert_eq!(lines[0], "Fourier analysis for v(out):");
-        assert_eq!(lines[1], "  No. Harmonics: 3, THD: 29.0652 %, Gridsize: 1001, Interpolation Degree: 3");
+        assert_eq!(
+            lines[1],
+            "  No. Harmonics: 3, THD: 29.0652 %, Gridsize: 1001, Interpolation Degree: 3"
+        );
         assert_eq!(lines[2], "");
         // The rest as in ngspice's golden (tests/decks/four/clipped_sine.out), trailing
         // blanks aside.
-        assert_eq!(lines[3], "Harmonic Frequency   Magnitude   Phase       Norm. Mag   Norm. Phase");
-        assert_eq!(lines[4], "-------- ---------   ---------   -----       ---------   -----------");
-        assert_eq!(lines[5], " 0       0           -1.3145e-15 0           0           0");
-        assert_eq!(lines[6], " 1       1000        0.814296    7.72718e-08 1           0");
-        assert_eq!(lines[7], " 4       4000        8.33623e-15 -98.773     1.02373e-14 -98.773");
+        assert_eq!(
+            lines[3],
+            "Harmonic Frequency   Magnitude   Phase       Norm. Mag   Norm. Phase"
+        );
+        assert_eq!(
+            lines[4],
+            "-------- ---------   ---------   -----       ---------   -----------"
+        );
+        assert_eq!(
+            lines[5],
+            " 0       0           -1.3145e-15 0           0           0"
+        );
+        assert_eq!(
+            lines[6],
+            " 1       1000        0.814296    7.72718e-08 1           0"
+        );
+        assert_eq!(
+            lines[7],
+            " 4       4000        8.33623e-15 -98.773     1.02373e-14 -98.773"
+        );
         assert!(s.ends_with("\n\n"));
     }
 }

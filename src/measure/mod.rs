@@ -203,10 +203,7 @@ impl Resolver<'_> {
         let st = self.state.borrow()[i].clone();
         match st {
             State::Done(r) => r,
-            State::Busy => Err(format!(
-                "'{}' depends on itself",
-                self.measures[i].name
-            )),
+            State::Busy => Err(format!("'{}' depends on itself", self.measures[i].name)),
             State::Pending => {
                 self.state.borrow_mut()[i] = State::Busy;
                 let r = evaluate(&self.measures[i].kind, self.plot, self);
@@ -225,6 +222,8 @@ impl Names for Resolver<'_> {
                 Err(_) if matches!(self.state.borrow()[i], State::Busy) => {
                     Err(format!("'{name}' depends on itself"))
                 }
+                // A cycle through `name` is this measurement's cycle too.
+                Err(why) if why.contains("depends on itself") => Err(why),
                 Err(_) => Err(format!("it uses '{name}', which failed")),
             }),
             None => (self.params)(name).map(Ok),
@@ -262,9 +261,9 @@ fn scalar(e: &Expr, names: &dyn Names, what: &str) -> Result<f64, String> {
             (None, EvalError::UndefinedParam(n)) => {
                 format!("{what}{e}: '{n}' is neither a measurement nor a parameter")
             }
-            (None, EvalError::UnknownVoltage(_) | EvalError::UnknownCurrent(_)) => format!(
-                "{what}{e}: takes numbers, parameters and measurements, not vectors"
-            ),
+            (None, EvalError::UnknownVoltage(_) | EvalError::UnknownCurrent(_)) => {
+                format!("{what}{e}: takes numbers, parameters and measurements, not vectors")
+            }
             (None, err) => format!("{what}{e}: {err}"),
         }),
     }
@@ -383,7 +382,9 @@ fn point(p: &MeasPoint, plot: &Plot, names: &dyn Names) -> Result<f64, String> {
             let range = {
                 let (mn, mx) = s
                     .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
                 format!("; {signal} spans {mn:e} .. {mx:e}")
             };
             Err(format!(
@@ -556,7 +557,10 @@ fn stat_of(
                 (x.clone(), yy.clone())
             };
             let (sx, sy) = if order == Order::Descending {
-                (sx.into_iter().rev().collect(), sy.into_iter().rev().collect())
+                (
+                    sx.into_iter().rev().collect(),
+                    sy.into_iter().rev().collect(),
+                )
             } else {
                 (sx, sy)
             };

@@ -41,7 +41,12 @@ pub fn line(r: &MeasResult) -> String {
     let e5 = |v: f64| c_e(v, 5);
     match *m {
         Measured::Interval { value, trig, targ } => {
-            format!("{name}  {} targ=  {} trig=  {}", e6(value), e6(targ), e6(trig))
+            format!(
+                "{name}  {} targ=  {} trig=  {}",
+                e6(value),
+                e6(targ),
+                e6(trig)
+            )
         }
         Measured::When { at } => format!("{name}   {}", e5(at)),
         Measured::Find { value, .. } | Measured::Deriv { value, .. } => {
@@ -65,8 +70,15 @@ pub fn line(r: &MeasResult) -> String {
             MeasStat::Min | MeasStat::Max | MeasStat::LocalMax(_) | MeasStat::LocalMin(_) => {
                 format!("{name}  {} at=  {}", e6(value), e6(at.unwrap_or(f64::NAN)))
             }
-            MeasStat::MinAt | MeasStat::MaxAt | MeasStat::LocalMaxAt(_) | MeasStat::LocalMinAt(_) => {
-                format!("{name}  {} with=  {}", e6(value), e6(with.unwrap_or(f64::NAN)))
+            MeasStat::MinAt
+            | MeasStat::MaxAt
+            | MeasStat::LocalMaxAt(_)
+            | MeasStat::LocalMinAt(_) => {
+                format!(
+                    "{name}  {} with=  {}",
+                    e6(value),
+                    e6(with.unwrap_or(f64::NAN))
+                )
             }
         },
     }
@@ -74,7 +86,11 @@ pub fn line(r: &MeasResult) -> String {
 
 /// The block ngspice prints after an analysis: a blank line, the heading, a blank
 /// line, the result lines, a blank line.
-pub fn print(w: &mut dyn Write, analysis: MeasAnalysis, results: &[MeasResult]) -> std::io::Result<()> {
+pub fn print(
+    w: &mut dyn Write,
+    analysis: MeasAnalysis,
+    results: &[MeasResult],
+) -> std::io::Result<()> {
     writeln!(w, "\n{}\n", heading(analysis))?;
     for r in results {
         writeln!(w, "{}", line(r))?;
@@ -154,38 +170,120 @@ mod tests {
     fn lines_as_ngspice_prints_them() {
         let cases = [
             (
-                ok("trise", Measured::Interval { value: 2.197225e-3, targ: 2.302586e-3, trig: 1.053610e-4 }),
+                ok(
+                    "trise",
+                    Measured::Interval {
+                        value: 2.197225e-3,
+                        targ: 2.302586e-3,
+                        trig: 1.053610e-4,
+                    },
+                ),
                 "trise               =  2.197225e-03 targ=  2.302586e-03 trig=  1.053610e-04",
             ),
             (
-                ok("t_neg", Measured::Interval { value: -3.068523e-4, targ: 6.931477e-4, trig: 1e-3 }),
+                ok(
+                    "t_neg",
+                    Measured::Interval {
+                        value: -3.068523e-4,
+                        targ: 6.931477e-4,
+                        trig: 1e-3,
+                    },
+                ),
                 "t_neg               =  -3.068523e-04 targ=  6.931477e-04 trig=  1.000000e-03",
             ),
-            (ok("thalf", Measured::When { at: 6.93148e-4 }), "thalf               =   6.93148e-04"),
-            (ok("tau_est", Measured::Param { value: 1e-3 }), "tau_est             =  1.00000e-03"),
-            (ok("v_at_tau", Measured::Find { value: 6.321204e-1, at: 1e-3 }), "v_at_tau            =  6.321204e-01"),
             (
-                ok("s_avg", Measured::Stat { stat: MeasStat::Avg, value: 0.5, from: 1e-3, to: 3.000008e-3, at: None, with: None }),
+                ok("thalf", Measured::When { at: 6.93148e-4 }),
+                "thalf               =   6.93148e-04",
+            ),
+            (
+                ok("tau_est", Measured::Param { value: 1e-3 }),
+                "tau_est             =  1.00000e-03",
+            ),
+            (
+                ok(
+                    "v_at_tau",
+                    Measured::Find {
+                        value: 6.321204e-1,
+                        at: 1e-3,
+                    },
+                ),
+                "v_at_tau            =  6.321204e-01",
+            ),
+            (
+                ok(
+                    "s_avg",
+                    Measured::Stat {
+                        stat: MeasStat::Avg,
+                        value: 0.5,
+                        from: 1e-3,
+                        to: 3.000008e-3,
+                        at: None,
+                        with: None,
+                    },
+                ),
                 "s_avg               =  5.000000e-01 from=  1.000000e-03 to=  3.000008e-03",
             ),
             (
-                ok("s_rms", Measured::Stat { stat: MeasStat::Rms, value: 8.66025e-1, from: 1e-3, to: 3e-3, at: None, with: None }),
+                ok(
+                    "s_rms",
+                    Measured::Stat {
+                        stat: MeasStat::Rms,
+                        value: 8.66025e-1,
+                        from: 1e-3,
+                        to: 3e-3,
+                        at: None,
+                        with: None,
+                    },
+                ),
                 "s_rms               =   8.66025e-01 from=  1.00000e-03 to=  3.00000e-03",
             ),
             (
-                ok("s_min", Measured::Stat { stat: MeasStat::Min, value: -0.5, from: 1e-3, to: 3e-3, at: Some(2.750008e-3), with: None }),
+                ok(
+                    "s_min",
+                    Measured::Stat {
+                        stat: MeasStat::Min,
+                        value: -0.5,
+                        from: 1e-3,
+                        to: 3e-3,
+                        at: Some(2.750008e-3),
+                        with: None,
+                    },
+                ),
                 "s_min               =  -5.000000e-01 at=  2.750008e-03",
             ),
             (
-                ok("s_integ", Measured::Stat { stat: MeasStat::Integ, value: 2.84155e-4, from: 0.0, to: 2.5e-4, at: None, with: None }),
+                ok(
+                    "s_integ",
+                    Measured::Stat {
+                        stat: MeasStat::Integ,
+                        value: 2.84155e-4,
+                        from: 0.0,
+                        to: 2.5e-4,
+                        at: None,
+                        with: None,
+                    },
+                ),
                 "s_integ             =   2.84155e-04 from=  0.00000e+00 to=  2.50000e-04",
             ),
             (
-                ok("s_pp", Measured::Stat { stat: MeasStat::Pp, value: 2.0, from: 1e-3, to: 3e-3, at: None, with: None }),
+                ok(
+                    "s_pp",
+                    Measured::Stat {
+                        stat: MeasStat::Pp,
+                        value: 2.0,
+                        from: 1e-3,
+                        to: 3e-3,
+                        at: None,
+                        with: None,
+                    },
+                ),
                 "s_pp                =  2.000000e+00 from=  1.000000e-03 to=  3.000000e-03",
             ),
             (
-                MeasResult { name: "from_param".into(), outcome: Err("x".into()) },
+                MeasResult {
+                    name: "from_param".into(),
+                    outcome: Err("x".into()),
+                },
                 "from_param          =   failed",
             ),
         ];
@@ -193,7 +291,12 @@ mod tests {
             assert_eq!(line(&r), want);
         }
         let mut out = Vec::new();
-        print(&mut out, MeasAnalysis::Ac, &[ok("f_pk", Measured::When { at: 1e3 })]).unwrap();
+        print(
+            &mut out,
+            MeasAnalysis::Ac,
+            &[ok("f_pk", Measured::When { at: 1e3 })],
+        )
+        .unwrap();
         assert_eq!(
             String::from_utf8(out).unwrap(),
             "\n  Measurements for AC Analysis\n\nf_pk                =   1.00000e+03\n\n"
@@ -203,9 +306,29 @@ mod tests {
     #[test]
     fn csv_rows() {
         let rs = [
-            ok("trise", Measured::Interval { value: 2.0, targ: 3.0, trig: 1.0 }),
-            ok("s_max", Measured::Stat { stat: MeasStat::Max, value: 1.5, from: 0.0, to: 4.0, at: Some(0.25), with: None }),
-            MeasResult { name: "never".into(), outcome: Err("no crossing 1".into()) },
+            ok(
+                "trise",
+                Measured::Interval {
+                    value: 2.0,
+                    targ: 3.0,
+                    trig: 1.0,
+                },
+            ),
+            ok(
+                "s_max",
+                Measured::Stat {
+                    stat: MeasStat::Max,
+                    value: 1.5,
+                    from: 0.0,
+                    to: 4.0,
+                    at: Some(0.25),
+                    with: None,
+                },
+            ),
+            MeasResult {
+                name: "never".into(),
+                outcome: Err("no crossing 1".into()),
+            },
         ];
         let mut out = Vec::new();
         write_csv(&mut out, true, MeasAnalysis::Tran, &rs).unwrap();

@@ -134,10 +134,7 @@ fn voltage(plot: &Plot, a: &str, b: Option<&str>) -> Result<Sig, String> {
         if is_ground(n) {
             return Ok(Sig::Const(real(0.0)));
         }
-        match plot
-            .vector(&format!("v({n})"))
-            .or_else(|| plot.vector(n))
-        {
+        match plot.vector(&format!("v({n})")).or_else(|| plot.vector(n)) {
             Some(v) => Ok(values(&v.values)),
             None => Err(format!("no vector v({n}) in the {}", describe(plot))),
         }
@@ -165,7 +162,11 @@ fn describe(plot: &Plot) -> String {
     let names: Vec<&str> = plot.vectors.iter().map(|v| v.name.as_str()).collect();
     const SHOWN: usize = 8;
     let list = if names.len() > SHOWN {
-        format!("{}, ... ({} in all)", names[..SHOWN].join(", "), names.len())
+        format!(
+            "{}, ... ({} in all)",
+            names[..SHOWN].join(", "),
+            names.len()
+        )
     } else {
         names.join(", ")
     };
@@ -256,12 +257,19 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
         Expr::Call(f, args) => {
             if let Some(vf) = vector_function(f) {
                 let arg = match args.as_slice() {
-                    [Expr::Ident(a)] if names.scalar(a).is_none() && ident_vector(a, plot).is_none() => {
+                    [Expr::Ident(a)]
+                        if names.scalar(a).is_none() && ident_vector(a, plot).is_none() =>
+                    {
                         voltage(plot, a, None)?
                     }
                     [Expr::Ident(a), Expr::Ident(b)] => voltage(plot, a, Some(b))?,
                     [x] => eval(x, plot, names, d)?,
-                    _ => return Err(format!("{f}() takes one vector, got {} arguments", args.len())),
+                    _ => {
+                        return Err(format!(
+                            "{f}() takes one vector, got {} arguments",
+                            args.len()
+                        ));
+                    }
                 };
                 return Ok(arg.map(|z| match vf {
                     VecFn::Db => real(20.0 * z.norm().log10()),
@@ -279,7 +287,11 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
             if args.len() < lo || args.len() > hi {
                 return Err(format!(
                     "function '{f}' takes {} argument(s), got {}",
-                    if lo == hi { lo.to_string() } else { format!("{lo}..{hi}") },
+                    if lo == hi {
+                        lo.to_string()
+                    } else {
+                        format!("{lo}..{hi}")
+                    },
                     args.len()
                 ));
             }
@@ -294,7 +306,10 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
                 vals.push(s);
             }
             if b == Builtin::Abs {
-                return Ok(vals.pop().expect("abs takes one argument").map(|z| real(z.re.abs())));
+                return Ok(vals
+                    .pop()
+                    .expect("abs takes one argument")
+                    .map(|z| real(z.re.abs())));
             }
             let n = vals.iter().find_map(|s| match s {
                 Sig::Points(v) => Some(v.len()),
@@ -375,7 +390,10 @@ mod tests {
         assert_eq!(e("vm(out)"), vec![r2, 2.0]);
         assert_eq!(e("mag(v(out))"), vec![r2, 2.0]);
         let db = e("vdb(out)");
-        assert!((db[0] - 20.0 * r2.log10()).abs() < 1e-12 && (db[1] - 20.0 * 2f64.log10()).abs() < 1e-12);
+        assert!(
+            (db[0] - 20.0 * r2.log10()).abs() < 1e-12
+                && (db[1] - 20.0 * 2f64.log10()).abs() < 1e-12
+        );
         let ph = e("vp(out)");
         assert!((ph[0] - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
         assert!((ph[1] - std::f64::consts::PI).abs() < 1e-15);
@@ -388,7 +406,10 @@ mod tests {
         let err = eval_real(&parse("sin(v(out))"), &p, &NoNames).unwrap_err();
         assert!(err.contains("take its vm()"), "{err}");
         let err = eval_real(&parse("v(nope)"), &p, &NoNames).unwrap_err();
-        assert!(err.contains("no vector v(nope)") && err.contains("v(out)"), "{err}");
+        assert!(
+            err.contains("no vector v(nope)") && err.contains("v(out)"),
+            "{err}"
+        );
     }
 
     #[test]

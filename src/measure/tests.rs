@@ -8,8 +8,8 @@ use rustfft::num_complex::Complex64;
 use std::f64::consts::{LN_2, PI};
 
 fn measures(lines: &str) -> Vec<Measure> {
-    let d = crate::netlist::parse_str(&format!("t\n{lines}\n"), "t.cir", &Default::default())
-        .unwrap();
+    let d =
+        crate::netlist::parse_str(&format!("t\n{lines}\n"), "t.cir", &Default::default()).unwrap();
     d.body
         .directives
         .iter()
@@ -93,10 +93,16 @@ fn rc_step_rise_time_half_time_find_and_deriv() {
     // The three-point parabola's derivative error ≤ h²·max|y'''|/3 = h²/(3τ³) (relative
     // to y' = e⁻¹/τ: 2e-8).
     let d = value(&r, "slope");
-    assert!((d - (-1.0f64).exp() / TAU).abs() < h * h / (3.0 * TAU.powi(3)), "{d}");
+    assert!(
+        (d - (-1.0f64).exp() / TAU).abs() < h * h / (3.0 * TAU.powi(3)),
+        "{d}"
+    );
     // At v = 0.5, y' = 0.5/τ.
     let d = value(&r, "slope_half");
-    assert!((d - 0.5 / TAU).abs() < h * h / (3.0 * TAU.powi(3)) + 1e-6, "{d}");
+    assert!(
+        (d - 0.5 / TAU).abs() < h * h / (3.0 * TAU.powi(3)) + 1e-6,
+        "{d}"
+    );
 }
 
 #[test]
@@ -211,20 +217,21 @@ fn a_signal_crossing_another_signal() {
     let (mut a, mut b) = (0.9e-3, 1.2e-3);
     for _ in 0..100 {
         let m = 0.5 * (a + b);
-        if f(a) * f(m) <= 0.0 {
-            b = m
-        } else {
-            a = m
-        }
+        if f(a) * f(m) <= 0.0 { b = m } else { a = m }
     }
     let r = run(".meas tran t_meet WHEN v(out)=v(s) FALL=1", &p);
     // The difference's curvature ≤ w² + 1/τ², slope ≈ w at the meeting.
     let tol = h * h * (w * w + 1.0 / (TAU * TAU)) / (8.0 * w * 0.5);
     assert!((value(&r, "t_meet") - 0.5 * (a + b)).abs() < tol);
-    // The first crossing either way is the rising one near 0.6 ms... as the difference
-    // goes from negative to positive, the sine "falls" below v(out): FALL is along the
-    // sine. No crossing of the difference before 0.9 ms:
-    assert!(f(0.5e-3) < 0.0 && f(0.9e-3) < 0.0);
+    // Before it, the difference v(out) − v(s) rises through 0 once, between 0.5 ms and
+    // 0.9 ms (the sine falling below v(out)): that is RISE=1, and FALL=1 is the later one.
+    assert!(f(0.5e-3) < 0.0 && f(0.9e-3) > 0.0);
+    let r = run(".meas tran t_up WHEN v(out)=v(s) RISE=1", &p);
+    let t_up = value(&r, "t_up");
+    assert!(
+        t_up > 0.5e-3 && t_up < 0.9e-3 && f(t_up).abs() < 1e-6,
+        "{t_up}"
+    );
 }
 
 #[test]
@@ -250,12 +257,27 @@ fn param_chains_in_any_order_and_their_failures() {
     assert_eq!(value(&r, "tau_x2"), 2.0 * te);
     assert_eq!(value(&r, "ratio"), te / TAU);
     assert!((value(&r, "at_meas") - (1.0 - (-1.0f64).exp())).abs() < 1e-9);
-    assert!(failure(&r, "never").contains("crosses 2 0 time(s)"), "{}", failure(&r, "never"));
+    assert!(
+        failure(&r, "never").contains("crosses 2.0 0 time(s)"),
+        "{}",
+        failure(&r, "never")
+    );
     assert_eq!(failure(&r, "from_never"), "it uses 'never', which failed");
-    assert_eq!(failure(&r, "from_from"), "it uses 'from_never', which failed");
-    assert!(failure(&r, "loop_a").contains("depends on itself"), "{}", failure(&r, "loop_a"));
+    assert_eq!(
+        failure(&r, "from_from"),
+        "it uses 'from_never', which failed"
+    );
+    assert!(
+        failure(&r, "loop_a").contains("depends on itself"),
+        "{}",
+        failure(&r, "loop_a")
+    );
     assert!(failure(&r, "loop_b").contains("depends on itself"));
-    assert!(failure(&r, "vec").contains("uses vectors"), "{}", failure(&r, "vec"));
+    assert!(
+        failure(&r, "vec").contains("uses vectors"),
+        "{}",
+        failure(&r, "vec")
+    );
     assert!(
         failure(&r, "undefined").contains("'nothing' is neither a measurement nor a parameter"),
         "{}",
@@ -285,10 +307,21 @@ fn failures_name_their_reason() {
     );
     assert!((value(&r, "good1") - TAU * LN_2).abs() < 1e-9);
     let f = failure(&r, "rise9");
-    assert!(f.contains("no crossing 9") && f.contains("5 time(s) rising"), "{f}");
-    assert!(failure(&r, "late").contains("AT=6e-3 is outside"), "{}", failure(&r, "late"));
+    assert!(
+        f.contains("no crossing 9") && f.contains("4 time(s) rising"),
+        "{f}"
+    );
+    assert!(
+        failure(&r, "late").contains("AT=6e-3 is outside"),
+        "{}",
+        failure(&r, "late")
+    );
     assert!(failure(&r, "no_targ").starts_with("TARG: no crossing 1"));
-    assert!(failure(&r, "no_targ").contains("spans 0e0 .. 9.932"), "{}", failure(&r, "no_targ"));
+    assert!(
+        failure(&r, "no_targ").contains("spans 0e0 .. 9.932"),
+        "{}",
+        failure(&r, "no_targ")
+    );
     assert!(failure(&r, "outside").contains("not inside"));
     assert!(failure(&r, "backwards").contains("is after TO"));
     assert!(failure(&r, "nowidth").contains("no width"));
@@ -352,7 +385,11 @@ fn ac_measurements_on_complex_data() {
     // The -3 dB edges by linear interpolation on the 0.5 Hz grid: the dB curve's
     // curvature there (≈ 1e-3 dB/Hz², slope ≈ 0.05 dB/Hz) bounds the error by
     // 0.5²·1e-3/(8·0.05) ≈ 6e-4 Hz.
-    assert!((value(&r, "f_lo") - lo).abs() < 6e-4, "{} {lo}", value(&r, "f_lo"));
+    assert!(
+        (value(&r, "f_lo") - lo).abs() < 6e-4,
+        "{} {lo}",
+        value(&r, "f_lo")
+    );
     assert!((value(&r, "f_hi") - hi).abs() < 6e-4);
     assert!((value(&r, "bw") - rr / (2.0 * PI * l)).abs() < 1.2e-3);
     // |H| = cos 45° where the phase is −45° (at the upper edge).

@@ -21,7 +21,11 @@ pub(crate) fn order(x: &[f64]) -> Result<Order, usize> {
     }
     let desc = x.len() >= 2 && x[x.len() - 1] < x[0];
     for i in 1..x.len() {
-        let bad = if desc { x[i] > x[i - 1] } else { x[i] < x[i - 1] };
+        let bad = if desc {
+            x[i] > x[i - 1]
+        } else {
+            x[i] < x[i - 1]
+        };
         if bad {
             return Err(i);
         }
@@ -249,7 +253,10 @@ mod tests {
         assert_eq!(interpolate_ascending(&x, &y, 1.0), Some(10.0));
         assert_eq!(interpolate_ascending(&x, &y, 4.5), None);
         assert_eq!(interpolate_ascending(&x, &y, -0.1), None);
-        let (xd, yd): (Vec<f64>, Vec<f64>) = (x.iter().rev().copied().collect(), y.iter().rev().copied().collect());
+        let (xd, yd): (Vec<f64>, Vec<f64>) = (
+            x.iter().rev().copied().collect(),
+            y.iter().rev().copied().collect(),
+        );
         assert_eq!(interpolate(&xd, &yd, Order::Descending, 3.0), Some(10.0));
         let (wx, wy) = window_ascending(&x, &y, 0.5, 3.0).unwrap();
         assert_eq!(wx, vec![0.5, 1.0, 2.0, 3.0]);
@@ -272,8 +279,14 @@ mod tests {
         assert_eq!(
             c,
             vec![
-                Cross { x: 3.0, edge: Edge::Rise },
-                Cross { x: 5.5, edge: Edge::Fall }
+                Cross {
+                    x: 3.0,
+                    edge: Edge::Rise
+                },
+                Cross {
+                    x: 5.5,
+                    edge: Edge::Fall
+                }
             ]
         );
         // A start on the level takes its side from the next sample: no crossing.

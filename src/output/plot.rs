@@ -180,14 +180,11 @@ impl Plot {
 
     /// The vector named `name`: an exact match first, then one ignoring case.
     pub fn vector(&self, name: &str) -> Option<&Vector> {
-        self.vectors
-            .iter()
-            .find(|v| v.name == name)
-            .or_else(|| {
-                self.vectors
-                    .iter()
-                    .find(|v| v.name.eq_ignore_ascii_case(name))
-            })
+        self.vectors.iter().find(|v| v.name == name).or_else(|| {
+            self.vectors
+                .iter()
+                .find(|v| v.name.eq_ignore_ascii_case(name))
+        })
     }
 
     /// The index ranges of the runs of a stepped plot (one range, the whole plot, when
@@ -260,6 +257,9 @@ mod tests {
         assert_eq!(p.step_ranges(), vec![0..2, 2..5]);
         let s = p.slice(2..5);
         assert_eq!(s.scale, vec![0.0, 0.5, 1.0]);
-        assert_eq!(s.vector("V(A)").unwrap().values, Values::Real(vec![3.0, 4.0, 5.0]));
+        assert_eq!(
+            s.vector("V(A)").unwrap().values,
+            Values::Real(vec![3.0, 4.0, 5.0])
+        );
     }
 }

@@ -2,8 +2,8 @@
 //! such as ngspice's own, gaw and LTspice open them.
 
 use super::{OutputVector, Plot};
-use rustfft::num_complex::Complex64;
 use crate::mna::UnknownKind;
+use rustfft::num_complex::Complex64;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -20,7 +20,11 @@ pub enum RawFormat {
 
 /// The `Command:` line's value: the simulator and the format, so that readers that
 /// pick a dialect by this line (spicelib, PyLTspice) read Resona's files as ngspice's.
-pub const RAW_COMMAND: &str = concat!("resona ", env!("CARGO_PKG_VERSION"), " (ngspice raw format)");
+pub const RAW_COMMAND: &str = concat!(
+    "resona ",
+    env!("CARGO_PKG_VERSION"),
+    " (ngspice raw format)"
+);
 
 /// Local time as ngspice's `Date:` line writes it (C's `asctime` with two blanks
 /// before the year): `Mon Dec 21 14:07:06  2026`.
@@ -86,14 +90,25 @@ pub fn write_plot(w: &mut impl Write, plot: &Plot, format: RawFormat) -> std::io
     if let Some(v) = plot.vectors.iter().find(|v| v.values.len() != n) {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
-            format!("vector {} has {} points, the scale {n}", v.name, v.values.len()),
+            format!(
+                "vector {} has {} points, the scale {n}",
+                v.name,
+                v.values.len()
+            ),
         ));
     }
     let mut flags = if complex { "complex" } else { "real" }.to_string();
     if !plot.steps.is_empty() {
         flags.push_str(" stepped");
     }
-    write_preamble(w, &plot.title, &plot.name, &flags, plot.vectors.len() + 1, n)?;
+    write_preamble(
+        w,
+        &plot.title,
+        &plot.name,
+        &flags,
+        plot.vectors.len() + 1,
+        n,
+    )?;
     writeln!(w, "Variables:")?;
     writeln!(w, "\t0\t{}\t{}", plot.scale_name, plot.scale_unit)?;
     for (i, v) in plot.vectors.iter().enumerate() {
@@ -108,7 +123,11 @@ pub fn write_plot(w: &mut impl Write, plot: &Plot, format: RawFormat) -> std::io
             writeln!(w, "Values:")?;
             for i in 0..n {
                 for (j, z) in values(i).enumerate() {
-                    let lead = if j == 0 { format!(" {i}\t") } else { "\t".to_string() };
+                    let lead = if j == 0 {
+                        format!(" {i}\t")
+                    } else {
+                        "\t".to_string()
+                    };
                     if complex {
                         writeln!(w, "{lead}{:.15e},{:.15e}", z.re, z.im)?;
                     } else {

@@ -33,16 +33,14 @@ pub fn read_raw_file(path: &std::path::Path) -> Result<Vec<Plot>, String> {
 /// header key), for telling raw files from CSV.
 pub fn looks_like_raw(bytes: &[u8]) -> bool {
     let text: String = if bytes.len() >= 2 && bytes[1] == 0 {
-        bytes
-            .chunks(2)
-            .take(16)
-            .map(|c| c[0] as char)
-            .collect()
+        bytes.chunks(2).take(16).map(|c| c[0] as char).collect()
     } else {
         bytes.iter().take(16).map(|&b| b as char).collect()
     };
     let t = text.trim_start();
-    ["Title:", "Date:", "Plotname:"].iter().any(|k| t.starts_with(k))
+    ["Title:", "Date:", "Plotname:"]
+        .iter()
+        .any(|k| t.starts_with(k))
 }
 
 /// Reads every plot of raw-file bytes.
@@ -96,7 +94,11 @@ impl Reader<'_> {
         let u = self.unit();
         while self.pos + u <= self.bytes.len() {
             let c = self.bytes[self.pos];
-            let hi = if self.utf16 { self.bytes[self.pos + 1] } else { 0 };
+            let hi = if self.utf16 {
+                self.bytes[self.pos + 1]
+            } else {
+                0
+            };
             if hi == 0 && (c == b'\n' || c == b'\r' || c == b' ' || c == b'\t' || c == 0) {
                 self.pos += u;
             } else {
@@ -274,14 +276,16 @@ impl Reader<'_> {
                                 "point {p}: expected the point's index, found '{tok}'"
                             ));
                         }
-                        self.token().ok_or_else(|| {
-                            format!("the values end at point {p} of {npoints}")
-                        })?
+                        self.token()
+                            .ok_or_else(|| format!("the values end at point {p} of {npoints}"))?
                     } else {
                         tok
                     };
                     col.push(parse_value(&tok).ok_or_else(|| {
-                        format!("point {p}, variable {} ({}): bad value '{tok}'", v, h.vars[v].0)
+                        format!(
+                            "point {p}, variable {} ({}): bad value '{tok}'",
+                            v, h.vars[v].0
+                        )
                     })?);
                 }
             }
@@ -336,7 +340,11 @@ impl Reader<'_> {
         let mut s = String::new();
         while self.pos + u <= self.bytes.len() {
             let c = self.bytes[self.pos];
-            let hi = if self.utf16 { self.bytes[self.pos + 1] } else { 0 };
+            let hi = if self.utf16 {
+                self.bytes[self.pos + 1]
+            } else {
+                0
+            };
             if hi == 0 && c.is_ascii_whitespace() {
                 break;
             }
@@ -355,7 +363,10 @@ fn count(s: &str, what: &str) -> Result<usize, String> {
 
 fn parse_value(s: &str) -> Option<Complex64> {
     match s.split_once(',') {
-        Some((re, im)) => Some(Complex64::new(re.trim().parse().ok()?, im.trim().parse().ok()?)),
+        Some((re, im)) => Some(Complex64::new(
+            re.trim().parse().ok()?,
+            im.trim().parse().ok()?,
+        )),
         None => Some(Complex64::new(s.trim().parse().ok()?, 0.0)),
     }
 }
