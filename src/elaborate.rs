@@ -56,6 +56,10 @@ pub struct Elaborated {
     pub params: HashMap<String, f64>,
     /// Warnings from parsing and elaboration.
     pub warnings: Vec<Warning>,
+    /// The top level's `.meas`/`.measure` lines, in order (evaluated after their analysis).
+    pub measures: Vec<crate::netlist::Measure>,
+    /// The top level's `.four` lines (evaluated after the transient).
+    pub fours: Vec<crate::measure::four::FourRequest>,
     /// What the netlist asks for that Resona does not run (see [`check_supported`]
     /// (Elaborated::check_supported)), in netlist order.
     pub unsupported: Vec<Unsupported>,
@@ -108,16 +112,33 @@ impl Elaborated {
     }
 }
 
-/// The unsupported directives of `body` and the subcircuits in it, in order.
-fn collect_unsupported(body: &Body, out: &mut Vec<Unsupported>) {
+/// The unsupported directives of `body` (the top level when `top`) and the subcircuits in
+/// it, in order. The top level's `.four` and `.meas` (for a transient, or no analysis
+/// named) run; `.meas ac`/`.meas dc` wait for those analyses.
+fn collect_unsupported(body: &Body, top: bool, out: &mut Vec<Unsupported>) {
+    use crate::netlist::MeasAnalysis;
     for d in &body.directives {
         let directive = d.name().to_string();
         let message = match d {
+            Directive::Meas(m) if top && matches!(m.analysis, None | Some(MeasAnalysis::Tran)) => {
+                continue;
+            }
+            Directive::Four { .. } if top => continue,
+            Directive::Meas(m) if top => format!(
+                "'{directive} {}' is not run by Resona (Resona measures transients)",
+                match m.analysis {
+                    Some(MeasAnalysis::Ac) => "ac",
+                    _ => "dc",
+                }
+            ),
+            Directive::Meas(_) | Directive::Four { .. } => {
+                format!(
+                    "'{directive}' inside a subcircuit is not run by Resona (put it at the top level)"
+                )
+            }
             Directive::Ac { .. }
             | Directive::Dc { .. }
             | Directive::Step { .. }
-            | Directive::Meas(_)
-            | Directive::Four { .. }
             | Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
             Directive::Temp { more, .. } if !more.is_empty() => format!(
                 "'.temp' with {} temperatures is not run by Resona (only one temperature is)",
@@ -132,7 +153,7 @@ fn collect_unsupported(body: &Body, out: &mut Vec<Unsupported>) {
         });
     }
     for s in &body.subckts {
-        collect_unsupported(&s.body, out);
+        collect_unsupported(&s.body, false, out);
     }
 }
 
@@ -316,9 +337,10 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
             _ => {}
         }
     }
+    let (measures, fours) = measures_and_fours(top, &global)?;
     let params = global.values.clone();
     let mut unsupported = Vec::new();
-    collect_unsupported(top, &mut unsupported);
+    collect_unsupported(top, true, &mut unsupported);
     for d in &top.directives {
         if let Directive::Temp { more, loc, .. } = d
             && !more.is_empty()
@@ -349,8 +371,95 @@ pub fn elaborate_with(deck: &Deck, eo: &ElaborateOptions) -> Result<Elaborated, 
         saves,
         params,
         warnings,
+        measures,
+        fours,
         unsupported,
     })
+}
+
+/// The top level's `.meas` lines and its `.four` lines evaluated: NHARM (default 9),
+/// NPERIODS (else `.options fourperiods`, else 1; -1: every whole period).
+fn measures_and_fours(
+    top: &Body,
+    global: &Scope,
+) -> Result<
+    (
+        Vec<crate::netlist::Measure>,
+        Vec<crate::measure::four::FourRequest>,
+    ),
+    NetlistError,
+> {
+    use crate::measure::four::{FourPeriods, FourRequest};
+    let periods_of = |x: f64, loc: &Loc, what: &str| -> Result<FourPeriods, NetlistError> {
+        if x == -1.0 {
+            Ok(FourPeriods::All)
+        } else if x >= 1.0 && x.fract() == 0.0 && x <= 1e9 {
+            Ok(FourPeriods::Last(x as usize))
+        } else {
+            Err(NetlistError::new(
+                loc.clone(),
+                format!("{what} must be a whole number of periods ≥ 1 (or -1: all), got {x}"),
+            ))
+        }
+    };
+    let mut default_periods = FourPeriods::Last(1);
+    for d in &top.directives {
+        if let Directive::Options { items, loc } = d {
+            for (k, v) in items {
+                if k == "fourperiods" {
+                    let OptionValue::Number(e) = v else {
+                        return Err(NetlistError::new(
+                            loc.clone(),
+                            "option 'fourperiods' needs a number",
+                        ));
+                    };
+                    default_periods = periods_of(global.eval(e, loc)?, loc, "fourperiods")?;
+                }
+            }
+        }
+    }
+    let mut measures = Vec::new();
+    let mut fours = Vec::new();
+    for d in &top.directives {
+        match d {
+            Directive::Meas(m) => measures.push(m.clone()),
+            Directive::Four {
+                freq,
+                harmonics,
+                periods,
+                vectors,
+                loc,
+            } => {
+                let freq = positive(global.eval(freq, loc)?, ".four FREQ", loc)?;
+                let harmonics = match harmonics {
+                    Some(e) => {
+                        let n = global.eval(e, loc)?;
+                        if !(n >= 1.0 && n.fract() == 0.0 && n <= 1e6) {
+                            return Err(NetlistError::new(
+                                loc.clone(),
+                                format!(".four: NHARM must be a whole number ≥ 1, got {n}"),
+                            ));
+                        }
+                        n as usize
+                    }
+                    None => 9,
+                };
+                let periods = match periods {
+                    Some(e) => periods_of(global.eval(e, loc)?, loc, ".four NPERIODS")?,
+                    None => default_periods,
+                };
+                fours.push(FourRequest {
+                    freq,
+                    harmonics,
+                    periods,
+                    vectors: vectors.clone(),
+                    loc: loc.clone(),
+                });
+            }
+            _ => {}
+        }
+    }
+    Ok((measures, fours))
 }
 
 fn top_loc(deck: &Deck) -> Loc {
@@ -1463,6 +1572,8 @@ fn apply_options(
                         "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
                         "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
                         "currentcheck" => o.current_check = num(v)? != 0.0,
+                        // Read with the `.four` lines (measures_and_fours).
+                        "fourperiods" => {}
                         "maxord" => {
                             let x = num(v)?;
                             if x.fract() != 0.0 || !(1.0..=MAX_ORDER as f64).contains(&x) {
@@ -1554,6 +1665,7 @@ fn apply_options(
                                 "solver",
                                 "newton",
                                 "currentcheck",
+                                "fourperiods",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

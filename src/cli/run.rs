@@ -29,18 +29,33 @@ pub struct RunArgs {
     /// Write the transient waveforms as CSV here (default: standard output).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-    /// Also write a SPICE raw file here (ASCII, or binary with --raw-format binary).
+    /// Also write a SPICE raw file here (binary, as ngspice and LTspice write it; ASCII
+    /// with --raw-ascii).
     #[arg(short = 'r', long = "raw")]
     pub raw: Option<PathBuf>,
-    /// Encoding of the -r raw file: ascii, or binary (8 B per value, the
-    /// smallest way to keep every time point).
+    /// Write the -r raw file as ASCII text instead of binary.
+    #[arg(long = "raw-ascii", requires = "raw", conflicts_with = "raw_format")]
+    pub raw_ascii: bool,
+    /// Encoding of the -r raw file: binary (the default; 8 B per value) or ascii
+    /// (the same as --raw-ascii).
     #[arg(
         long = "raw-format",
         value_enum,
-        default_value = "ascii",
+        default_value = "binary",
         requires = "raw"
     )]
     pub raw_format: RawFormatArg,
+    /// Write the deck's .meas results here as CSV (default: next to the -o CSV, or to the
+    /// netlist, as NAME.meas.csv; written only when the deck has .meas lines).
+    #[arg(long = "meas", value_name = "FILE")]
+    pub meas: Option<PathBuf>,
+    /// Write the deck's .four tables here as CSV (default: NAME.four.csv, as --meas).
+    #[arg(long = "four", value_name = "FILE")]
+    pub four: Option<PathBuf>,
+    /// Exit 0 even when a .meas or .four result could not be evaluated (each is still
+    /// reported as failed).
+    #[arg(long = "allow-failed-measures")]
+    pub allow_failed_measures: bool,
     /// Directories searched for .include/.lib files (after the netlist's own).
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
@@ -59,7 +74,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub verbose: bool,
     /// Run the analyses Resona supports even when the netlist asks for others
-    /// (.ac, .dc, .step, .meas, .four, .control, ...), warning about those; without it
+    /// (.ac, .dc, .step, .meas ac, .control, ...), warning about those; without it
     /// such a netlist is an error.
     #[arg(long = "allow-unsupported")]
     pub allow_unsupported: bool,
@@ -90,13 +105,23 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         max_memory,
         csv,
         raw: a.raw.clone().map(|p| {
-            let format = match a.raw_format {
-                RawFormatArg::Ascii => RawFormat::Ascii,
-                RawFormatArg::Binary => RawFormat::Binary,
+            let format = match (a.raw_ascii, a.raw_format) {
+                (true, _) | (_, RawFormatArg::Ascii) => RawFormat::Ascii,
+                (false, RawFormatArg::Binary) => RawFormat::Binary,
             };
             (p, format)
         }),
         plot: a.plot.clone(),
+        meas_csv: Some(
+            a.meas
+                .clone()
+                .unwrap_or_else(|| beside_output(a, "meas.csv")),
+        ),
+        four_csv: Some(
+            a.four
+                .clone()
+                .unwrap_or_else(|| beside_output(a, "four.csv")),
+        ),
     };
     let mut terminal = Terminal {
         a,
@@ -105,8 +130,33 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         unknowns: 0,
         progress: None,
     };
-    run_deck(&a.netlist, opts, &mut terminal).map_err(super::from_run_error)?;
+    let report = run_deck(&a.netlist, opts, &mut terminal).map_err(super::from_run_error)?;
+    let failed = report.failed_measures();
+    if !failed.is_empty() {
+        let msg = format!(
+            "{}: {} measurement(s) failed: {}",
+            a.netlist.display(),
+            failed.len(),
+            failed.join(", ")
+        );
+        if !a.allow_failed_measures {
+            return Err(format!(
+                "{msg} (see above; --allow-failed-measures exits 0 with them reported)"
+            )
+            .into());
+        }
+        if !a.quiet {
+            eprintln!("run: warning: {msg}");
+        }
+    }
     Ok(())
+}
+
+/// `NAME.<ext>` beside the -o CSV (`out.csv` → `out.meas.csv`), or beside the netlist
+/// when the CSV goes to standard output (`deck.cir` → `deck.meas.csv`).
+fn beside_output(a: &RunArgs, ext: &str) -> PathBuf {
+    let base = a.output.as_ref().unwrap_or(&a.netlist);
+    base.with_extension(ext)
 }
 
 /// `resona run`'s report on the terminal.
@@ -116,6 +166,44 @@ struct Terminal<'a> {
     csv_on_stdout: bool,
     unknowns: usize,
     progress: Option<Progress>,
+}
+
+impl Terminal<'_> {
+    /// The `.four` tables and `.meas` results as ngspice prints them, on standard output
+    /// (standard error when the CSV is on standard output); why each failed one failed,
+    /// on standard error.
+    fn print_measures(&self, r: &resona::run::TranResult) {
+        if r.measures.is_empty() && r.fourier.is_empty() {
+            return;
+        }
+        let mut out: Box<dyn Write> = if self.csv_on_stdout {
+            Box::new(std::io::stderr().lock())
+        } else {
+            Box::new(std::io::stdout().lock())
+        };
+        for f in &r.fourier {
+            match &f.outcome {
+                Ok(t) => {
+                    let _ = resona::measure::four::print(&mut out, t);
+                }
+                Err(e) => eprintln!("{}: .four {} failed: {e}", f.loc, f.vector),
+            }
+        }
+        if !r.measures.is_empty() {
+            let _ = resona::measure::report::print(
+                &mut out,
+                resona::measure::MeasAnalysis::Tran,
+                &r.measures,
+            );
+        }
+        let _ = out.flush();
+        drop(out);
+        for m in &r.measures {
+            if let Err(e) = &m.outcome {
+                eprintln!("measure {} failed: {e}", m.name);
+            }
+        }
+    }
 }
 
 impl RunObserver for Terminal<'_> {
@@ -195,6 +283,7 @@ impl RunObserver for Terminal<'_> {
                 if let Some(p) = self.progress.take() {
                     p.finish();
                 }
+                self.print_measures(r);
                 if self.a.quiet {
                     return;
                 }

@@ -72,6 +72,21 @@ pub enum FourPeriods {
     All,
 }
 
+/// A deck's `.four` line, its values evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourRequest {
+    /// The fundamental, Hz.
+    pub freq: f64,
+    /// The highest harmonic (rows 0 ..= it; default 9, ngspice's ten rows).
+    pub harmonics: usize,
+    /// The periods analysed.
+    pub periods: FourPeriods,
+    /// The vectors, as `.save` names them (`v(out)`).
+    pub vectors: Vec<String>,
+    /// Where.
+    pub loc: crate::diag::Loc,
+}
+
 /// Harmonics of `vector` of a transient `plot` at fundamental `freq` (Hz), rows
 /// 0 ..= `harmonics`, over the last `periods` periods.
 pub fn four(
@@ -200,8 +215,7 @@ pub fn print(w: &mut dyn Write, t: &FourTable) -> std::io::Result<()> {
         "---------", "---------", "-----", "---------", "-----------"
     )?;
     for r in &t.rows {
-        writeln!(
-            w,
+        let line = format!(
             " {:<4}    {:<FW$} {:<FW$} {:<FW$} {:<FW$} {:<FW$}",
             r.k,
             pnum(r.freq),
@@ -209,7 +223,8 @@ pub fn print(w: &mut dyn Write, t: &FourTable) -> std::io::Result<()> {
             pnum(r.phase_deg),
             pnum(r.norm_magnitude),
             pnum(r.norm_phase_deg)
-        )?;
+        );
+        writeln!(w, "{}", line.trim_end())?;
     }
     writeln!(w)
 }

@@ -19,15 +19,11 @@ use std::sync::Arc;
 /// Deepest `.include` / `.lib` nesting accepted.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// Directives read but not run, each reported with a warning (`.ac`, `.dc`, `.step`,
-/// `.meas`, `.four` are parsed into typed [`Directive`]s, the others kept as
-/// [`Directive::Other`]). Elaboration lists them as unsupported too
+/// Directives read but not run, each reported with a warning (`.ac`, `.dc`, `.step`
+/// are parsed into typed [`Directive`]s, the others kept as [`Directive::Other`]). Elaboration lists them as unsupported too
 /// (`crate::elaborate::Elaborated::unsupported`): a directive that starts to run comes out
 /// of both.
 const NOT_RUN: &[&str] = &[
-    ".four",
-    ".meas",
-    ".measure",
     ".ac",
     ".dc",
     ".step",
@@ -350,10 +346,15 @@ impl<'o> Reader<'o> {
                         ".four" => sweep::four(&st)?,
                         _ => measure::meas(&st)?,
                     };
-                    self.warn(
-                        loc,
-                        format!("'{head}' is not run by Resona (kept as an unexecuted directive)"),
-                    );
+                    // `.meas` and `.four` run after the transient (src/run).
+                    if NOT_RUN.contains(&head.as_str()) {
+                        self.warn(
+                            loc,
+                            format!(
+                                "'{head}' is not run by Resona (kept as an unexecuted directive)"
+                            ),
+                        );
+                    }
                     self.body().directives.push(d);
                 }
                 name if NOT_RUN.contains(&name) => {

@@ -17,7 +17,10 @@
 //! # Ok::<(), resona::run::RunError>(())
 //! ```
 
+mod measure;
 mod tran;
+
+pub use measure::FourResult;
 
 pub use tran::{
     CSV_FIELD_BYTES, CSV_WARN_BYTES, CsvEstimate, TranResult, Waveforms, check_plot_memory,
@@ -135,6 +138,10 @@ pub struct RunOptions {
     /// Plot the transient's saved vectors against time to this file (`.png` or `.svg`); the
     /// waveforms are kept in memory for it (within the memory limit).
     pub plot: Option<PathBuf>,
+    /// Write the transient's `.meas` results here as CSV (when the deck has `.meas` lines).
+    pub meas_csv: Option<PathBuf>,
+    /// Write the transient's `.four` tables here as CSV (when the deck has `.four` lines).
+    pub four_csv: Option<PathBuf>,
 }
 
 /// A deck as read, before its analyses run.
@@ -240,6 +247,31 @@ pub fn run_deck(
         observer.warning(&RunWarning::Netlist(w.clone()));
     }
     let vectors = resolve_vectors(&el.circuit, &el.saves)?;
+    let measured_vectors = measure::measured_vectors(&el.circuit, &vectors);
+    let tran_measures: Vec<crate::measure::Measure> = el
+        .measures
+        .iter()
+        .filter(|m| crate::measure::applies(m, crate::output::PlotKind::Tran))
+        .cloned()
+        .collect();
+    let fours = el.fours.clone();
+    let params = el.params.clone();
+    let has_tran = el
+        .analyses
+        .iter()
+        .any(|a| matches!(a, AnalysisRequest::Tran(_)));
+    if !has_tran && let Some(m) = tran_measures.first() {
+        return Err(RunError::Failed(format!(
+            "{}: '.meas {}' needs a transient and the deck has no .tran",
+            m.loc, m.name
+        )));
+    }
+    if !has_tran && let Some(f) = fours.first() {
+        return Err(RunError::Failed(format!(
+            "{}: '.four' needs a transient and the deck has no .tran",
+            f.loc
+        )));
+    }
     let title = el.circuit.title.clone();
     let analyses = if el.analyses.is_empty() {
         vec![AnalysisRequest::Op]
@@ -288,6 +320,14 @@ pub fn run_deck(
                     csv_writer: csv_writer.as_mut(),
                     raw: opts.raw.as_ref(),
                     plot: opts.plot.as_deref(),
+                    measured: (!tran_measures.is_empty() || !fours.is_empty()).then(|| {
+                        tran::Measured {
+                            vectors: measured_vectors.clone(),
+                            measures: &tran_measures,
+                            fours: &fours,
+                            params: &params,
+                        }
+                    }),
                 };
                 AnalysisResult::Tran(tran::run_transient(
                     &mut sys, &deck, t, &vectors, outputs, observer,
@@ -304,9 +344,62 @@ pub fn run_deck(
             return Err(RunError::Failed(e));
         }
     }
+    write_measure_csvs(&opts.meas_csv, &opts.four_csv, &results)?;
     Ok(DeckReport {
         deck,
         results,
         stats: sys.stats,
     })
+}
+
+/// Writes the `.meas` and `.four` results of the run's transients to the files asked for
+/// (a file only when there is something for it).
+fn write_measure_csvs(
+    meas_csv: &Option<PathBuf>,
+    four_csv: &Option<PathBuf>,
+    results: &[AnalysisResult],
+) -> Result<(), RunError> {
+    let trans = results.iter().filter_map(|r| match r {
+        AnalysisResult::Tran(t) => Some(t),
+        AnalysisResult::Op(_) => None,
+    });
+    let (mut meas, mut fourier) = (Vec::new(), Vec::new());
+    for t in trans {
+        meas.extend(t.measures.iter().cloned());
+        fourier.extend(t.fourier.iter().cloned());
+    }
+    if let Some(p) = meas_csv
+        && !meas.is_empty()
+    {
+        measure::write_meas_csv(p, &meas)?;
+    }
+    if let Some(p) = four_csv
+        && !fourier.is_empty()
+    {
+        measure::write_four_csv(p, &fourier)?;
+    }
+    Ok(())
+}
+
+impl DeckReport {
+    /// The names of the measures and `.four` vectors that could not be evaluated (each
+    /// `.four` vector as `.four v(out)`), in order.
+    pub fn failed_measures(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for r in &self.results {
+            if let AnalysisResult::Tran(t) = r {
+                for m in &t.measures {
+                    if m.outcome.is_err() {
+                        out.push(m.name.clone());
+                    }
+                }
+                for f in &t.fourier {
+                    if f.outcome.is_err() {
+                        out.push(format!(".four {}", f.vector));
+                    }
+                }
+            }
+        }
+        out
+    }
 }

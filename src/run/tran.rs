@@ -27,6 +27,16 @@ pub(super) struct Outputs<'a> {
     pub csv_writer: Option<&'a mut Box<dyn Write>>,
     pub raw: Option<&'a (PathBuf, RawFormat)>,
     pub plot: Option<&'a Path>,
+    /// The deck's `.meas`/`.four` lines and what they need kept.
+    pub measured: Option<Measured<'a>>,
+}
+
+/// What a transient's `.meas`/`.four` lines need.
+pub(super) struct Measured<'a> {
+    pub vectors: Vec<OutputVector>,
+    pub measures: &'a [crate::measure::Measure],
+    pub fours: &'a [crate::measure::four::FourRequest],
+    pub params: &'a std::collections::HashMap<String, f64>,
 }
 
 /// A transient's result.
@@ -40,6 +50,12 @@ pub struct TranResult {
     pub stats: Stats,
     /// The plot written, if one was asked for and there were points to draw.
     pub plot: Option<PathBuf>,
+    /// The deck's transient `.meas` results, in deck order (empty when the transient
+    /// failed).
+    pub measures: Vec<crate::measure::MeasResult>,
+    /// The deck's `.four` results, one per vector of each `.four` line (empty when the
+    /// transient failed).
+    pub fourier: Vec<super::FourResult>,
     /// Why the transient stopped before TSTOP, naming the netlist (and the CSV that holds the
     /// points computed before it); `None` when it reached TSTOP.
     pub error: Option<String>,
@@ -173,6 +189,11 @@ pub(super) fn run_transient(
         check_plot_memory(t, vectors.len(), limit).map_err(|e| format!("{netlist}: {e}"))?;
     }
     let mut kept = Waveforms::new(vectors.len());
+    // `.meas`/`.four` evaluate every unknown at every accepted point from TSTART on.
+    let mut measured = out
+        .measured
+        .as_ref()
+        .map(|m| Waveforms::new(m.vectors.len()));
     let mut raw = match out.raw {
         Some((p, format)) => Some(RawFileWriter::create_as(
             p,
@@ -226,6 +247,20 @@ pub(super) fn run_transient(
         if let Some(r) = &mut raw {
             r.push(time, x).map_err(SimError::Analysis)?;
         }
+        if let (Some(w), Some(m)) = (&mut measured, &out.measured)
+            && time >= t.tstart
+        {
+            w.push(time, x, &m.vectors);
+            if w.bytes() + kept.bytes() > limit {
+                return Err(SimError::Analysis(format!(
+                    "at t = {time:e} s: the {} time points × {} vectors kept for .meas/.four take {}, more than the memory limit of {} (.options maxmem / --max-memory)",
+                    w.times.len(),
+                    m.vectors.len(),
+                    format_bytes(w.bytes() as f64),
+                    format_bytes(limit as f64)
+                )));
+            }
+        }
         if out.plot.is_some() {
             kept.push(time, x, vectors);
             if kept.bytes() > limit {
@@ -255,6 +290,12 @@ pub(super) fn run_transient(
             Err(e) => observer.warning(&RunWarning::Plot(e.to_string())),
         }
     }
+    let (mut meas_results, mut four_results) = (Vec::new(), Vec::new());
+    if let (Ok(_), Some(w), Some(m)) = (&result, &measured, &out.measured) {
+        let plot = super::measure::plot_of(&deck.title, &m.vectors, w);
+        (meas_results, four_results) =
+            super::measure::evaluate(&plot, m.measures, m.fours, m.params);
+    }
     let (switches, error) = match result {
         Ok(r) => (r.switches, None),
         Err(e) => {
@@ -273,6 +314,8 @@ pub(super) fn run_transient(
         switches,
         stats: sys.stats,
         plot: plotted,
+        measures: meas_results,
+        fourier: four_results,
         error,
     })
 }
