@@ -12,7 +12,8 @@
 //! Conventions (abscissa = the plot's scale: s, Hz or the swept value):
 //! - between samples a waveform is the straight line through them (SPICE);
 //! - a **crossing** of `signal = level` (the level a value or another signal) is a change
-//!   of side between samples (see `wave::crossings`; touching the level is not one);
+//!   of side between samples (see `wave::crossings`; touching the level is not one,
+//!   leaving it after starting on it is, as in ngspice);
 //!   `RISE/FALL/CROSS=N` picks the N-th rising / falling / any, `=LAST` the last, none
 //!   given the first of either; only crossings in the window `[max(FROM, TD), TO]`
 //!   count;

@@ -308,7 +308,7 @@ fn failures_name_their_reason() {
     assert!((value(&r, "good1") - TAU * LN_2).abs() < 1e-9);
     let f = failure(&r, "rise9");
     assert!(
-        f.contains("no crossing 9") && f.contains("4 time(s) rising"),
+        f.contains("no crossing 9") && f.contains("5 time(s) rising"),
         "{f}"
     );
     assert!(

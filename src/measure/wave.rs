@@ -155,7 +155,9 @@ pub(crate) struct Cross {
 /// takes no side. A crossing is a change of side from the last sample that had one:
 /// it lies in the segment that ends at the first sample on the new side, at
 /// `x₀ + (x₁ − x₀)·d₀/(d₀ − d₁)` (at `x₀` itself when `d₀ = 0`). A waveform that
-/// touches the level and returns is not crossing it. NaN samples take no side.
+/// touches the level and returns is not crossing it, but one that *starts* on the level
+/// crosses it where it leaves it (at the last sample on it), as ngspice counts a sine
+/// starting on its level. NaN samples take no side.
 pub(crate) fn crossings(x: &[f64], d: &[f64]) -> Vec<Cross> {
     let mut out = Vec::new();
     let mut side: Option<bool> = None; // Some(true): above.
@@ -167,7 +169,11 @@ pub(crate) fn crossings(x: &[f64], d: &[f64]) -> Vec<Cross> {
         } else {
             None
         };
-        if let (Some(now), Some(before)) = (s, side)
+        // A start on the level counts as leaving it (ngspice: a sine that starts on the
+        // level rises through it there).
+        let left_start = side.is_none() && s.is_some() && i > 0 && d[i - 1] == 0.0;
+        if let (Some(now), Some(before)) =
+            (s, side.or(if left_start { s.map(|b| !b) } else { None }))
             && now != before
         {
             let (a, b) = (d[i - 1], d[i]);
@@ -289,8 +295,15 @@ mod tests {
                 }
             ]
         );
-        // A start on the level takes its side from the next sample: no crossing.
-        assert!(crossings(&[0.0, 1.0], &[0.0, 1.0]).is_empty());
+        // A start on the level is left there: a rise at the last sample on it.
+        assert_eq!(
+            crossings(&[0.0, 1.0, 2.0, 3.0], &[0.0, 0.0, 1.0, 2.0]),
+            vec![Cross {
+                x: 1.0,
+                edge: Edge::Rise
+            }]
+        );
+        assert!(crossings(&[0.0, 1.0], &[0.5, 1.0]).is_empty());
     }
 
     #[test]

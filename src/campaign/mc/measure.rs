@@ -322,8 +322,8 @@ mod tests {
     }
 
     /// A sine of amplitude 2 over 3 whole periods: max, min, pp, rms = 2/√2, avg = 0,
-    /// at(T/4) = 2, the 2nd rising crossing of 0 at two periods (t = 0 starts at 0, not
-    /// below) (dense sampling, so the tolerances are those of linear interpolation on
+    /// at(T/4) = 2, the 2nd rising crossing of 0 at one period (t = 0 starts on 0 and
+    /// rises: the first, as ngspice counts it) (dense sampling, so the tolerances are those of linear interpolation on
     /// 3000 points).
     #[test]
     fn transient_measures_of_a_sine() {
@@ -339,7 +339,8 @@ mod tests {
         assert!((e("m=rms(v(a))").unwrap() - 2f64.sqrt()).abs() < 1e-5);
         assert!(e("m=avg(v(a))").unwrap().abs() < 1e-9);
         assert!((e("m=at(v(a), 0.25)").unwrap() - 2.0).abs() < 1e-4);
-        assert!((e("m=when(v(a), 0, rise, 2)").unwrap() - 2.0).abs() < 1e-9);
+        assert!((e("m=when(v(a), 0, rise, 2)").unwrap() - 1.0).abs() < 1e-9);
+        assert!(e("m=when(v(a), 0, rise, 1)").unwrap().abs() < 1e-12);
         assert_eq!(e("m=when(v(a), 3)"), None);
         assert_eq!(e("m=at(v(a), 4)"), None);
         assert_eq!(e("m=max(v(a), 1, 4)"), None);
