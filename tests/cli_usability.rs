@@ -98,7 +98,7 @@ fn a_large_csv_is_announced_before_the_run() {
     let warning = "run: warning: the CSV will take at least 127.1 MiB: 30001 rows ((TSTOP − TSTART)/TMAX + 1 with TSTOP = 3e-2 s, TMAX = 1e-6 s) × 202 columns × ≈ 22 B;";
     assert!(err.contains(warning), "{err}");
     assert!(
-        err.contains("keep fewer vectors with .save, or write a binary raw file instead: -r FILE.raw --raw-format binary -o /dev/null"),
+        err.contains("keep fewer vectors with .save, or write a binary raw file instead: -r FILE.raw -o /dev/null"),
         "{err}"
     );
     assert!(

@@ -76,6 +76,7 @@ fn normal_runs_pass_and_the_raw_file_matches_the_csv() {
         .arg(&csv)
         .arg("-r")
         .arg(&raw)
+        .arg("--raw-ascii")
         .arg("--plot")
         .arg(&svg)
         .output()

@@ -19,7 +19,7 @@ pub const CSV_WARN_BYTES: f64 = 100.0 * 1024.0 * 1024.0;
 pub const CSV_FIELD_BYTES: f64 = 22.0;
 
 /// How to write less than a large CSV.
-const SMALLER_OUTPUT: &str = "\n  keep fewer vectors with .save, or write a binary raw file instead: -r FILE.raw --raw-format binary -o /dev/null (8 B per value)";
+const SMALLER_OUTPUT: &str = "\n  keep fewer vectors with .save, or write a binary raw file instead: -r FILE.raw -o /dev/null (8 B per value)";
 
 /// The outputs of one transient.
 pub(super) struct Outputs<'a> {
