@@ -43,12 +43,34 @@ fn run_writes_csv_with_spice_vector_names() {
     let last = rows.last().unwrap();
     assert!((last[0] - 5e-3).abs() < 1e-12, "ends at TSTOP");
     assert!((last[2] - (1.0 - (-5.0f64).exp())).abs() < 1e-4);
-    // Raw file: header fields and one value block per point.
-    let raw_text = std::fs::read_to_string(&raw).unwrap();
+    // Raw file, binary by default: header fields, then 8 B per value (time and two
+    // vectors per point).
+    let bytes = std::fs::read(&raw).unwrap();
+    let marker = b"Binary:\n";
+    let at = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .expect("a binary raw file")
+        + marker.len();
+    let raw_text = String::from_utf8_lossy(&bytes[..at]);
     assert!(raw_text.contains("Plotname: Transient Analysis"));
     assert!(raw_text.contains("No. Variables: 3"));
     assert!(raw_text.contains(&format!("No. Points: {}", rows.len())));
     assert!(raw_text.contains("\t1\tv(in)\tvoltage"));
+    assert!(raw_text.contains("\nDate: ") && raw_text.contains("\nCommand: resona "));
+    assert_eq!(bytes.len() - at, rows.len() * 3 * 8);
+    // --raw-ascii: the same header with `Values:`.
+    let out = resona()
+        .args(["run", "tests/data/analytic/rc_step.cir", "-q", "-o"])
+        .arg(&csv)
+        .arg("-r")
+        .arg(&raw)
+        .arg("--raw-ascii")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&raw).unwrap();
+    assert!(text.contains("\nValues:\n") && text.contains("No. Variables: 3"));
     std::fs::remove_dir_all(&dir).ok();
 }
 
