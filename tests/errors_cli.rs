@@ -153,6 +153,7 @@ fn failing_transient_keeps_its_rows() {
             csv_path.to_str().unwrap(),
             "-r",
             raw_path.to_str().unwrap(),
+            "--raw-ascii",
         ],
     );
     let last = err.lines().last().unwrap_or("");

@@ -326,7 +326,7 @@ fn unknown_option() {
         (4, 22, 3),
         "unknown option 'foo'",
         Some(
-            "options Resona uses: reltol abstol vntol chgtol trtol gmin itl1 itl2 itl4 temp tnom method maxord maxmem maxpoints solver newton currentcheck; see docs/netlist.md for those it ignores",
+            "options Resona uses: reltol abstol vntol chgtol trtol gmin itl1 itl2 itl4 temp tnom method maxord maxmem maxpoints solver newton currentcheck fourperiods; see docs/netlist.md for those it ignores",
         ),
     );
     // Options of other simulators are accepted with a warning.

@@ -576,8 +576,6 @@ fn not_run_warnings() {
         [
             "t.cir:2:1: warning: '.dc' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:3:1: warning: '.step' is not run by Resona (kept as an unexecuted directive)",
-            "t.cir:4:1: warning: '.meas' is not run by Resona (kept as an unexecuted directive)",
-            "t.cir:5:1: warning: '.four' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:6:1: warning: '.noise' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:7:1: warning: .control ... .endc block skipped (Resona does not run .control commands yet)",
         ]
