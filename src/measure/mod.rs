@@ -355,7 +355,7 @@ fn point(p: &MeasPoint, plot: &Plot, names: &dyn Names) -> Result<f64, String> {
                 let mut it = all.iter().filter(|c| edge.is_none_or(|e| c.edge == e));
                 match count {
                     CrossingCount::Nth(n) => it.nth((n as usize).checked_sub(1)?),
-                    CrossingCount::Last => it.last(),
+                    CrossingCount::Last => it.next_back(),
                 }
             };
             let (edge, count) = match crossing {

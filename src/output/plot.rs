@@ -189,6 +189,7 @@ impl Plot {
 
     /// The index ranges of the runs of a stepped plot (one range, the whole plot, when
     /// it is not stepped).
+    #[allow(clippy::single_range_in_vec_init)] // one range: the whole plot
     pub fn step_ranges(&self) -> Vec<std::ops::Range<usize>> {
         if self.steps.is_empty() {
             return vec![0..self.scale.len()];
