@@ -19,15 +19,11 @@ use std::sync::Arc;
 /// Deepest `.include` / `.lib` nesting accepted.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// Directives read but not run, each reported with a warning (`.step`, `.meas`, `.four`
-/// are parsed into typed [`Directive`]s, the others kept as
-/// [`Directive::Other`]). Elaboration lists them as unsupported too
-/// (`crate::elaborate::Elaborated::unsupported`): a directive that starts to run comes out
-/// of both.
+/// Directives read but not run, each reported with a warning (`.step` is parsed into a
+/// typed [`Directive`], the others kept as [`Directive::Other`]). Elaboration lists them as
+/// unsupported too (`crate::elaborate::Elaborated::unsupported`): a directive that starts
+/// to run comes out of both.
 const NOT_RUN: &[&str] = &[
-    ".four",
-    ".meas",
-    ".measure",
     ".step",
     ".noise",
     ".tf",
@@ -348,7 +344,8 @@ impl<'o> Reader<'o> {
                         ".four" => sweep::four(&st)?,
                         _ => measure::meas(&st)?,
                     };
-                    if !matches!(head.as_str(), ".ac" | ".dc") {
+                    // `.ac`, `.dc`, `.meas` and `.four` run (src/run); `.step` does not yet.
+                    if NOT_RUN.contains(&head.as_str()) {
                         self.warn(
                             loc,
                             format!(

@@ -19,3 +19,4 @@ mod merge_cli;
 mod plot_cli;
 mod plot_envelope;
 mod plot_files;
+mod raw_files;
