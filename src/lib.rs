@@ -56,6 +56,7 @@ pub mod elaborate;
 pub mod error;
 pub mod expr;
 pub mod linalg;
+pub mod measure;
 pub mod mna;
 pub mod netlist;
 pub mod output;

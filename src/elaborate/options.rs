@@ -101,6 +101,8 @@ pub(super) fn apply_options(
                         "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
                         "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
                         "currentcheck" => o.current_check = num(v)? != 0.0,
+                        // Read with the `.four` lines (measures_and_fours).
+                        "fourperiods" => {}
                         "maxord" => {
                             let x = num(v)?;
                             if x.fract() != 0.0 || !(1.0..=MAX_ORDER as f64).contains(&x) {
@@ -192,6 +194,7 @@ pub(super) fn apply_options(
                                 "solver",
                                 "newton",
                                 "currentcheck",
+                                "fourperiods",
                             ];
                             let e =
                                 NetlistError::new(loc.clone(), format!("unknown option '{other}'"));

@@ -228,6 +228,12 @@ pub fn resolve_ac_vectors(circuit: &Circuit, names: &[String]) -> Result<Vec<AcV
             Some((part, plain)) => {
                 let mut vs = resolve_vectors(circuit, std::slice::from_ref(&plain))
                     .map_err(|e| e.replace(&format!("'{plain}'"), &format!("'{raw}'")))?;
+                if vs.len() != 1 {
+                    return Err(format!(
+                        "'{raw}': a function of one vector, but '{plain}' names {} (write one per vector)",
+                        vs.len()
+                    ));
+                }
                 let vector = vs.remove(0);
                 let head = name.split_once('(').map(|(h, _)| h.trim()).unwrap_or("");
                 let name = if AC_FUNCTIONS.iter().any(|(f, _)| *f == head) {
@@ -251,6 +257,23 @@ pub fn resolve_ac_vectors(circuit: &Circuit, names: &[String]) -> Result<Vec<AcV
 mod tests {
     use super::*;
     use crate::devices::Complex64;
+
+    #[test]
+    fn a_function_of_all_is_refused_not_cut_to_the_first_node() {
+        use crate::circuit::CircuitBuilder;
+        use crate::devices::Resistor;
+        let mut b = CircuitBuilder::new("two nodes");
+        let (a, c) = (b.node("a"), b.node("c"));
+        b.add(Resistor::new("r1", a, c, 1e3));
+        b.add(Resistor::new("r2", c, 0, 1e3));
+        let circuit = b.finish();
+        let all = resolve_ac_vectors(&circuit, &["all".to_string()]).unwrap();
+        assert_eq!(all.len(), 4, "vm and vp of each node");
+        let e = resolve_ac_vectors(&circuit, &["mag(all)".to_string()]).unwrap_err();
+        assert!(e.contains("mag(all)") && e.contains("names 2"), "{e}");
+        let one = resolve_ac_vectors(&circuit, &["mag(v(c))".to_string()]).unwrap();
+        assert_eq!(one.len(), 1);
+    }
 
     #[test]
     fn ac_forms_are_recognised() {

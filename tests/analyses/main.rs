@@ -19,6 +19,7 @@ mod floquet_chain;
 mod fourier_nonuniform;
 mod harmonic_balance;
 mod jfet_temperature;
+mod meas_decks;
 mod newton_modes;
 mod pss;
 mod pss_matrix_free;
