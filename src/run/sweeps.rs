@@ -66,6 +66,44 @@ fn csv_error(e: csv::Error) -> SimError {
 }
 
 /// The run's error for a sweep stopped by `e` after `rows` points.
+/// A sweep's CSV rows as they come: the swept value, then the vectors' values; flushed
+/// every 1024 rows so an interrupted sweep keeps what it finished.
+struct Rows<'a> {
+    w: csv::Writer<Box<dyn Write + 'a>>,
+    row: Vec<String>,
+    rows: usize,
+}
+
+impl<'a> Rows<'a> {
+    fn open(target: &'a mut CsvTarget<'_>, header: &[String]) -> Result<Rows<'a>, RunError> {
+        Ok(Rows {
+            w: open(target, header)?,
+            row: Vec::with_capacity(header.len()),
+            rows: 0,
+        })
+    }
+
+    fn write(&mut self, x: f64, values: impl Iterator<Item = f64>) -> Result<(), SimError> {
+        self.row.clear();
+        self.row.push(format_number(x));
+        self.row.extend(values.map(format_number));
+        self.w.write_record(&self.row).map_err(csv_error)?;
+        self.rows += 1;
+        if self.rows.is_multiple_of(1024) {
+            self.w
+                .flush()
+                .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// Flushes the file; the number of rows written.
+    fn finish(mut self) -> Result<usize, RunError> {
+        self.w.flush()?;
+        Ok(self.rows)
+    }
+}
+
 fn failed(deck: &DeckInfo, e: SimError, rows: usize, path: Option<&Path>) -> RunError {
     let kept = match path {
         Some(p) if rows > 0 => format!(
@@ -91,23 +129,11 @@ pub(super) fn run_ac(
     };
     let mut header = vec!["frequency".to_string()];
     header.extend(vectors.iter().map(|v| v.name.clone()));
-    let mut w = open(&mut target, &header)?;
-    let mut rows = 0;
-    let mut row = Vec::with_capacity(header.len());
+    let mut out = Rows::open(&mut target, &header)?;
     let result = ac_analysis(sys, opts, &mut |f, x| {
-        row.clear();
-        row.push(format_number(f));
-        row.extend(vectors.iter().map(|v| format_number(v.value(x))));
-        w.write_record(&row).map_err(csv_error)?;
-        rows += 1;
-        if rows % 1024 == 0 {
-            w.flush()
-                .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
-        }
-        Ok(())
+        out.write(f, vectors.iter().map(|v| v.value(x)))
     });
-    w.flush()?;
-    drop(w);
+    let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
     Ok(AcResult {
         points: summary.points,
@@ -130,23 +156,11 @@ pub(super) fn run_dc(
     };
     let mut header = vec![sweeps[0].var.column().to_string()];
     header.extend(vectors.iter().map(|v| v.name.clone()));
-    let mut w = open(&mut target, &header)?;
-    let mut rows = 0;
-    let mut row = Vec::with_capacity(header.len());
+    let mut out = Rows::open(&mut target, &header)?;
     let result = dc_sweep(sys, sweeps, &mut |v, x| {
-        row.clear();
-        row.push(format_number(v));
-        row.extend(vectors.iter().map(|o| format_number(o.value(x))));
-        w.write_record(&row).map_err(csv_error)?;
-        rows += 1;
-        if rows % 1024 == 0 {
-            w.flush()
-                .map_err(|e| SimError::Analysis(format!("cannot write CSV: {e}")))?;
-        }
-        Ok(())
+        out.write(v, vectors.iter().map(|o| o.value(x)))
     });
-    w.flush()?;
-    drop(w);
+    let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
     Ok(DcResult {
         points: summary.points,
