@@ -3,31 +3,19 @@
 //! the POLY and TABLE controlled sources.
 
 use super::flatten::FlatElement;
-use super::tolerance;
 use super::waveform::{ac_value, source_values};
 use crate::analysis::SimOptions;
 use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
-    Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
-    Inductor, PolyKind, Resistor, Vccs, Vcvs, VoltageSource,
+    Behavioral, BehavioralInput, BehavioralKind, Cccs, Ccvs, CurrentSource, Device, PolyKind, Vccs,
+    Vcvs, VoltageSource,
 };
 use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
 use crate::expr::{Expr, Program};
 use crate::netlist::{
     BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, VoltageControl, Warning,
 };
-
-pub(super) fn finite_nonzero(fe: &FlatElement, v: f64, what: &str) -> Result<f64, NetlistError> {
-    if v == 0.0 {
-        return Err(fe
-            .err(format!("{what} of '{}' must not be zero", fe.name))
-            .with_hint(
-                "for a short circuit use a 0 V voltage source, or a small value such as 1u",
-            ));
-    }
-    Ok(v)
-}
 
 pub(super) fn param<'e>(params: &'e [(String, Expr)], name: &str) -> Option<&'e Expr> {
     params.iter().find(|(k, _)| k == name).map(|(_, v)| v)
@@ -46,60 +34,9 @@ pub(super) fn build_device(
     let n1 = if fe.nodes.len() > 1 { fe.node(b, 1) } else { 0 };
     let _ = options;
     Ok(match &fe.element.kind {
-        ElementKind::Resistor {
-            value,
-            model,
-            params,
-            ..
-        } => {
-            let v = match (value, param(params, "r")) {
-                (Some(v), _) | (None, Some(v)) => fe.eval(v)?,
-                (None, None) => {
-                    let m = model
-                        .as_ref()
-                        .and_then(|m| fe.models.iter().find(|d| &d.name == m));
-                    match m.and_then(|m| param(&m.params, "r")) {
-                        Some(v) => fe.eval(v)?,
-                        None => return Err(fe.err(format!("resistor '{name}' has no value"))),
-                    }
-                }
-            };
-            let m = match param(params, "m") {
-                Some(e) => fe.eval(e)?,
-                None => 1.0,
-            };
-            let v = tolerance::passive(fe, v)?;
-            Box::new(Resistor::new(
-                name,
-                n0,
-                n1,
-                finite_nonzero(fe, v, "resistance")? / m,
-            ))
-        }
-        ElementKind::Capacitor {
-            value, ic, params, ..
-        } => {
-            let m = match param(params, "m") {
-                Some(e) => fe.eval(e)?,
-                None => 1.0,
-            };
-            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
-            let c = tolerance::passive(fe, fe.eval(value)?)?;
-            Box::new(Capacitor::new(name, n0, n1, c * m, ic))
-        }
-        ElementKind::Inductor { value, ic, .. } => {
-            let k = b.branch_of(&name).expect("branch allocated");
-            let ic = ic.as_ref().map(|e| fe.eval(e)).transpose()?;
-            let l = tolerance::passive(fe, fe.eval(value)?)?;
-            Box::new(Inductor::new(
-                name,
-                n0,
-                n1,
-                k,
-                finite_nonzero(fe, l, "inductance")?,
-                ic,
-            ))
-        }
+        ElementKind::Resistor { .. }
+        | ElementKind::Capacitor { .. }
+        | ElementKind::Inductor { .. } => super::passive::build_passive(fe, b, options, warnings)?,
         ElementKind::VoltageSource { source, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
@@ -183,7 +120,20 @@ pub(super) fn build_device(
                 )?,
             }
         }
-        ElementKind::Behavioral { output, expr, .. } => {
+        ElementKind::Behavioral {
+            output,
+            expr,
+            params,
+            ..
+        } => {
+            let names: Vec<String> = params.iter().map(|(k, _)| k.clone()).collect();
+            warn_unmodelled(
+                warnings,
+                fe.loc(),
+                &format!("B source '{name}'"),
+                &names,
+                "B-source instance parameters are not modelled by Resona",
+            );
             let kind = match output {
                 BehavioralOutput::Voltage => BehavioralKind::Voltage {
                     branch: b.branch_of(&name).expect("branch allocated"),
@@ -389,7 +339,7 @@ pub(super) fn table(
 
 /// The `.model` named `name` visible from `fe` (innermost scope first),
 /// which must be of one of `kinds`.
-fn model_card<'a>(
+pub(super) fn model_card<'a>(
     fe: &FlatElement<'a>,
     name: &str,
     kinds: &[&str],
@@ -446,31 +396,48 @@ fn warn_once(warnings: &mut Vec<Warning>, loc: &crate::diag::Loc, message: Strin
     }
 }
 
+/// The one warning for parameters Resona reads but does not model: `owner` (e.g.
+/// "resistor 'r1'", "model 'dmod'") and the parameter names, at `loc` (file:line), with
+/// `why` they are ignored. Identical warnings (a model used by many elements) are given once.
+pub(super) fn warn_unmodelled(
+    warnings: &mut Vec<Warning>,
+    loc: &crate::diag::Loc,
+    owner: &str,
+    names: &[String],
+    why: &str,
+) {
+    if names.is_empty() {
+        return;
+    }
+    let (noun, list) = match names {
+        [one] => ("parameter", format!("'{one}'")),
+        _ => (
+            "parameters",
+            names
+                .iter()
+                .map(|n| format!("'{n}'"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+    };
+    warn_once(
+        warnings,
+        loc,
+        format!("{owner}: {noun} {list} ignored ({why})"),
+    );
+}
+
 /// Warns about model parameters that were not read.
 fn report_unused(warnings: &mut Vec<Warning>, m: &ModelDef, p: &ModelParams, ignored: &[String]) {
-    let unused = p.unused();
-    if !unused.is_empty() {
-        warn_once(
-            warnings,
-            &m.loc,
-            format!(
-                "model '{}': unknown parameter(s) {} ignored",
-                m.name,
-                unused.join(", ")
-            ),
-        );
-    }
-    if !ignored.is_empty() {
-        warn_once(
-            warnings,
-            &m.loc,
-            format!(
-                "model '{}': parameter(s) {} are accepted but not modelled by Resona; ignored",
-                m.name,
-                ignored.join(", ")
-            ),
-        );
-    }
+    let owner = format!("model '{}'", m.name);
+    warn_unmodelled(warnings, &m.loc, &owner, &p.unused(), "unknown parameter");
+    warn_unmodelled(
+        warnings,
+        &m.loc,
+        &owner,
+        ignored,
+        "accepted but not modelled by Resona",
+    );
 }
 
 /// Area × multiplier, the instance temperature (°C) and the `off` flag.

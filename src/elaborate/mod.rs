@@ -23,6 +23,7 @@ mod flatten;
 pub mod load;
 mod nodes;
 mod options;
+mod passive;
 mod scope;
 pub mod tolerance;
 mod topology;
@@ -261,6 +262,7 @@ fn elaborate_sampled(
     }
     let circuit = b.finish();
     check_structure(&circuit, &flat)?;
+    passive::check_temperature_sweeps(&top.directives, &flat)?;
     warn_dangling(&flat, &mut warnings);
 
     // Analyses and outputs.

@@ -28,7 +28,7 @@ use super::flatten::FlatElement;
 use super::{ElaborateOptions, Elaborated, elaborate_sampled};
 use crate::expr::Builtin;
 use crate::expr::tolerance::{Spread, ToleranceCall};
-use crate::netlist::{Deck, ElementKind, NetlistError};
+use crate::netlist::{Deck, ElementKind, ModelDef, NetlistError};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
 use rand_distr::StandardNormal;
@@ -291,24 +291,20 @@ fn model_tolerance(
     Ok(None)
 }
 
-/// Call site: the value of resistor, capacitor or inductor `fe` whose value expression gave
-/// `value`: the PSpice model multiplier applied (models of type `res`, `cap`, `ind`), then
-/// the tolerances, and the result recorded.
-pub(super) fn passive(fe: &FlatElement, value: f64) -> Result<f64, NetlistError> {
-    let (kind, model, own_value, key) = match &fe.element.kind {
-        ElementKind::Resistor {
-            model,
-            value,
-            params,
-            ..
-        } => (
-            PassiveKind::R,
-            model,
-            value.is_some() || params.iter().any(|(k, _)| k == "r"),
-            "r",
-        ),
-        ElementKind::Capacitor { model, .. } => (PassiveKind::C, model, true, "c"),
-        ElementKind::Inductor { model, .. } => (PassiveKind::L, model, true, "l"),
+/// Call site: the value of resistor, capacitor or inductor `fe` before temperature and `m`
+/// (`value`, from the instance when `own_value`, else from `model`): the PSpice model
+/// multiplier applied (models of type `res`, `cap`, `ind`, to an instance's own value),
+/// then the tolerances, and the result recorded.
+pub(super) fn passive(
+    fe: &FlatElement,
+    value: f64,
+    model: Option<&ModelDef>,
+    own_value: bool,
+) -> Result<f64, NetlistError> {
+    let (kind, key) = match &fe.element.kind {
+        ElementKind::Resistor { .. } => (PassiveKind::R, "r"),
+        ElementKind::Capacitor { .. } => (PassiveKind::C, "c"),
+        ElementKind::Inductor { .. } => (PassiveKind::L, "l"),
         _ => return Ok(value),
     };
     let model_type = match kind {
@@ -316,10 +312,7 @@ pub(super) fn passive(fe: &FlatElement, value: f64) -> Result<f64, NetlistError>
         PassiveKind::C => "cap",
         PassiveKind::L => "ind",
     };
-    let model = model
-        .as_ref()
-        .and_then(|m| fe.models.iter().find(|d| &d.name == m))
-        .filter(|m| m.kind == model_type);
+    let model = model.filter(|m| m.kind == model_type);
     let mut v = value;
     if let Some(m) = model
         && own_value

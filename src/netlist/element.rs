@@ -166,7 +166,7 @@ fn passive(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
         'c' => &["c", "capacitance"],
         _ => &["l", "inductance"],
     };
-    for (key, tok, v) in st.kv_single(&tail[k..])? {
+    for (key, tok, v) in passive_params(st, &tail[k..])? {
         if value_keys.contains(&key.as_str()) {
             if value.is_some() {
                 return Err(st.err_tok(&tok, format!("value given twice ('{key}=')")));
@@ -220,6 +220,58 @@ fn passive(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
             }
         }
     })
+}
+
+/// The `k=v` parameters of R, C, L, one value each, with the temperature coefficient pair
+/// of ngspice and PSpice spelled out: `TC = a, b`, `TC=a,b` and `TC = a b` give `tc1` and
+/// `tc2`, `TC = a` gives `tc1`.
+fn passive_params(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Token, Expr)>> {
+    // `TC = a b` (blank-separated): the run after `=` is split into its value tokens,
+    // which kv_groups would read as one expression.
+    let mut rest: Vec<Token> = Vec::with_capacity(toks.len());
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < toks.len() {
+        let t = toks[i];
+        if st.is_kv_at(toks, i) && st.lower(&t) == "tc" {
+            let mut end = i + 2;
+            while end < toks.len() && !st.is_kv_at(toks, end) {
+                end += 1;
+            }
+            let run = &toks[i + 2..end];
+            if run.len() == 2 && run.iter().all(|v| st.is_value(v)) {
+                out.push(("tc1".to_string(), t, st.value(&run[0])?));
+                out.push(("tc2".to_string(), t, st.value(&run[1])?));
+                i = end;
+                continue;
+            }
+        }
+        rest.push(t);
+        i += 1;
+    }
+    for kv in st.kv_groups(&rest)? {
+        let n = kv.values.len();
+        let mut values = kv.values.into_iter();
+        match (kv.key.as_str(), n) {
+            ("tc", 1 | 2) => {
+                let names = ["tc1", "tc2"];
+                for (name, v) in names.iter().zip(values) {
+                    out.push((name.to_string(), kv.tok, v));
+                }
+            }
+            ("tc", _) => {
+                return Err(st.err_tok(
+                    &kv.tok,
+                    format!("'tc' takes one or two values (TC1, TC2), got {n}"),
+                ));
+            }
+            (_, 1) => out.push((kv.key, kv.tok, values.next().unwrap_or(Expr::Number(0.0)))),
+            _ => {
+                return Err(st.err_tok(&kv.tok, format!("'{}' takes one value, got {n}", kv.key)));
+            }
+        }
+    }
+    Ok(out)
 }
 
 const SOURCE_WORDS: &[&str] = &[

@@ -21,6 +21,7 @@ mod harmonic_balance;
 mod jfet_temperature;
 mod meas_decks;
 mod newton_modes;
+mod passive_decks;
 mod pss;
 mod pss_matrix_free;
 mod solvers;
