@@ -8,8 +8,8 @@ use crate::analysis::SimOptions;
 use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
-    Behavioral, BehavioralInput, BehavioralKind, Cccs, Ccvs, CurrentSource, Device, PolyKind, Vccs,
-    Vcvs, VoltageSource,
+    Behavioral, BehavioralInput, BehavioralKind, Cccs, Ccvs, CurrentSource, Device, PolyKind,
+    Resistor, Vccs, Vcvs, VoltageSource,
 };
 use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
 use crate::expr::{Expr, Program};
@@ -41,6 +41,23 @@ pub(super) fn build_device(
             let k = b.branch_of(&name).expect("branch allocated");
             let (dc, w) = source_values(fe, source, tstep, tstop)?;
             let (mag, phase) = ac_value(fe, source)?;
+            // LTspice's Rser: a resistor from n+ to a hidden node, the source from there.
+            let n0 = match &source.rser {
+                Some(e) => match fe.eval(e)? {
+                    0.0 => n0,
+                    r if r > 0.0 && r.is_finite() => {
+                        let mid = b.node(&format!("{name}#rser"));
+                        b.add_boxed(Box::new(Resistor::new(format!("{name}#rser"), n0, mid, r)));
+                        mid
+                    }
+                    r => {
+                        return Err(fe.err(format!(
+                            "Rser = {r} Ω of '{name}' must be positive (or 0: none)"
+                        )));
+                    }
+                },
+                None => n0,
+            };
             Box::new(
                 VoltageSource::new(name, n0, n1, k, dc, w)
                     .with_dc_given(source.dc.is_some())

@@ -35,7 +35,7 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         'l' => passive(st, rest, 'l')?,
         'v' | 'i' => {
             let nodes = two_nodes(st, rest)?;
-            let source = source_spec(st, &rest[2..])?;
+            let source = source_spec(st, &rest[2..], letter)?;
             if letter == 'v' {
                 ElementKind::VoltageSource { nodes, source }
             } else {
@@ -406,7 +406,7 @@ fn bare_values<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, Vec<Exp
 
 /// V and I: `[[DC] v] [AC mag [phase]] [SIN(...) | PULSE(...) | PWL(...) [r=..] [td=..] |
 /// EXP(...)]`, waveform parentheses optional, commas allowed.
-fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
+fn source_spec(st: &Stmt, toks: &[Token], letter: char) -> R<SourceSpec> {
     let mut spec = SourceSpec::default();
     let mut rest = toks;
     while let Some(t) = rest.first().copied() {
@@ -425,11 +425,13 @@ fn source_spec(st: &Stmt, toks: &[Token]) -> R<SourceSpec> {
                             options.push((key, v))
                         }
                         (_, "dc") if spec.dc.is_none() => spec.dc = Some(v),
+                        (_, "rser") if letter == 'v' && spec.rser.is_none() => spec.rser = Some(v),
                         _ => {
-                            return Err(st.err_tok(
-                                &tok,
-                                format!("unexpected parameter '{key}=' on a source"),
-                            ));
+                            return Err(st
+                                .err_tok(&tok, format!("unexpected parameter '{key}=' on a source"))
+                                .with_hint(
+                                    "a source takes DC, AC and one waveform; PWL takes r= and td=; a V source takes LTspice's Rser= once",
+                                ));
                         }
                     }
                 }

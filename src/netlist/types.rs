@@ -347,6 +347,8 @@ pub struct SourceSpec {
     pub ac: Option<(Expr, Option<Expr>)>,
     /// Transient waveform.
     pub transient: Option<TransientSource>,
+    /// LTspice's series resistance of a voltage source (`Rser=`), Ω.
+    pub rser: Option<Expr>,
 }
 
 /// Transient waveforms; the argument lists are as written (trailing defaults omitted).

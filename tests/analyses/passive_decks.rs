@@ -389,3 +389,28 @@ fn tc_blank_pair() {
     let v1 = v.iter().find(|(k, _)| k == "v(1)").unwrap().1;
     assert!((v1 - 1.16896).abs() < 1e-12, "{v:?}");
 }
+
+/// LTspice's `V1 a 0 1 Rser=100` into 100 Ω: the divider gives v(a) = 0.5 V and
+/// i(V1) = −5 mA (current into the + terminal), 1e-12 (a linear solve of 1 V scale).
+#[test]
+fn voltage_source_rser_is_a_series_resistor() {
+    let dir = scratch("vrser");
+    let deck = dir.join("deck.cir");
+    std::fs::write(&deck, "v rser\nV1 a 0 1 Rser=100\nR1 a 0 100\n.op\n.end\n").unwrap();
+    let v = op_values(&deck);
+    let _ = std::fs::remove_dir_all(&dir);
+    let get = |n: &str| {
+        v.iter()
+            .find(|(k, _)| k == n)
+            .unwrap_or_else(|| panic!("{n}: {v:?}"))
+            .1
+    };
+    assert!((get("v(a)") - 0.5).abs() < 1e-12, "{v:?}");
+    assert!((get("i(v1)") + 5e-3).abs() < 1e-12, "{v:?}");
+    let (code, err) = cli(
+        "i rser\nI1 a 0 1m Rser=100\nR1 a 0 100\n.op\n.end\n",
+        "irser",
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("unexpected parameter 'rser='"), "{err}");
+}
