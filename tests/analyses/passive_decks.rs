@@ -235,15 +235,17 @@ fn value_before_model_on_c_and_l() {
 }
 
 /// `.options temp= tnom=` and a model's TNOM set ΔT: R = 1k (1 + 1e-2 ΔT) with ΔT = 77 − 52
-/// = 25 (options) and 77 − 27 = 50 (the model's TNOM wins over the option). 1e-12 V.
+/// = 25 (options) and 77 − 27 = 50 (the model's TNOM wins over the option); PSpice's TCE on
+/// a RES card: 1k · 1.01^(2·25); `scale=2` doubles. 1e-12 V (closed forms, 1 V scale).
 #[test]
 fn options_temp_and_tnom() {
     let dir = scratch("tnom");
     let deck = dir.join("deck.cir");
     std::fs::write(
         &deck,
-        "tnom\n.options temp=77 tnom=52\n.model RT R(TC1=1e-2 TNOM=27)\n\
-         I1 0 1 1m\nR1 1 0 1k tc1=1e-2\nI2 0 2 1m\nR2 2 0 RT 1k\n.op\n.end\n",
+        "tnom\n.options temp=77 tnom=52\n.model RT R(TC1=1e-2 TNOM=27)\n.model RE RES(TCE=2)\n\
+         I1 0 1 1m\nR1 1 0 1k tc1=1e-2\nI2 0 2 1m\nR2 2 0 RT 1k\nI3 0 3 1m\nR3 3 0 RE 1k\n\
+         I4 0 4 1m\nR4 4 0 1k scale=2\n.op\n.end\n",
     )
     .unwrap();
     let v = op_values(&deck);
@@ -251,6 +253,40 @@ fn options_temp_and_tnom() {
     let get = |n: &str| v.iter().find(|(k, _)| k == n).unwrap().1;
     assert!((get("v(1)") - 1.25).abs() < 1e-12, "{v:?}");
     assert!((get("v(2)") - 1.5).abs() < 1e-12, "{v:?}");
+    assert!((get("v(3)") - 1.01f64.powi(50)).abs() < 1e-12, "{v:?}");
+    assert!((get("v(4)") - 2.0).abs() < 1e-12, "{v:?}");
+}
+
+/// A `.dc TEMP` sweep runs when the TC element has a fixed `temp=` (its value does not
+/// follow the sweep), and its value is the one at that temperature: 1k (1 + 1e-3·23) at
+/// every point, 1e-12 V.
+#[test]
+fn dc_temp_sweep_with_fixed_instance_temperature() {
+    let dir = scratch("dctemp");
+    let deck = dir.join("deck.cir");
+    let csv = dir.join("out.csv");
+    std::fs::write(
+        &deck,
+        "dc temp\nI1 0 1 1m\nR1 1 0 1k tc1=1e-3 temp=50\n.dc TEMP 0 50 25\n.end\n",
+    )
+    .unwrap();
+    let opts = RunOptions {
+        csv: CsvOutput::File(csv.clone()),
+        ..RunOptions::default()
+    };
+    run_deck(&deck, opts, &mut ()).unwrap_or_else(|e| panic!("{e}"));
+    let mut r = csv::Reader::from_path(&csv).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    let k = header.iter().position(|h| h == "v(1)").unwrap();
+    let rows: Vec<Vec<f64>> = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(rows.len(), 3);
+    for row in rows {
+        assert!((row[k] - 1.023).abs() < 1e-12, "{row:?}");
+    }
 }
 
 // ---- LTspice parasitics --------------------------------------------------------------------
@@ -413,4 +449,33 @@ fn voltage_source_rser_is_a_series_resistor() {
     );
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("unexpected parameter 'rser='"), "{err}");
+}
+
+/// A capacitor card with DI and THICK: CJ = DI·ε0/THICK (ε0 = 8.854214871e-12 F/m, ngspice's
+/// value), C = CJ·L·W for L = W = 10 µm; THICK alone uses SiO2's 3.9 (the same here).
+/// Im v of 1 A into C ∥ 1 GΩ, 1e-12 relative (closed form).
+#[test]
+fn capacitor_dielectric_geometry() {
+    let dir = scratch("cdi");
+    let deck = dir.join("deck.cir");
+    std::fs::write(
+        &deck,
+        "c di\n.model CT C(DI=3.9 THICK=1e-8)\n.model CS C(THICK=1e-8)\n\
+         I1 0 a AC 1\nC1 a 0 CT L=10u W=10u\nR1 a 0 1g\n\
+         I2 0 b AC 1\nC2 b 0 CS L=10u W=10u\nR2 b 0 1g\n.ac lin 1 1k 1k\n.end\n",
+    )
+    .unwrap();
+    let (h, row) = ac_row(&deck, &["vi(a)".into(), "vi(b)".into()], "cdi-run");
+    let _ = std::fs::remove_dir_all(&dir);
+    let c = 3.9 * 8.854214871e-12 / 1e-8 * 1e-10;
+    let w = 2.0 * std::f64::consts::PI * 1e3;
+    let g = 1e-9;
+    let want = -w * c / (g * g + (w * c) * (w * c));
+    for n in ["vi(a)", "vi(b)"] {
+        let got = row[h.iter().position(|x| x == n).unwrap()];
+        assert!(
+            (got - want).abs() < 1e-12 * want.abs(),
+            "{n}: {got} vs {want}"
+        );
+    }
 }
