@@ -439,7 +439,7 @@ pub(super) fn passive_value(
                 fe.loc(),
                 &format!("{what} '{name}'"),
                 &["dtemp".to_string()],
-                "temp= is given (as ngspice, the instance temperature wins)",
+                "temp= is given; as in ngspice, the instance temperature wins",
             );
             t
         }
@@ -552,24 +552,29 @@ pub(super) fn passive_value(
         warn_unmodelled(warnings, fe.loc(), &owner, &unknown, "unknown parameter");
     }
     if let Some(m) = model {
-        let unread = md.unused();
-        if !unread.is_empty() {
-            let note = if unread
-                .iter()
-                .any(|k| matches!(k.as_str(), "c" | "l") && !pspice_type)
-            {
-                "on ngspice's C and L models C= and L= are not parameters (CAP= and IND= are; PSpice's CAP and IND types multiply by C= and L=)"
-            } else {
-                "not a parameter of this model type"
-            };
-            warn_unmodelled(
-                warnings,
-                &m.loc,
-                &format!("model '{}'", m.name),
-                &unread,
-                note,
-            );
-        }
+        let owner = format!("model '{}'", m.name);
+        let (info, rest): (Vec<String>, Vec<String>) = md
+            .unused()
+            .into_iter()
+            .partition(|k| INFORMATIVE.contains(&k.as_str()));
+        let (multiplier, unknown): (Vec<String>, Vec<String>) = rest
+            .into_iter()
+            .partition(|k| matches!(k.as_str(), "c" | "l") && !pspice_type);
+        warn_unmodelled(
+            warnings,
+            &m.loc,
+            &owner,
+            &info,
+            "it affects noise or ratings only",
+        );
+        warn_unmodelled(
+            warnings,
+            &m.loc,
+            &owner,
+            &multiplier,
+            "C= and L= are not parameters of ngspice's C and L models, whose defaults are CAP= and IND=; PSpice's CAP and IND types multiply by them",
+        );
+        warn_unmodelled(warnings, &m.loc, &owner, &unknown, "unknown parameter");
     }
     Ok(PassiveValue {
         letter,

@@ -352,7 +352,7 @@ fn ltspice_parasitics_are_the_equivalent_circuit() {
 #[test]
 fn unmodelled_parameters_are_warnings() {
     let (code, err) = cli(
-        "warn\n.model RN R(TC1=0 KF=1e-12 FOO=3)\nI1 0 1 1m\nR1 1 0 1k noisy=0\n\
+        "warn\n.model RN R(TC1=0 KF=1e-12 FOO=3 BAZ=1)\nI1 0 1 1m\nR1 1 0 1k noisy=0\n\
          R2 1 0 RN 1k\nB1 2 0 V={v(1)} foo=1\nR3 2 0 1k\n.op\n.end\n",
         "warn",
     );
@@ -362,7 +362,9 @@ fn unmodelled_parameters_are_warnings() {
         "{err}"
     );
     assert!(
-        err.contains("deck.cir:2") && err.contains("model 'rn': parameters 'kf', 'foo' ignored"),
+        err.contains("deck.cir:2")
+            && err.contains("model 'rn': parameter 'kf' ignored (it affects noise")
+            && err.contains("model 'rn': parameters 'foo', 'baz' ignored (unknown parameter)"),
         "{err}"
     );
     assert!(
