@@ -63,8 +63,8 @@ pub(super) fn plate_capacitance(
     cj * le * we + 2.0 * cjsw * (le + we)
 }
 
-/// Instance parameters of R, C, L that only feed noise or reports (never the solution):
-/// a warning names them.
+/// Parameters of R, C, L (instance or model card) that only feed noise analysis or
+/// ratings, never the solution: a warning names them.
 const INFORMATIVE: &[&str] = &[
     "noisy", "kf", "af", "lf", "wf", "ef", "bv_max", "ipk", "irms", "vdc", "mfg", "type",
 ];
