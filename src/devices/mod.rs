@@ -20,7 +20,9 @@ mod vcvs;
 mod vsource;
 pub mod waveform;
 
-pub use behavioral::{Behavioral, BehavioralInput, BehavioralKind, table_lookup};
+pub use behavioral::{
+    Behavioral, BehavioralInput, BehavioralKind, TimeOperator, TimeOperatorKind, table_lookup,
+};
 pub use bjt::{Bjt, BjtEval, BjtModel, IGNORED_BJT_PARAMS, Substrate};
 pub use capacitor::Capacitor;
 pub use cccs::Cccs;

@@ -10,10 +10,10 @@ use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Capacitor, Cccs, Ccvs, CurrentSource, Device,
-    Inductor, PolyKind, Resistor, Vccs, Vcvs, VoltageSource,
+    Inductor, PolyKind, Resistor, TimeOperator, TimeOperatorKind, Vccs, Vcvs, VoltageSource,
 };
 use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
-use crate::expr::{Expr, Program};
+use crate::expr::{BinaryOp, Builtin, Expr, Program};
 use crate::netlist::{
     BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, VoltageControl, Warning,
 };
@@ -52,6 +52,11 @@ pub(super) fn build_device(
             params,
             ..
         } => {
+            if let Some(e) = value.as_ref().or(param(params, "r"))
+                && e.has_probes()
+            {
+                return nonlinear_passive(fe, b, [n0, n1], e, params, NonlinearPassive::Resistance);
+            }
             let v = match (value, param(params, "r")) {
                 (Some(v), _) | (None, Some(v)) => fe.eval(v)?,
                 (None, None) => {
@@ -79,6 +84,16 @@ pub(super) fn build_device(
         ElementKind::Capacitor {
             value, ic, params, ..
         } => {
+            if value.has_probes() {
+                return nonlinear_passive(
+                    fe,
+                    b,
+                    [n0, n1],
+                    value,
+                    params,
+                    NonlinearPassive::Capacitance,
+                );
+            }
             let m = match param(params, "m") {
                 Some(e) => fe.eval(e)?,
                 None => 1.0,
@@ -199,6 +214,45 @@ pub(super) fn build_device(
     })
 }
 
+/// What the expression of a resistor or capacitor whose value reads node voltages or
+/// branch currents gives.
+enum NonlinearPassive {
+    /// R(v) in Ω: the current v(a, b)/R.
+    Resistance,
+    /// C(v) in F: the current C·d v(a, b)/dt (ngspice's form, not a charge).
+    Capacitance,
+}
+
+/// A resistor or capacitor whose value is an expression of node voltages or branch
+/// currents (`R1 a b R='1k*(1 + v(a,b)^2)'`): a behavioural current source, as ngspice
+/// builds it, times `m=`.
+fn nonlinear_passive(
+    fe: &FlatElement,
+    b: &CircuitBuilder,
+    [n0, n1]: [usize; 2],
+    value: &Expr,
+    params: &[(String, Expr)],
+    what: NonlinearPassive,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let nodes = fe.element.kind.nodes();
+    let across = Expr::Voltage(nodes[0].to_string(), Some(nodes[1].to_string()));
+    let current = match what {
+        NonlinearPassive::Resistance => {
+            Expr::Binary(BinaryOp::Div, Box::new(across), Box::new(value.clone()))
+        }
+        NonlinearPassive::Capacitance => Expr::Binary(
+            BinaryOp::Mul,
+            Box::new(value.clone()),
+            Box::new(Expr::Call("ddt".into(), vec![across])),
+        ),
+    };
+    let current = match param(params, "m") {
+        Some(m) => Expr::Binary(BinaryOp::Mul, Box::new(m.clone()), Box::new(current)),
+        None => current,
+    };
+    behavioral(fe, b, n0, n1, BehavioralKind::Current, &current)
+}
+
 /// Builds a behavioural source: parameters substituted, node and source names
 /// mapped to the flat circuit, then compiled.
 pub(super) fn behavioral(
@@ -226,12 +280,37 @@ pub(super) fn behavioral_source(
         .inline_calls(&|name| scope.func(name).cloned())
         .map_err(|e| fe.err(format!("in '{}': {e}", fe.name)))?;
     let substituted = expr.substitute(&|name| match name {
-        "time" | "temp" => None,
+        "time" | "temp" | "temper" => None,
         _ => scope.lookup(name),
     });
     let mapped = substituted.map_names(&|node| fe.map_node_name(node), &|src| {
         fe.map_source_name(src)
     });
+    // `ddt(g)` / `idt(g, ic)` become inputs of the expression, innermost first.
+    let mut operator_args: Vec<(TimeOperatorKind, Expr)> = Vec::new();
+    let mut operator_error: Option<String> = None;
+    let main = mapped.replace_calls(&mut |name, args| {
+        let b = Builtin::from_name(name).filter(|b| b.is_stateful())?;
+        let kind = match (b, args.get(1)) {
+            (Builtin::Ddt, _) => TimeOperatorKind::Derivative,
+            (_, None) => TimeOperatorKind::Integral { ic: 0.0 },
+            (_, Some(ic)) => match ic.as_number() {
+                Some(ic) => TimeOperatorKind::Integral { ic },
+                None => {
+                    operator_error.get_or_insert(format!(
+                        "the initial value of {name}() in '{}' must be a constant, not '{ic}'",
+                        fe.name
+                    ));
+                    TimeOperatorKind::Integral { ic: 0.0 }
+                }
+            },
+        };
+        operator_args.push((kind, args[0].clone()));
+        Some(Expr::Ident(operator_name(operator_args.len() - 1)))
+    });
+    if let Some(e) = operator_error {
+        return Err(fe.err(e));
+    }
     let mut inputs: Vec<BehavioralInput> = Vec::new();
     let mut error: Option<String> = None;
     let mut keys: Vec<Expr> = Vec::new();
@@ -252,12 +331,15 @@ pub(super) fn behavioral_source(
                 .branch_of(s)
                 .map(|k| BehavioralInput::Unknowns { plus: k, minus: 0 }),
             Expr::Ident(i) if i == "time" => Some(BehavioralInput::Time),
-            Expr::Ident(i) if i == "temp" => Some(BehavioralInput::Temperature),
+            Expr::Ident(i) if i == "temp" || i == "temper" => Some(BehavioralInput::Temperature),
+            Expr::Ident(i) => (0..operator_args.len())
+                .find(|&k| *i == operator_name(k))
+                .map(BehavioralInput::Operator),
             _ => None,
         }
     };
     // Assign input slots in order of first appearance.
-    mapped.visit(&mut |e| {
+    let mut visit = |e: &Expr| {
         if matches!(e, Expr::Voltage(..) | Expr::Current(_) | Expr::Ident(_)) && !keys.contains(e) {
             match resolve(e) {
                 Some(inp) => {
@@ -284,20 +366,33 @@ pub(super) fn behavioral_source(
                 }
             }
         }
-    });
+    };
+    main.visit(&mut visit);
+    for (_, g) in &operator_args {
+        g.visit(&mut visit);
+    }
     if let Some(e) = error {
         return Err(fe.err(e));
     }
-    let program = Program::compile(&mapped, &|leaf| keys.iter().position(|k| k == leaf))
-        .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))?;
-    Ok(Behavioral::new(
-        fe.name.clone(),
-        p,
-        n,
-        kind,
-        program,
-        inputs,
-    ))
+    let compile = |e: &Expr| {
+        Program::compile(e, &|leaf| keys.iter().position(|k| k == leaf))
+            .map_err(|e| fe.err(format!("in '{}': {}", fe.name, e.message)))
+    };
+    let program = compile(&main)?;
+    let operators = (operator_args.iter())
+        .map(|(kind, g)| {
+            Ok(TimeOperator {
+                kind: *kind,
+                program: compile(g)?,
+            })
+        })
+        .collect::<Result<Vec<_>, NetlistError>>()?;
+    Ok(Behavioral::new(fe.name.clone(), p, n, kind, program, inputs).with_operators(operators))
+}
+
+/// The placeholder for the k-th `ddt`/`idt` of an expression (not a valid parameter name).
+fn operator_name(k: usize) -> String {
+    format!("#op{k}")
 }
 
 pub(super) fn describe_leaf(_e: &Expr, a: &str) -> String {

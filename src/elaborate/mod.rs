@@ -207,6 +207,13 @@ fn elaborate_sampled(
         t.enter_top();
     }
     global.define_all(&top.params, &top.funcs, None)?;
+    // The settings (`.options`, `.temp`) first: element values may read `temper`.
+    let mut options = SimOptions::default();
+    apply_options(&top.directives, &global, &mut options, &mut warnings)?;
+    global
+        .values
+        .entry("temper".to_string())
+        .or_insert(options.temp);
     let global_nodes: HashSet<String> = top
         .directives
         .iter()
@@ -235,8 +242,6 @@ fn elaborate_sampled(
     nodes::number_unknowns(&mut b, &flat)?;
 
     // Pass 3: devices.
-    let mut options = SimOptions::default();
-    apply_options(&top.directives, &global, &mut options, &mut warnings)?;
     let tran_settings = top.directives.iter().find_map(|d| match d {
         Directive::Tran { tstep, tstop, .. } => Some((tstep, tstop)),
         _ => None,

@@ -45,10 +45,14 @@ pub enum Builtin {
     Sqrt,
     /// `abs(x)`
     Abs,
-    /// `min(a, b)`
+    /// `min(a, b)`; `min(a)` is `a`.
     Min,
-    /// `max(a, b)`
+    /// `max(a, b)`; `max(a)` is `a`.
     Max,
+    /// `hypot(x, y)` = √(x² + y²).
+    Hypot,
+    /// `sqr(x)` = x².
+    Sqr,
     /// `pow(x, y)`, same as `x ^ y` and `x ** y`.
     Pow,
     /// `pwr(x, y)` (also `pwrs`) = sgn(x)·|x|^y.
@@ -65,8 +69,28 @@ pub enum Builtin {
     Sgn,
     /// `u(x)`: unit step, 0 for x < 0, 0.5 at 0, 1 for x > 0 (as ngspice).
     U,
+    /// `u2(x)`: ramp-limited step, 0 for x ≤ 0, x for 0 < x < 1, 1 for x ≥ 1 (as ngspice).
+    U2,
     /// `uramp(x)` = max(x, 0).
     Uramp,
+    /// `eq0(x)`: 1 if x = 0, else 0 (as ngspice).
+    Eq0,
+    /// `ne0(x)`: 1 if x ≠ 0, else 0.
+    Ne0,
+    /// `gt0(x)`: 1 if x > 0, else 0.
+    Gt0,
+    /// `lt0(x)`: 1 if x < 0, else 0.
+    Lt0,
+    /// `ge0(x)`: 1 if x ≥ 0, else 0.
+    Ge0,
+    /// `le0(x)`: 1 if x ≤ 0, else 0.
+    Le0,
+    /// `pwl(x, x1, y1, x2, y2, …)`: piecewise-linear in x through the points (x ascending),
+    /// the end segments extended linearly beyond the first and last points (as ngspice).
+    Pwl,
+    /// `table(x, x1, y1, x2, y2, …)`: piecewise-linear in x through the points (x
+    /// ascending), constant y1 below x1 and the last y above the last x (as LTspice).
+    Table,
     /// `limit(x, lo, hi)`: x clamped to [lo, hi].
     Limit,
     /// `if(c, a, b)`: a if c ≠ 0 else b.
@@ -81,6 +105,11 @@ pub enum Builtin {
     Unif,
     /// `mc(nom, tol)`: tolerance function, nominal by default.
     Mc,
+    /// `ddt(x)`: the time derivative of x, per s (0 in DC). Only in a B source.
+    Ddt,
+    /// `idt(x[, ic])` and `sdt(x[, ic])`: the time integral of x from t = 0, plus ic
+    /// (ic, default 0, in DC). Only in a B source.
+    Idt,
 }
 
 impl Builtin {
@@ -93,7 +122,7 @@ impl Builtin {
             "tan" => Tan,
             "asin" => Asin,
             "acos" => Acos,
-            "atan" => Atan,
+            "atan" | "arctan" => Atan,
             "atan2" => Atan2,
             "sinh" => Sinh,
             "cosh" => Cosh,
@@ -108,6 +137,17 @@ impl Builtin {
             "abs" => Abs,
             "min" => Min,
             "max" => Max,
+            "hypot" => Hypot,
+            "sqr" => Sqr,
+            "u2" => U2,
+            "eq0" => Eq0,
+            "ne0" => Ne0,
+            "gt0" => Gt0,
+            "lt0" => Lt0,
+            "ge0" => Ge0,
+            "le0" => Le0,
+            "pwl" => Pwl,
+            "table" => Table,
             "pow" => Pow,
             "pwr" | "pwrs" => Pwr,
             "floor" => Floor,
@@ -124,6 +164,8 @@ impl Builtin {
             "gauss" => Gauss,
             "unif" => Unif,
             "mc" => Mc,
+            "ddt" => Ddt,
+            "idt" | "sdt" => Idt,
             _ => return None,
         })
     }
@@ -132,11 +174,43 @@ impl Builtin {
     pub fn arity(self) -> (usize, usize) {
         use Builtin::*;
         match self {
-            Atan2 | Min | Max | Pow | Pwr | Aunif | Unif | Mc => (2, 2),
+            Atan2 | Hypot | Pow | Pwr | Aunif | Unif | Mc => (2, 2),
+            Min | Max => (1, 2),
+            Pwl | Table => (3, MAX_ARGS),
+            Idt => (1, 2),
             Gauss => (2, 3),
             Limit | If | Agauss => (3, 3),
             _ => (1, 1),
         }
+    }
+
+    /// Checks an argument count: the [`arity`](Self::arity), and for `pwl`/`table` an x
+    /// followed by whole (x, y) pairs. The error says what is expected.
+    pub fn check_count(self, got: usize) -> Result<(), String> {
+        let (lo, hi) = self.arity();
+        if matches!(self, Builtin::Pwl | Builtin::Table) {
+            if got < lo || got > hi || got.is_multiple_of(2) {
+                return Err(format!(
+                    "takes x and then (x, y) pairs (an odd number of arguments, 3 to {hi}), got {got}"
+                ));
+            }
+            return Ok(());
+        }
+        if got < lo || got > hi {
+            let want = if lo == hi {
+                lo.to_string()
+            } else {
+                format!("{lo} to {hi}")
+            };
+            return Err(format!("takes {want} argument(s), got {got}"));
+        }
+        Ok(())
+    }
+
+    /// True for `ddt` and `idt`, whose value depends on the past of a transient: they
+    /// have no value in a parameter, only in a source evaluated along a simulation.
+    pub fn is_stateful(self) -> bool {
+        matches!(self, Builtin::Ddt | Builtin::Idt)
     }
 
     /// True for the statistical functions whose meaning the caller may override through
@@ -172,6 +246,7 @@ impl Builtin {
             Log10 => x.log10(),
             Sqrt => x.sqrt(),
             Abs => x.abs(),
+            Min | Max if a.len() == 1 => x,
             Min => {
                 if x > y {
                     y
@@ -186,6 +261,8 @@ impl Builtin {
                     y
                 }
             }
+            Hypot => x.hypot(y),
+            Sqr => x * x,
             Pow => power(x, y),
             Pwr => pwr(x, y),
             Floor => x.floor(),
@@ -202,6 +279,7 @@ impl Builtin {
                     0.5
                 }
             }
+            U2 => x.clamp(0.0, 1.0),
             Uramp => {
                 if x > 0.0 {
                     x
@@ -209,6 +287,13 @@ impl Builtin {
                     0.0
                 }
             }
+            Eq0 => indicator(x == 0.0),
+            Ne0 => indicator(x != 0.0),
+            Gt0 => indicator(x > 0.0),
+            Lt0 => indicator(x < 0.0),
+            Ge0 => indicator(x >= 0.0),
+            Le0 => indicator(x <= 0.0),
+            Pwl | Table => piecewise_linear(x, &a[1..], self == Table).0,
             Limit => {
                 let (lo, hi) = (y, a.get(2).copied().unwrap_or(f64::NAN));
                 if x < lo {
@@ -227,13 +312,14 @@ impl Builtin {
                 }
             }
             Agauss | Aunif | Gauss | Unif | Mc => x,
+            Ddt | Idt => f64::NAN,
         }
     }
 
     /// The value and the partial derivatives with respect to each argument (`d[k]` for
-    /// argument k; entries beyond the arity are left 0).
-    pub fn value_and_partials(self, a: &[f64], d: &mut [f64; 3]) -> f64 {
-        *d = [0.0; 3];
+    /// argument k; `d` has at least `a.len()` entries; entries beyond are left 0).
+    pub fn value_and_partials(self, a: &[f64], d: &mut [f64]) -> f64 {
+        d.fill(0.0);
         let x = a.first().copied().unwrap_or(f64::NAN);
         let y = a.get(1).copied().unwrap_or(f64::NAN);
         let v = self.value(a);
@@ -251,8 +337,10 @@ impl Builtin {
             Atan2 => {
                 // atan2(y=x, x=y) with our argument names: a[0] is the ordinate.
                 let r2 = x * x + y * y;
-                d[0] = y / r2;
-                d[1] = -x / r2;
+                if r2 > 0.0 {
+                    d[0] = y / r2;
+                    d[1] = -x / r2;
+                }
             }
             Sinh => d[0] = x.cosh(),
             Cosh => d[0] = x.sinh(),
@@ -268,6 +356,7 @@ impl Builtin {
             Log10 => d[0] = 1.0 / (x * std::f64::consts::LN_10),
             Sqrt => d[0] = 0.5 / v,
             Abs => d[0] = sgn(x),
+            Min | Max if a.len() == 1 => d[0] = 1.0,
             Min => {
                 if x > y {
                     d[1] = 1.0
@@ -282,6 +371,13 @@ impl Builtin {
                     d[1] = 1.0
                 }
             }
+            Hypot => {
+                if v > 0.0 {
+                    d[0] = x / v;
+                    d[1] = y / v;
+                }
+            }
+            Sqr => d[0] = 2.0 * x,
             Pow => {
                 let (dx, dy) = power_partials(x, y, v);
                 d[0] = dx;
@@ -303,7 +399,28 @@ impl Builtin {
                     };
                 }
             }
-            Floor | Ceil | Int | Nint | Sgn | U => {}
+            Floor | Ceil | Int | Nint | Sgn | U | Eq0 | Ne0 | Gt0 | Lt0 | Ge0 | Le0 => {}
+            U2 => {
+                if x > 0.0 && x < 1.0 {
+                    d[0] = 1.0
+                }
+            }
+            Pwl | Table => {
+                let (_, seg) = piecewise_linear(x, &a[1..], self == Table);
+                if let Some((k, w, slope)) = seg {
+                    // y = (1 − w)·y_k + w·y_{k+1}, w = (x − x_k)/(x_{k+1} − x_k).
+                    d[0] = slope;
+                    let (xk, xk1) = (a[1 + 2 * k], a[1 + 2 * (k + 1)]);
+                    let h = xk1 - xk;
+                    d[2 + 2 * k] = 1.0 - w;
+                    d[2 + 2 * (k + 1)] = w;
+                    // ∂y/∂x_k and ∂y/∂x_{k+1} through w.
+                    d[1 + 2 * k] = slope * (x - xk1) / h;
+                    d[1 + 2 * (k + 1)] = -slope * (x - xk) / h;
+                } else if let Some(j) = clamped_point(x, &a[1..]) {
+                    d[2 + 2 * j] = 1.0;
+                }
+            }
             Uramp => {
                 if x > 0.0 {
                     d[0] = 1.0
@@ -327,8 +444,68 @@ impl Builtin {
                 }
             }
             Agauss | Aunif | Gauss | Unif | Mc => d[0] = 1.0,
+            Ddt | Idt => {}
         }
         v
+    }
+}
+
+/// The largest argument count a call may have (`pwl`/`table` with 127 points).
+pub const MAX_ARGS: usize = 255;
+
+fn indicator(c: bool) -> f64 {
+    if c { 1.0 } else { 0.0 }
+}
+
+/// Piecewise-linear interpolation in `pts` = x1, y1, x2, y2, … (x ascending). Returns the
+/// value and, where it lies on a segment (inside or, without `clamp`, extended), that
+/// segment's index k, the weight w of point k+1 and the slope. With `clamp`, x outside
+/// [x1, xn] gives the end value and no segment. A single point is a constant.
+fn piecewise_linear(x: f64, pts: &[f64], clamp: bool) -> (f64, Option<(usize, f64, f64)>) {
+    let n = pts.len() / 2;
+    let px = |k: usize| pts[2 * k];
+    let py = |k: usize| pts[2 * k + 1];
+    if n == 0 || x.is_nan() {
+        return (f64::NAN, None);
+    }
+    if n == 1 {
+        return (py(0), None);
+    }
+    if clamp {
+        if x <= px(0) {
+            return (py(0), None);
+        }
+        if x >= px(n - 1) {
+            return (py(n - 1), None);
+        }
+    }
+    // The segment: the first k with x < x_{k+1}, else the last one.
+    let mut k = 0;
+    while k + 2 < n && x >= px(k + 1) {
+        k += 1;
+    }
+    let h = px(k + 1) - px(k);
+    if h == 0.0 {
+        // A vertical step: the value after it.
+        return (py(k + 1), None);
+    }
+    let w = (x - px(k)) / h;
+    let slope = (py(k + 1) - py(k)) / h;
+    ((1.0 - w) * py(k) + w * py(k + 1), Some((k, w, slope)))
+}
+
+/// The point whose y a clamped `table` returns at `x` (None inside the table).
+fn clamped_point(x: f64, pts: &[f64]) -> Option<usize> {
+    let n = pts.len() / 2;
+    if n == 0 {
+        return None;
+    }
+    if n == 1 || x <= pts[0] {
+        Some(0)
+    } else if x >= pts[2 * (n - 1)] {
+        Some(n - 1)
+    } else {
+        None
     }
 }
 
@@ -381,4 +558,85 @@ pub(crate) fn power_partials(x: f64, y: f64, v: f64) -> (f64, f64) {
 /// `pwr(x, y)` = sgn(x)·|x|^y.
 pub(crate) fn pwr(x: f64, y: f64) -> f64 {
     if x < 0.0 { -(-x).powf(y) } else { x.powf(y) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every partial of `b` at `a` against a central difference (step 1e-6, so the
+    /// difference is exact to about 1e-9 for these piecewise-smooth functions away from
+    /// their corners).
+    fn check_partials(b: Builtin, a: &[f64]) {
+        let mut d = vec![0.0; a.len()];
+        let v = b.value_and_partials(a, &mut d);
+        assert_eq!(v, b.value(a));
+        for k in 0..a.len() {
+            let h = 1e-6;
+            let (mut up, mut dn) = (a.to_vec(), a.to_vec());
+            up[k] += h;
+            dn[k] -= h;
+            let fd = (b.value(&up) - b.value(&dn)) / (2.0 * h);
+            assert!(
+                (fd - d[k]).abs() < 1e-7,
+                "{b:?}{a:?} ∂{k}: {} vs {fd}",
+                d[k]
+            );
+        }
+    }
+
+    #[test]
+    fn pwl_and_table_interpolate_extend_and_clamp() {
+        let pts = [0.0, 0.0, 1.0, 10.0, 2.0, 0.0];
+        let at = |b: Builtin, x: f64| b.value(&[&[x][..], &pts[..]].concat());
+        assert_eq!(at(Builtin::Pwl, 0.5), 5.0);
+        assert_eq!(at(Builtin::Pwl, 1.5), 5.0);
+        assert_eq!(at(Builtin::Pwl, -3.0), -30.0);
+        assert_eq!(at(Builtin::Pwl, 3.0), -10.0);
+        assert_eq!(at(Builtin::Table, -3.0), 0.0);
+        assert_eq!(at(Builtin::Table, 3.0), 0.0);
+        assert_eq!(at(Builtin::Table, 0.25), 2.5);
+        for x in [-0.7, 0.3, 1.4, 2.6] {
+            check_partials(Builtin::Pwl, &[&[x][..], &pts[..]].concat());
+            check_partials(Builtin::Table, &[&[x][..], &pts[..]].concat());
+        }
+    }
+
+    #[test]
+    fn steps_and_comparisons_with_zero() {
+        use Builtin::*;
+        assert_eq!(
+            [-1.0, 0.0, 0.5, 2.0].map(|x| U2.value(&[x])),
+            [0.0, 0.0, 0.5, 1.0]
+        );
+        for (b, want) in [
+            (Eq0, [0.0, 1.0, 0.0]),
+            (Ne0, [1.0, 0.0, 1.0]),
+            (Gt0, [0.0, 0.0, 1.0]),
+            (Lt0, [1.0, 0.0, 0.0]),
+            (Ge0, [0.0, 1.0, 1.0]),
+            (Le0, [1.0, 1.0, 0.0]),
+        ] {
+            assert_eq!([-1.0, 0.0, 1.0].map(|x| b.value(&[x])), want, "{b:?}");
+        }
+        assert_eq!(Min.value(&[3.0]), 3.0);
+        assert_eq!(Max.value(&[3.0]), 3.0);
+        check_partials(Hypot, &[0.5, -1.0]);
+        check_partials(Sqr, &[-1.5]);
+        check_partials(U2, &[0.4]);
+        // atan2 at the origin: a finite (zero) gradient, not NaN.
+        let mut d = [1.0; 2];
+        assert_eq!(Atan2.value_and_partials(&[0.0, 0.0], &mut d), 0.0);
+        assert_eq!(d, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn argument_counts() {
+        assert!(Builtin::Pwl.check_count(5).is_ok());
+        assert!(Builtin::Pwl.check_count(4).is_err());
+        assert!(Builtin::Table.check_count(1).is_err());
+        assert!(Builtin::Idt.check_count(2).is_ok());
+        assert!(Builtin::Ddt.check_count(2).is_err());
+        assert!(Builtin::Min.check_count(3).is_err());
+    }
 }

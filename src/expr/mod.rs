@@ -194,6 +194,9 @@ pub enum EvalError {
     /// The expression is nested too deeply to evaluate (or to inline its functions).
     #[error("expression nested too deeply")]
     TooDeep,
+    /// `ddt`/`idt` outside a source evaluated along a simulation.
+    #[error("'{0}()' has a value only along a simulation (in a B source), not here")]
+    Stateful(String),
 }
 
 /// What an expression may refer to while it is evaluated. Only [`param`](Env::param) is
@@ -303,6 +306,9 @@ impl Expr {
                 let Some(b) = builtin else {
                     return Err(EvalError::UnknownFunction(name.clone()));
                 };
+                if b.is_stateful() {
+                    return Err(EvalError::Stateful(name.clone()));
+                }
                 check_arity(name, b, vals.len())?;
                 b.value(&vals)
             }
@@ -380,9 +386,10 @@ impl Expr {
             Expr::Call(name, args) => {
                 let args: Vec<Expr> = args.iter().map(|a| a.subst_inner(f, d)).collect();
                 let b = Builtin::from_name(name);
-                if let Some(b) = b.filter(|b| !b.is_tolerance()) {
-                    let (lo, hi) = b.arity();
-                    if args.len() >= lo && args.len() <= hi {
+                if let Some(b) = b.filter(|b| !b.is_tolerance() && !b.is_stateful())
+                    && b.check_count(args.len()).is_ok()
+                {
+                    {
                         if b == Builtin::If
                             && let Expr::Number(c) = args[0]
                         {
@@ -535,6 +542,42 @@ impl Expr {
         }
     }
 
+    /// Rewrites calls bottom-up: the arguments first, then the call, which `f(name, args)`
+    /// replaces when it returns `Some`. Used to take `ddt`/`idt` out of an expression.
+    pub fn replace_calls(&self, f: &mut dyn FnMut(&str, &[Expr]) -> Option<Expr>) -> Expr {
+        self.replace_calls_inner(f, 0)
+    }
+
+    fn replace_calls_inner(
+        &self,
+        f: &mut dyn FnMut(&str, &[Expr]) -> Option<Expr>,
+        depth: usize,
+    ) -> Expr {
+        if depth > MAX_DEPTH {
+            return self.clone();
+        }
+        let d = depth + 1;
+        match self {
+            Expr::Ident(_) | Expr::Number(_) | Expr::Voltage(..) | Expr::Current(_) => self.clone(),
+            Expr::Unary(op, a) => Expr::Unary(*op, Box::new(a.replace_calls_inner(f, d))),
+            Expr::Binary(op, a, b) => {
+                let a = a.replace_calls_inner(f, d);
+                let b = b.replace_calls_inner(f, d);
+                Expr::Binary(*op, Box::new(a), Box::new(b))
+            }
+            Expr::Ternary(c, a, b) => {
+                let c = c.replace_calls_inner(f, d);
+                let a = a.replace_calls_inner(f, d);
+                let b = b.replace_calls_inner(f, d);
+                Expr::Ternary(Box::new(c), Box::new(a), Box::new(b))
+            }
+            Expr::Call(n, args) => {
+                let args: Vec<Expr> = args.iter().map(|a| a.replace_calls_inner(f, d)).collect();
+                f(n, &args).unwrap_or_else(|| Expr::Call(n.clone(), args))
+            }
+        }
+    }
+
     /// Inlines calls of user functions: `lookup(name)` gives a function's argument names and
     /// body (`.func`). Built-in names are never looked up. Bodies may call other user
     /// functions; nesting deeper than 64 calls (for example through recursion) or more
@@ -629,8 +672,10 @@ impl Expr {
 
 fn check_arity(name: &str, b: Builtin, got: usize) -> Result<(), EvalError> {
     let (lo, hi) = b.arity();
-    if got < lo || got > hi {
-        let expected = if lo == hi {
+    if b.check_count(got).is_err() {
+        let expected = if matches!(b, Builtin::Pwl | Builtin::Table) {
+            format!("an odd number {lo}..{hi}")
+        } else if lo == hi {
             lo.to_string()
         } else {
             format!("{lo}..{hi}")

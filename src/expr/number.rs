@@ -92,6 +92,10 @@ pub(crate) fn scan_number(b: &[u8]) -> Scan {
             return Scan::Malformed(end + 1);
         }
         (-2, 1.0)
+    } else if rest.starts_with("µ".as_bytes()) || rest.starts_with("μ".as_bytes()) {
+        // The micro sign (U+00B5) and the Greek mu (U+03BC), both two bytes in UTF-8.
+        end += 2;
+        (-6, 1.0)
     } else if three == (Some(b'm'), Some(b'e'), Some(b'g')) {
         end += 3;
         (6, 1.0)

@@ -116,6 +116,10 @@ impl<'a> Lexer<'a> {
             b'!' => (Tok::Op("!"), 1),
             b'&' if two(b'&') => (Tok::Op("&&"), 2),
             b'|' if two(b'|') => (Tok::Op("||"), 2),
+            // LTspice's and PSpice's Boolean operators (true above 0.5).
+            b'&' => (Tok::Op("&"), 1),
+            b'|' => (Tok::Op("|"), 1),
+            b'~' => (Tok::Op("~"), 1),
             _ => {
                 let ch = self.s[start..].chars().next().unwrap_or('?');
                 return Err(err(start, format!("unexpected character '{ch}'")));
@@ -189,6 +193,11 @@ fn describe(t: &Tok) -> String {
     }
 }
 
+/// `e > 0.5`: the truth of an operand of LTspice's `~ & |`.
+fn truth(e: Expr) -> Expr {
+    Expr::Binary(BinaryOp::Gt, Box::new(e), Box::new(Expr::Number(0.5)))
+}
+
 /// Deepest nesting of parentheses, calls and unary operators the parser recurses into.
 const MAX_NEST: usize = 100;
 
@@ -247,12 +256,13 @@ impl Parser<'_> {
         Ok(r)
     }
 
-    /// Binary operators by precedence level: 0 `||`, 1 `&&`, 2 `== !=`, 3 `< <= > >=`,
-    /// 4 `+ -`, 5 `* /`. Left-associative.
+    /// Binary operators by precedence level: 0 `|| |`, 1 `&& &`, 2 `== !=`, 3 `< <= > >=`,
+    /// 4 `+ -`, 5 `* /`. Left-associative. `&` and `|` (LTspice, PSpice) take an operand
+    /// as true when it is above 0.5; `&&` and `||` (ngspice) when it is not 0.
     fn binary(&mut self, level: usize) -> Result<Parsed, ExprError> {
         const LEVELS: [&[(&str, BinaryOp)]; 6] = [
-            &[("||", BinaryOp::Or)],
-            &[("&&", BinaryOp::And)],
+            &[("||", BinaryOp::Or), ("|", BinaryOp::Or)],
+            &[("&&", BinaryOp::And), ("&", BinaryOp::And)],
             &[("==", BinaryOp::Eq), ("!=", BinaryOp::Ne)],
             &[
                 ("<", BinaryOp::Lt),
@@ -267,13 +277,13 @@ impl Parser<'_> {
             return self.unary();
         }
         let (mut lhs, mut h) = self.binary(level + 1)?;
-        while let Some(op) = LEVELS[level]
-            .iter()
-            .find(|(s, _)| self.is_op(s))
-            .map(|(_, op)| *op)
-        {
+        while let Some((sym, op)) = LEVELS[level].iter().find(|(s, _)| self.is_op(s)).copied() {
             self.bump()?;
-            let (rhs, hr) = self.binary(level + 1)?;
+            let (mut rhs, mut hr) = self.binary(level + 1)?;
+            if sym == "&" || sym == "|" {
+                (lhs, h) = (truth(lhs), h + 1);
+                (rhs, hr) = (truth(rhs), hr + 1);
+            }
             let hn = 1 + h.max(hr);
             (lhs, h) = self.node(Expr::Binary(op, Box::new(lhs), Box::new(rhs)), hn)?;
         }
@@ -285,16 +295,20 @@ impl Parser<'_> {
             Some(UnaryOp::Neg)
         } else if self.is_op("+") {
             Some(UnaryOp::Plus)
-        } else if self.is_op("!") {
+        } else if self.is_op("!") || self.is_op("~") {
             Some(UnaryOp::Not)
         } else {
             None
         };
         match op {
             Some(op) => {
+                let boolean = self.is_op("~");
                 self.enter()?;
                 self.bump()?;
-                let (a, h) = self.unary()?;
+                let (mut a, mut h) = self.unary()?;
+                if boolean {
+                    (a, h) = (truth(a), h + 1);
+                }
                 self.depth -= 1;
                 self.node(Expr::Unary(op, Box::new(a)), h + 1)
             }
@@ -375,20 +389,15 @@ impl Parser<'_> {
                 }
                 self.bump()?;
                 self.depth -= 1;
-                let (lo, hi) = arity;
-                if args.len() < lo || args.len() > hi {
-                    let want = if lo == hi {
-                        lo.to_string()
-                    } else {
-                        format!("{lo} to {hi}")
-                    };
-                    return Err(err(
-                        at,
-                        format!(
-                            "function '{name}' takes {want} argument(s), got {}",
-                            args.len()
-                        ),
-                    ));
+                let counted = match Builtin::from_name(&name) {
+                    Some(b) => b.check_count(args.len()),
+                    None if args.len() != arity.0 => {
+                        Err(format!("takes {} argument(s), got {}", arity.0, args.len()))
+                    }
+                    None => Ok(()),
+                };
+                if let Err(e) = counted {
+                    return Err(err(at, format!("function '{name}' {e}")));
                 }
                 self.node(Expr::Call(name, args), h + 1)
             }
@@ -418,6 +427,29 @@ mod tests {
 
     fn ev(s: &str) -> f64 {
         parse_expr(s).unwrap().eval(&EmptyEnv).unwrap()
+    }
+
+    /// LTspice's Boolean `~ & |` take an operand as true above 0.5 (ngspice's `! && ||`
+    /// above 0); they bind as `!`, `&&` and `||`; arithmetic binds tighter.
+    #[test]
+    fn boolean_operators() {
+        assert_eq!(ev("0.7 & 0.6"), 1.0);
+        assert_eq!(ev("0.3 & 1"), 0.0);
+        assert_eq!(ev("0.3 && 1"), 1.0);
+        assert_eq!(ev("0.3 | 0.4"), 0.0);
+        assert_eq!(ev("0.3 | 0.6"), 1.0);
+        assert_eq!(ev("~0.3"), 1.0);
+        assert_eq!(ev("~0.6"), 0.0);
+        assert_eq!(ev("1 | 0 & 0"), 1.0);
+        assert_eq!(ev("0.2*3 & 1"), 1.0);
+        assert_eq!(ev("2*3"), 6.0);
+    }
+
+    /// The micro sign (U+00B5) and the Greek mu (U+03BC) are the prefix u.
+    #[test]
+    fn micro_sign() {
+        assert_eq!(ev("1µ"), 1e-6);
+        assert_eq!(ev("4.7μF"), 4.7e-6);
     }
 
     /// Operator precedence and associativity, including ngspice's `-2^2 = -4`.

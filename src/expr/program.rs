@@ -31,6 +31,8 @@ pub struct Program {
 pub struct Scratch {
     vals: Vec<f64>,
     grads: Vec<f64>,
+    /// A call's partial derivatives with respect to its arguments.
+    partials: Vec<f64>,
 }
 
 impl Scratch {
@@ -141,12 +143,8 @@ impl Program {
                         "function '{name}' cannot be compiled (expand user functions first)"
                     )));
                 };
-                let (lo, hi) = b.arity();
-                if args.len() < lo || args.len() > hi {
-                    return Err(cerr(format!(
-                        "function '{name}' called with {} argument(s)",
-                        args.len()
-                    )));
+                if let Err(e) = b.check_count(args.len()) {
+                    return Err(cerr(format!("function '{name}' {e}")));
                 }
                 for a in args {
                     self.emit(a, inputs, l, sp)?;
@@ -178,8 +176,12 @@ impl Program {
         if scratch.grads.len() < self.max_stack * n {
             scratch.grads.resize(self.max_stack * n, 0.0);
         }
-        let vals = &mut scratch.vals[..];
-        let grads = &mut scratch.grads[..];
+        let Scratch {
+            vals,
+            grads,
+            partials,
+        } = scratch;
+        let (vals, grads) = (&mut vals[..], &mut grads[..]);
         // A term c·g that is zero whenever g is (so a constant operand never turns an
         // infinite or NaN partial into NaN).
         #[inline(always)]
@@ -242,8 +244,11 @@ impl Program {
                 Op::Call(b, nargs) => {
                     let na = nargs as usize;
                     let base = sp - na;
-                    let mut d = [0.0; 3];
-                    let v = b.value_and_partials(&vals[base..sp], &mut d);
+                    if partials.len() < na {
+                        partials.resize(na, 0.0);
+                    }
+                    let d = &mut partials[..na];
+                    let v = b.value_and_partials(&vals[base..sp], d);
                     for k in 0..n {
                         let mut s = 0.0;
                         for (j, dj) in d.iter().enumerate().take(na) {

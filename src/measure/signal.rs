@@ -283,17 +283,8 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
             let Some(b) = Builtin::from_name(f) else {
                 return Err(format!("unknown function '{f}'"));
             };
-            let (lo, hi) = b.arity();
-            if args.len() < lo || args.len() > hi {
-                return Err(format!(
-                    "function '{f}' takes {} argument(s), got {}",
-                    if lo == hi {
-                        lo.to_string()
-                    } else {
-                        format!("{lo}..{hi}")
-                    },
-                    args.len()
-                ));
+            if let Err(e) = b.check_count(args.len()) {
+                return Err(format!("function '{f}' {e}"));
             }
             let mut vals = Vec::with_capacity(args.len());
             for a in args {

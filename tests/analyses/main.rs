@@ -15,6 +15,7 @@ mod current_convergence;
 mod devices;
 mod eigen_props;
 mod engine_builder;
+mod expr_decks;
 mod floquet_chain;
 mod fourier_nonuniform;
 mod harmonic_balance;
