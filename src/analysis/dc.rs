@@ -16,32 +16,50 @@ pub enum DcVariable {
     Source(String),
     /// The circuit temperature, °C.
     Temp,
+    /// A top-level `.param` (lowercase name): the deck is elaborated again at each value
+    /// (`crate::run` does it; [`dc_sweep`] refuses it).
+    Param(String),
+    /// The resistance (Ω) of the top-level resistor of this lowercase name, set by
+    /// elaborating again like [`DcVariable::Param`].
+    Resistor(String),
 }
 
 impl DcVariable {
     /// The name of the sweep's column, as ngspice writes it: `v-sweep`,
-    /// `i-sweep` or `temp-sweep`.
-    pub fn column(&self) -> &'static str {
+    /// `i-sweep`, `temp-sweep` or `res-sweep`; a parameter's column is its name (ngspice
+    /// 39 has no parameter sweep; LTspice names the column so).
+    pub fn column(&self) -> &str {
         match self {
             DcVariable::Source(n) if n.starts_with('i') => "i-sweep",
             DcVariable::Source(_) => "v-sweep",
             DcVariable::Temp => "temp-sweep",
+            DcVariable::Resistor(_) => "res-sweep",
+            DcVariable::Param(p) => p,
         }
     }
 
-    /// For messages: `V1`, `I1` or `TEMP`.
-    fn label(&self) -> String {
+    /// Whether each value needs the deck elaborated again (a parameter, a resistor).
+    pub fn needs_elaboration(&self) -> bool {
+        matches!(self, DcVariable::Param(_) | DcVariable::Resistor(_))
+    }
+
+    /// For messages: `V1`, `I1`, `R1`, `TEMP` or the parameter's name.
+    pub fn label(&self) -> String {
         match self {
-            DcVariable::Source(n) => n.to_uppercase(),
+            DcVariable::Source(n) | DcVariable::Resistor(n) => n.to_uppercase(),
             DcVariable::Temp => "TEMP".into(),
+            DcVariable::Param(p) => p.clone(),
         }
     }
 
-    fn unit(&self) -> &'static str {
+    /// The unit of the values, for messages (empty for a parameter).
+    pub fn unit(&self) -> &'static str {
         match self {
             DcVariable::Source(n) if n.starts_with('i') => "A",
             DcVariable::Source(_) => "V",
             DcVariable::Temp => "°C",
+            DcVariable::Resistor(_) => "Ω",
+            DcVariable::Param(_) => "",
         }
     }
 }
@@ -181,6 +199,12 @@ pub fn dc_sweep(
                 Some((k, saved))
             }
             DcVariable::Temp => None,
+            DcVariable::Param(_) | DcVariable::Resistor(_) => {
+                return Err(SimError::Analysis(format!(
+                    ".dc of {}: the circuit must be elaborated again at each value (run the deck)",
+                    s.var.label()
+                )));
+            }
         };
         targets.push(target);
     }

@@ -68,6 +68,10 @@ pub struct FrespArgs {
     /// Directories searched for .include/.lib files.
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// Use VALUE for the deck's top-level .param NAME (SPICE suffixes: R=2.2k);
+    /// repeatable. A NAME the deck does not define is an error.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = resona::run::parse_param)]
+    pub param: Vec<(String, f64)>,
     /// Also plot the response (PNG or SVG by extension): up and down sweeps
     /// told apart, unstable points hollow, jumps drawn.
     #[arg(long)]
@@ -119,6 +123,7 @@ impl FrespArgs {
         Ok(FrespSpec {
             netlist: self.netlist.clone(),
             include: self.include.clone(),
+            params: self.param.clone(),
             source: self.source.clone(),
             omega,
             hz: self.hz,

@@ -57,6 +57,10 @@ pub struct McArgs {
     /// Directories searched for .include/.lib files.
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// Use VALUE for the deck's top-level .param NAME (SPICE suffixes: R=2.2k);
+    /// repeatable. A NAME the deck does not define is an error.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = resona::run::parse_param)]
+    pub param: Vec<(String, f64)>,
     /// Print nothing but errors and assertion reports on standard error.
     #[arg(short, long)]
     pub quiet: bool,
@@ -138,6 +142,7 @@ impl McArgs {
         Ok(McSpec {
             netlist: self.netlist.clone(),
             include: self.include.clone(),
+            params: self.param.clone(),
             runs: self.runs,
             worst_case: self.worst_case,
             seed: self.seed,

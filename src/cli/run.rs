@@ -61,6 +61,10 @@ pub struct RunArgs {
     /// Directories searched for .include/.lib files (after the netlist's own).
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// Use VALUE for the deck's top-level .param NAME (SPICE suffixes: R=2.2k);
+    /// repeatable. A NAME the deck does not define is an error.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = resona::run::parse_param)]
+    pub param: Vec<(String, f64)>,
     /// After the transient, plot the saved vectors against time (.png or .svg).
     #[arg(long = "plot", value_name = "FILE")]
     pub plot: Option<PathBuf>,
@@ -76,7 +80,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub verbose: bool,
     /// Run the analyses Resona supports even when the netlist asks for others
-    /// (.step, .meas ac, .meas dc, .control, ...), warning about those; without it
+    /// (.meas ac, .meas dc, .control, ...), warning about those; without it
     /// such a netlist is an error.
     #[arg(long = "allow-unsupported")]
     pub allow_unsupported: bool,
@@ -124,6 +128,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 .clone()
                 .unwrap_or_else(|| beside_output(a, "four.csv")),
         ),
+        params: a.param.clone(),
     };
     let mut terminal = Terminal {
         a,
@@ -131,6 +136,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         csv_on_stdout: false,
         unknowns: 0,
         progress: None,
+        stepped: false,
     };
     let report = run_deck(&a.netlist, opts, &mut terminal).map_err(super::from_run_error)?;
     let failed = report.failed_measures();
@@ -168,6 +174,15 @@ struct Terminal<'a> {
     csv_on_stdout: bool,
     unknowns: usize,
     progress: Option<Progress>,
+    stepped: bool,
+}
+
+/// A `.step` run's values as `r=1e3, c=2e-9`.
+fn step_label(values: &[(String, f64)]) -> String {
+    (values.iter())
+        .map(|(n, v)| format!("{n}={}", resona::output::format_number(*v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl Terminal<'_> {
@@ -211,11 +226,13 @@ impl Terminal<'_> {
 impl RunObserver for Terminal<'_> {
     fn loaded(&mut self, deck: &DeckInfo) {
         self.unknowns = deck.unknowns;
+        // A `.step` deck's operating points are CSV rows too.
         self.csv_on_stdout = self.a.output.is_none()
-            && deck
-                .analyses
-                .iter()
-                .any(|an| !matches!(an, AnalysisRequest::Op));
+            && (self.stepped
+                || deck
+                    .analyses
+                    .iter()
+                    .any(|an| !matches!(an, AnalysisRequest::Op)));
         if self.a.verbose {
             eprintln!(
                 "{}: \"{}\", {} unknowns",
@@ -264,7 +281,25 @@ impl RunObserver for Terminal<'_> {
         }
     }
 
+    fn step_started(&mut self, values: &[(String, f64)]) {
+        self.stepped = true;
+        if self.a.verbose {
+            eprintln!("step {}:", step_label(values));
+        }
+    }
+
+    fn step_failed(&mut self, values: &[(String, f64)], error: &str) {
+        eprintln!("step {} failed: {error}", step_label(values));
+    }
+
     fn analysis_done(&mut self, result: &AnalysisResult, stats: &Stats) {
+        if self.stepped && !self.a.verbose {
+            // One summary line per analysis and step would bury the results.
+            if let AnalysisResult::Tran(r) = result {
+                self.print_measures(r);
+            }
+            return;
+        }
         match result {
             AnalysisResult::Op(op) => {
                 let mut out: Box<dyn Write> = if self.csv_on_stdout {

@@ -72,10 +72,62 @@ pub struct Elaborated {
     pub measures: Vec<crate::netlist::Measure>,
     /// The top level's `.four` lines (evaluated after the transient).
     pub fours: Vec<crate::measure::four::FourRequest>,
+    /// The top level's `.step` lines in order (the first is the innermost loop), then a
+    /// `.temp` list of more than one temperature as the outermost; empty for one run.
+    pub steps: Vec<StepSweep>,
     /// What the netlist asks for that Resona does not run (see [`check_supported`]
     /// (Elaborated::check_supported)), in netlist order.
     pub unsupported: Vec<Unsupported>,
 }
+
+/// What a `.step` line (or a `.temp` list) varies from run to run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepVariable {
+    /// A top-level `.param` (lowercase name).
+    Param(String),
+    /// The circuit temperature, °C (`.step temp`, a `.temp` list).
+    Temp,
+    /// The DC value (V or A) of the independent source of this lowercase name.
+    Source(String),
+    /// The value of the top-level resistor of this lowercase name, Ω.
+    Resistor(String),
+    /// A parameter of the top-level `.model` `model` (lowercase names).
+    ModelParam {
+        /// The model's name.
+        model: String,
+        /// The parameter.
+        param: String,
+    },
+}
+
+impl StepVariable {
+    /// The name of the variable's column in CSVs: the parameter's, `temp`, the source's or
+    /// resistor's (`V1`), or the model parameter's (`DMOD(N)`).
+    pub fn column(&self) -> String {
+        match self {
+            StepVariable::Param(p) => p.clone(),
+            StepVariable::Temp => "temp".into(),
+            StepVariable::Source(n) | StepVariable::Resistor(n) => n.to_uppercase(),
+            StepVariable::ModelParam { model, param } => {
+                format!("{}({})", model.to_uppercase(), param.to_uppercase())
+            }
+        }
+    }
+}
+
+/// One `.step` line evaluated: the variable and its values in order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepSweep {
+    /// What is varied.
+    pub var: StepVariable,
+    /// Its values (the variable's unit: °C, V, A, Ω, or the parameter's).
+    pub values: Vec<f64>,
+    /// The `.step` (or `.temp`) line.
+    pub loc: Loc,
+}
+
+/// Most runs the `.step` lines of a deck may ask for, all nested together.
+pub const MAX_STEP_RUNS: usize = 100_000;
 
 /// Something a netlist asks for that Resona reads but does not run: an analysis or
 /// output directive (`.ac`, `.dc`, `.step`, `.meas`, `.four`, `.noise`, ...), a `.temp`
@@ -148,16 +200,12 @@ fn collect_unsupported(body: &Body, top: bool, out: &mut Vec<Unsupported>) {
                     "'{directive}' inside a subcircuit is not run by Resona (put it at the top level)"
                 )
             }
-            Directive::Dc { sweeps, .. }
-                if sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
-            {
-                "'.dc' over a parameter (PARAM NAME) is not run by Resona (it sweeps V and I sources and TEMP)".to_string()
+            Directive::Step { .. } if top => continue,
+            Directive::Step { .. } => {
+                "'.step' inside a subcircuit is not run by Resona (put it at the top level)"
+                    .to_string()
             }
-            Directive::Step { .. } | Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
-            Directive::Temp { more, .. } if !more.is_empty() => format!(
-                "'.temp' with {} temperatures is not run by Resona (only one temperature is)",
-                more.len() + 1
-            ),
+            Directive::Other { .. } => format!("'{directive}' is not run by Resona"),
             _ => continue,
         };
         out.push(Unsupported {
@@ -353,12 +401,10 @@ fn elaborate_sampled(
                 opts.validate().map_err(err)?;
                 analyses.push(AnalysisRequest::Ac(opts));
             }
-            Directive::Dc { sweeps, loc }
-                if !sweeps.iter().any(|s| matches!(s.var, SweepVar::Param(_))) =>
-            {
+            Directive::Dc { sweeps, loc } => {
                 let mut out = Vec::new();
                 for s in sweeps {
-                    out.push(dc_sweep_of(&circuit, &global, s)?);
+                    out.push(dc_sweep_of(&circuit, top, &global, s)?);
                 }
                 let total: f64 = out.iter().map(|s| s.values.len() as f64).product();
                 if total > crate::analysis::MAX_DC_POINTS as f64 {
@@ -382,21 +428,9 @@ fn elaborate_sampled(
     }
     let (measures, fours) = measures_and_fours(top, &global)?;
     let params = global.values.clone();
+    let steps = steps_of(&circuit, top, &global)?;
     let mut unsupported = Vec::new();
     collect_unsupported(top, true, &mut unsupported);
-    for d in &top.directives {
-        if let Directive::Temp { more, loc, .. } = d
-            && !more.is_empty()
-        {
-            warnings.push(Warning {
-                loc: loc.clone(),
-                message: format!(
-                    "'.temp' lists {} temperatures; only the first is used",
-                    more.len() + 1
-                ),
-            });
-        }
-    }
     for c in &deck.control {
         unsupported.push(Unsupported {
             directive: ".control".into(),
@@ -416,44 +450,212 @@ fn elaborate_sampled(
         warnings,
         measures,
         fours,
+        steps,
         unsupported,
     })
+}
+
+/// The deck's `.step` lines (first = innermost) and a `.temp` list (outermost), evaluated
+/// and checked against the circuit.
+fn steps_of(circuit: &Circuit, top: &Body, global: &Scope) -> Result<Vec<StepSweep>, NetlistError> {
+    let mut out: Vec<StepSweep> = Vec::new();
+    for d in &top.directives {
+        let Directive::Step { sweep: s, loc } = d else {
+            continue;
+        };
+        let var = match &s.var {
+            SweepVar::Param(p) => {
+                check_param(top, global, p, ".step", &s.loc)?;
+                StepVariable::Param(p.clone())
+            }
+            SweepVar::Temp => StepVariable::Temp,
+            SweepVar::Source(n) => {
+                check_source(circuit, n, ".step", &s.loc)?;
+                StepVariable::Source(n.clone())
+            }
+            SweepVar::Element(n) => {
+                check_resistor(top, n, ".step", &s.loc)?;
+                StepVariable::Resistor(n.clone())
+            }
+            SweepVar::ModelParam { kind, model, param } => {
+                let Some(m) = top.models.iter().find(|m| &m.name == model) else {
+                    let e = NetlistError::new(
+                        s.loc.clone(),
+                        format!(".step: no top-level .model named '{model}'"),
+                    );
+                    return Err(
+                        match closest_name(model, top.models.iter().map(|m| m.name.as_str())) {
+                            Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+                            None => e,
+                        },
+                    );
+                };
+                if !m.kind.eq_ignore_ascii_case(kind) {
+                    return Err(NetlistError::new(
+                        s.loc.clone(),
+                        format!(
+                            ".step {kind} {model}({param}): the model '{model}' is of type '{}', not '{kind}'",
+                            m.kind
+                        ),
+                    ));
+                }
+                StepVariable::ModelParam {
+                    model: model.clone(),
+                    param: param.clone(),
+                }
+            }
+        };
+        if out.iter().any(|o| o.var == var) {
+            return Err(NetlistError::new(
+                s.loc.clone(),
+                format!(".step: '{}' is stepped twice", var.column()),
+            ));
+        }
+        let values = sweep_values_of(global, s, ".step")?;
+        out.push(StepSweep {
+            var,
+            values,
+            loc: loc.clone(),
+        });
+    }
+    for d in &top.directives {
+        if let Directive::Temp { value, more, loc } = d
+            && !more.is_empty()
+        {
+            if out.iter().any(|o| o.var == StepVariable::Temp) {
+                return Err(NetlistError::new(
+                    loc.clone(),
+                    "a .temp list and a .step temp in one deck: step the temperature once",
+                ));
+            }
+            let values = std::iter::once(value)
+                .chain(more)
+                .map(|e| global.eval(e, loc))
+                .collect::<Result<Vec<_>, _>>()?;
+            out.push(StepSweep {
+                var: StepVariable::Temp,
+                values,
+                loc: loc.clone(),
+            });
+        }
+    }
+    let runs: f64 = out.iter().map(|s| s.values.len() as f64).product();
+    if let Some(s) = out.first()
+        && runs > MAX_STEP_RUNS as f64
+    {
+        return Err(NetlistError::new(
+            s.loc.clone(),
+            format!(".step asks for {runs:.3e} runs, more than {MAX_STEP_RUNS}"),
+        ));
+    }
+    Ok(out)
+}
+
+/// `p` must be a top-level `.param` (a `what` sweep of an unknown name is an error).
+fn check_param(
+    top: &Body,
+    global: &Scope,
+    p: &str,
+    what: &str,
+    loc: &Loc,
+) -> Result<(), NetlistError> {
+    if top.params.iter().any(|d| d.name == p) || global.values.contains_key(p) {
+        return Ok(());
+    }
+    let e = NetlistError::new(
+        loc.clone(),
+        format!("{what} PARAM {p}: the deck has no top-level .param '{p}'"),
+    );
+    Err(
+        match closest_name(p, top.params.iter().map(|d| d.name.as_str())) {
+            Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+            None => e.with_hint(format!("define it: .param {p}=VALUE")),
+        },
+    )
+}
+
+/// `name` must be an independent V or I source of the circuit.
+fn check_source(circuit: &Circuit, name: &str, what: &str, loc: &Loc) -> Result<(), NetlistError> {
+    let found = circuit.devices().iter().any(|d| d.name() == name);
+    let is_source = name.starts_with('v') || name.starts_with('i');
+    if found && is_source {
+        return Ok(());
+    }
+    let e = NetlistError::new(
+        loc.clone(),
+        format!("{what} sweeps '{name}', which is not a V or I source of the circuit"),
+    );
+    let names = circuit.devices().iter().map(|d| d.name());
+    Err(match closest_name(name, names) {
+        Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+        None => e,
+    })
+}
+
+/// `name` must be a resistor at the top level of the deck.
+fn check_resistor(top: &Body, name: &str, what: &str, loc: &Loc) -> Result<(), NetlistError> {
+    let found = top
+        .elements
+        .iter()
+        .any(|e| e.name == name && matches!(e.kind, crate::netlist::ElementKind::Resistor { .. }));
+    if found {
+        return Ok(());
+    }
+    let e = NetlistError::new(
+        loc.clone(),
+        format!("{what} sweeps '{name}', which is not a resistor at the top level of the deck"),
+    );
+    Err(
+        match closest_name(name, top.elements.iter().map(|e| e.name.as_str())) {
+            Some(c) => e.with_hint(format!("did you mean '{c}'?")),
+            None => e,
+        },
+    )
 }
 
 /// One `.dc` sweep with its values evaluated and its source checked.
 fn dc_sweep_of(
     circuit: &Circuit,
+    top: &Body,
     global: &Scope,
     s: &crate::netlist::Sweep,
 ) -> Result<DcSweep, NetlistError> {
     let loc = &s.loc;
     let var = match &s.var {
         SweepVar::Source(name) => {
-            let found = circuit.devices().iter().any(|d| d.name() == name);
-            let is_source = name.starts_with('v') || name.starts_with('i');
-            if !found || !is_source {
-                let e = NetlistError::new(
-                    loc.clone(),
-                    format!(".dc sweeps '{name}', which is not a V or I source of the circuit"),
-                );
-                let names = circuit.devices().iter().map(|d| d.name());
-                return Err(match closest_name(name, names) {
-                    Some(c) => e.with_hint(format!("did you mean '{c}'?")),
-                    None => e,
-                });
-            }
+            check_source(circuit, name, ".dc", loc)?;
             DcVariable::Source(name.clone())
         }
         SweepVar::Temp => DcVariable::Temp,
         SweepVar::Param(p) => {
+            check_param(top, global, p, ".dc", loc)?;
+            DcVariable::Param(p.clone())
+        }
+        SweepVar::Element(name) => {
+            check_resistor(top, name, ".dc", loc)?;
+            DcVariable::Resistor(name.clone())
+        }
+        SweepVar::ModelParam { kind, model, param } => {
             return Err(NetlistError::new(
                 loc.clone(),
-                format!(".dc PARAM {p} is not run by Resona"),
-            ));
+                format!(".dc cannot sweep the model parameter {kind} {model}({param})"),
+            )
+            .with_hint(".step it instead: .step TYPE MODEL(PARAM) START STOP STEP"));
         }
     };
+    let values = sweep_values_of(global, s, ".dc")?;
+    Ok(DcSweep { var, values })
+}
+
+/// A sweep's values evaluated; `what` (`.dc`, `.step`) names it in errors.
+fn sweep_values_of(
+    global: &Scope,
+    s: &crate::netlist::Sweep,
+    what: &str,
+) -> Result<Vec<f64>, NetlistError> {
+    let loc = &s.loc;
     let ev = |e: &Expr| global.eval(e, loc);
-    let values = match &s.values {
+    match &s.values {
         SweepValues::Linear { start, stop, step } => {
             sweep_values(DcSpacing::Lin, ev(start)?, ev(stop)?, ev(step)?)
         }
@@ -469,8 +671,7 @@ fn dc_sweep_of(
         } => sweep_values(DcSpacing::Oct, ev(start)?, ev(stop)?, ev(points)?),
         SweepValues::List(v) => v.iter().map(ev).collect::<Result<Vec<_>, _>>().map(Ok)?,
     }
-    .map_err(|m| NetlistError::new(loc.clone(), format!(".dc: {m}")))?;
-    Ok(DcSweep { var, values })
+    .map_err(|m| NetlistError::new(loc.clone(), format!("{what}: {m}")))
 }
 
 /// The top level's `.meas` lines and its `.four` lines evaluated: NHARM (default 9),

@@ -19,12 +19,11 @@ use std::sync::Arc;
 /// Deepest `.include` / `.lib` nesting accepted.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// Directives read but not run, each reported with a warning (`.step` is parsed into a
-/// typed [`Directive`], the others kept as [`Directive::Other`]). Elaboration lists them as
+/// Directives read but not run, each reported with a warning (kept as
+/// [`Directive::Other`]). Elaboration lists them as
 /// unsupported too (`crate::elaborate::Elaborated::unsupported`): a directive that starts
 /// to run comes out of both.
 const NOT_RUN: &[&str] = &[
-    ".step",
     ".noise",
     ".tf",
     ".sens",
@@ -39,7 +38,7 @@ const NOT_RUN: &[&str] = &[
 
 const KNOWN: &str = ".subckt .ends .param .func .include .inc .lib .endl .model .options \
                      .tran .op .ac .dc .ic .nodeset .save .print .probe .temp .global .title \
-                     .control .end, and (not run) .four .meas .step .noise .tf";
+                     .control .end .four .meas .step, and (not run) .noise .tf";
 
 /// Most `.step` directives (nested sweeps) a deck may have, as in LTspice.
 pub const MAX_STEP_DEPTH: usize = 3;
@@ -344,7 +343,7 @@ impl<'o> Reader<'o> {
                         ".four" => sweep::four(&st)?,
                         _ => measure::meas(&st)?,
                     };
-                    // `.ac`, `.dc`, `.meas` and `.four` run (src/run); `.step` does not yet.
+                    // `.ac`, `.dc`, `.step`, `.meas` and `.four` run (src/run).
                     if NOT_RUN.contains(&head.as_str()) {
                         self.warn(
                             loc,

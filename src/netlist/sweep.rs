@@ -6,7 +6,7 @@
 //! dc     := sweep [sweep]
 //! step   := sweep
 //! sweep  := [LIN | DEC | OCT] var (start stop step_or_points | LIST value+)
-//! var    := TEMP | PARAM name | vname | iname
+//! var    := TEMP | PARAM name | vname | iname | rname | type model ( param )
 //! four   := freq [nharm [nperiods]] vector+
 //! ```
 //! `value+` of `LIST` are literal values (numbers, `{expr}`, `'expr'`), so the list ends at
@@ -114,8 +114,7 @@ pub(crate) fn ac(st: &Stmt) -> R<Directive> {
     })
 }
 
-const SWEEP_FORM: &str =
-    "[LIN|DEC|OCT] (VNAME | INAME | PARAM NAME | TEMP) START STOP STEP, or NAME LIST V1 V2 ...";
+const SWEEP_FORM: &str = "[LIN|DEC|OCT] (VNAME | INAME | RNAME | PARAM NAME | TYPE MODEL(PARAM) | TEMP) START STOP STEP, or NAME LIST V1 V2 ...";
 
 /// One sweep: `[LIN|DEC|OCT] var (start stop step | LIST values...)`.
 fn sweep<'a>(st: &'a Stmt<'_>, what: &'a str) -> impl Fn(Toks<'a>) -> PResult<'a, Sweep> {
@@ -124,6 +123,16 @@ fn sweep<'a>(st: &'a Stmt<'_>, what: &'a str) -> impl Fn(Toks<'a>) -> PResult<'a
         let (i, spacing) = opt(kw_of(st, &["lin", "dec", "oct"])).parse(i)?;
         let (i, var_tok) = word(i)?;
         let var_name = st.lower(&var_tok);
+        // `TYPE MODEL(PARAM)`: a model parameter (LTspice).
+        if let Ok((j, (m, _, p, _))) = (word, kind(Kind::LParen), word, kind(Kind::RParen)).parse(i)
+        {
+            let var = SweepVar::ModelParam {
+                kind: var_name,
+                model: st.lower(&m),
+                param: st.lower(&p),
+            };
+            return sweep_values_of(st, what, j, first.unwrap_or(var_tok), spacing, var_tok, var);
+        }
         let (i, var) = match var_name.as_str() {
             "temp" => (i, SweepVar::Temp),
             "param" => match word(i) {
@@ -136,15 +145,31 @@ fn sweep<'a>(st: &'a Stmt<'_>, what: &'a str) -> impl Fn(Toks<'a>) -> PResult<'a
                 }
             },
             n if n.starts_with('v') || n.starts_with('i') => (i, SweepVar::Source(n.to_string())),
+            n if n.starts_with('r') => (i, SweepVar::Element(n.to_string())),
             n => {
                 return fail(
                     st.err_tok(&var_tok, format!("{what} cannot sweep '{n}'"))
                         .with_hint(format!(
-                            "{what} sweeps the DC value of a V or I source, a parameter (PARAM NAME) or TEMP: {what} {SWEEP_FORM}"
+                            "{what} sweeps the DC value of a V or I source, a resistor, a parameter (PARAM NAME), a model parameter (TYPE MODEL(PARAM)) or TEMP: {what} {SWEEP_FORM}"
                         )),
                 );
             }
         };
+        sweep_values_of(st, what, i, first.unwrap_or(var_tok), spacing, var_tok, var)
+    }
+}
+
+/// The values of a sweep of `var` (named by `var_tok`), after its variable.
+fn sweep_values_of<'a>(
+    st: &'a Stmt<'_>,
+    what: &'a str,
+    i: Toks<'a>,
+    first: Token,
+    spacing: Option<(Token, &'static str)>,
+    var_tok: Token,
+    var: SweepVar,
+) -> PResult<'a, Sweep> {
+    {
         let (i, list) = opt(kw(st, "list")).parse(i)?;
         let (i, values) = if let Some(l) = list {
             if let Some((t, _)) = spacing {
@@ -181,7 +206,7 @@ fn sweep<'a>(st: &'a Stmt<'_>, what: &'a str) -> impl Fn(Toks<'a>) -> PResult<'a
             };
             (i, values)
         };
-        let loc = st.loc_tok(&first.unwrap_or(var_tok));
+        let loc = st.loc_tok(&first);
         Ok((i, Sweep { var, values, loc }))
     }
 }

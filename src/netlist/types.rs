@@ -513,7 +513,7 @@ pub enum Directive {
         /// Where.
         loc: Loc,
     },
-    /// `.dc` sweep [sweep2] (not run yet): `sweeps[0]` is the inner (fastest) sweep, an
+    /// `.dc` sweep [sweep2]: `sweeps[0]` is the inner (fastest) sweep, an
     /// optional `sweeps[1]` the outer one, as in SPICE.
     Dc {
         /// One or two sweeps.
@@ -521,7 +521,7 @@ pub enum Directive {
         /// Where.
         loc: Loc,
     },
-    /// `.step` (LTspice, not run yet): one sweep; several `.step` lines nest (at most
+    /// `.step` (LTspice): one sweep; several `.step` lines nest (at most
     /// three), the first being the innermost.
     Step {
         /// The sweep.
@@ -636,6 +636,18 @@ pub enum SweepVar {
     Param(String),
     /// The circuit temperature, °C (`TEMP`).
     Temp,
+    /// The value of a resistor (lowercase name, ngspice's `.dc R1 …`), Ω.
+    Element(String),
+    /// A model parameter (LTspice's `.step D DMOD(N) …`): the model's type as written
+    /// (`d`, `npn`, …), its name and the parameter, all lowercase.
+    ModelParam {
+        /// The model type as written on the `.step` line.
+        kind: String,
+        /// The model's name.
+        model: String,
+        /// The parameter.
+        param: String,
+    },
 }
 
 /// The values a sweep takes.

@@ -25,10 +25,12 @@
 //! ```
 
 mod measure;
+mod step;
 mod sweeps;
 mod tran;
 
 pub use measure::FourResult;
+pub use step::StepRun;
 pub use sweeps::{AcResult, DcResult};
 
 pub use tran::{
@@ -36,8 +38,8 @@ pub use tran::{
 };
 
 use crate::analysis::{Stats, System, TransientOptions, operating_point};
-use crate::elaborate::load::{load_netlist, with_source_line};
-use crate::elaborate::{AnalysisRequest, UnsupportedPolicy};
+use crate::elaborate::load::with_source_line;
+use crate::elaborate::{AnalysisRequest, ElaborateOptions, Elaborated, UnsupportedPolicy};
 use crate::error::SimError;
 use crate::netlist::{NetlistError, Warning};
 use crate::output::{RawFormat, is_ac_only, resolve_ac_vectors, resolve_vectors};
@@ -154,6 +156,9 @@ pub struct RunOptions {
     pub meas_csv: Option<PathBuf>,
     /// Write the transient's `.four` tables here as CSV (when the deck has `.four` lines).
     pub four_csv: Option<PathBuf>,
+    /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`), in
+    /// order (a later one of a name wins); a name the deck does not define is an error.
+    pub params: Vec<(String, f64)>,
 }
 
 /// A deck as read, before its analyses run.
@@ -235,6 +240,11 @@ pub trait RunObserver {
     /// An analysis has finished (a transient also when it failed: [`TranResult::error`]);
     /// `stats` are the solver's counts since the run began.
     fn analysis_done(&mut self, _result: &AnalysisResult, _stats: &Stats) {}
+    /// The results of one run of a `.step` deck follow (reported after all runs finished,
+    /// in step order): its step values as (column, value).
+    fn step_started(&mut self, _values: &[(String, f64)]) {}
+    /// One run of a `.step` deck failed with `error`.
+    fn step_failed(&mut self, _values: &[(String, f64)], _error: &str) {}
 }
 
 impl RunObserver for () {}
@@ -248,10 +258,14 @@ pub struct DeckReport {
     pub results: Vec<AnalysisResult>,
     /// The solver's counts over the whole run.
     pub stats: Stats,
+    /// A `.step` deck's runs in step order (the first `.step` line varies fastest); empty
+    /// for a deck without `.step` (then [`results`](Self::results) are its results;
+    /// with it, `results` are every run's, one run after another).
+    pub steps: Vec<StepRun>,
 }
 
 /// Where an `.ac` or `.dc` writes: its file, else the writer, else nowhere.
-fn target<'a>(path: &'a Option<PathBuf>, writer: &'a mut Option<Box<dyn Write>>) -> CsvTarget<'a> {
+fn target<'a>(path: &'a Option<PathBuf>, writer: Option<&'a mut Box<dyn Write>>) -> CsvTarget<'a> {
     match (path, writer) {
         (Some(p), _) => CsvTarget::File(p),
         (None, Some(w)) => CsvTarget::Writer(w),
@@ -264,7 +278,18 @@ fn target<'a>(path: &'a Option<PathBuf>, writer: &'a mut Option<Box<dyn Write>>)
 /// `.tran`, `.ac` or `.dc` put before its extension, numbered from the second of a kind on
 /// (`out.csv` → `out.tran.csv`, `out.ac.csv`, `out.ac2.csv`). `None` for `.op`.
 pub fn csv_paths(base: &Path, analyses: &[AnalysisRequest]) -> Vec<Option<PathBuf>> {
+    csv_paths_for(base, analyses, false)
+}
+
+/// [`csv_paths`]; with `op_rows` an `.op` writes rows too (a `.step` deck's, one per run),
+/// tagged `op`.
+pub(crate) fn csv_paths_for(
+    base: &Path,
+    analyses: &[AnalysisRequest],
+    op_rows: bool,
+) -> Vec<Option<PathBuf>> {
     let kind = |a: &AnalysisRequest| match a {
+        AnalysisRequest::Op if op_rows => Some("op"),
         AnalysisRequest::Op => None,
         AnalysisRequest::Tran(_) => Some("tran"),
         AnalysisRequest::Ac(_) => Some("ac"),
@@ -306,12 +331,111 @@ pub fn run_deck(
     opts: RunOptions,
     observer: &mut dyn RunObserver,
 ) -> Result<DeckReport, RunError> {
-    let el = load_netlist(path, &include_dirs(&opts.include_dirs))?;
+    let parse = crate::netlist::ParseOptions {
+        include_dirs: include_dirs(&opts.include_dirs),
+    };
+    let deck = crate::netlist::parse_file(path, &parse).map_err(with_source_line)?;
+    let eo = param_overrides(&deck, &opts.params)?;
+    let el = crate::elaborate::elaborate_with(&deck, &eo).map_err(with_source_line)?;
     el.check_supported(opts.unsupported)
         .map_err(with_source_line)?;
+    if !el.steps.is_empty() {
+        return step::run_steps(path, &deck, &eo, el, opts, observer);
+    }
     for w in &el.warnings {
         observer.warning(&RunWarning::Netlist(w.clone()));
     }
+    let redo = Redo {
+        deck: &deck,
+        eo: &eo,
+    };
+    let mut opts = opts;
+    let (csv, per_analysis) = (std::mem::take(&mut opts.csv), Vec::new());
+    let run = run_elaborated(path, &redo, el, Plan { csv, per_analysis }, &opts, observer)?;
+    let report = run.report;
+    if let Some(e) = run.error {
+        return Err(e);
+    }
+    write_measure_csvs(&opts.meas_csv, &opts.four_csv, &report.results)?;
+    Ok(report)
+}
+
+/// The elaboration overrides of `--param NAME=VALUE` (`params`), each name checked against
+/// the deck's top-level `.param`s.
+pub fn param_overrides(
+    deck: &crate::netlist::Deck,
+    params: &[(String, f64)],
+) -> Result<ElaborateOptions, RunError> {
+    let mut eo = ElaborateOptions::default();
+    for (name, value) in params {
+        let name = name.to_lowercase();
+        if !deck.body.params.iter().any(|p| p.name == name) {
+            let known: Vec<&str> = deck.body.params.iter().map(|p| p.name.as_str()).collect();
+            let has = if known.is_empty() {
+                "the deck has no top-level .param".to_string()
+            } else {
+                format!("its top-level .params are {}", known.join(", "))
+            };
+            return Err(RunError::Usage(format!(
+                "--param {name}={value}: the deck defines no top-level .param '{name}' ({has})"
+            )));
+        }
+        eo.param_overrides.insert(name, *value);
+    }
+    Ok(eo)
+}
+
+/// Parses `NAME=VALUE` (VALUE a number with SPICE suffixes, `2.2k`), as `--param` takes it.
+pub fn parse_param(s: &str) -> Result<(String, f64), String> {
+    let form = || format!("--param '{s}': expected NAME=VALUE, e.g. --param R=2.2k");
+    let (name, value) = s.split_once('=').ok_or_else(form)?;
+    let name = name.trim();
+    let ok_name = name
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_');
+    if !ok_name {
+        return Err(form());
+    }
+    match crate::netlist::parse_number(value.trim()) {
+        Some(v) if v.is_finite() => Ok((name.to_lowercase(), v)),
+        _ => Err(format!(
+            "--param '{s}': '{}' is not a number (SPICE suffixes allowed: 2.2k, 10u)",
+            value.trim()
+        )),
+    }
+}
+
+/// The deck as parsed and the overrides it was elaborated with: what a `.dc` of a
+/// parameter or resistor elaborates again at each point.
+pub(crate) struct Redo<'a> {
+    pub deck: &'a crate::netlist::Deck,
+    pub eo: &'a ElaborateOptions,
+}
+
+/// Where one run's CSVs go: `csv`, or (a `.step` run's) one writer per analysis.
+pub(crate) struct Plan {
+    pub csv: CsvOutput,
+    pub per_analysis: Vec<Box<dyn Write>>,
+}
+
+/// One run of the analyses: its report, and the error that stopped it (the results before
+/// it are in the report).
+pub(crate) struct Ran {
+    pub report: DeckReport,
+    pub error: Option<RunError>,
+}
+
+/// Runs the analyses of `el` (read from `path`; `redo` is its deck) with the outputs of
+/// `opts` but the CSVs of `plan`. The `.meas`/`.four` CSVs are the caller's.
+pub(crate) fn run_elaborated(
+    path: &Path,
+    redo: &Redo<'_>,
+    el: Elaborated,
+    plan: Plan,
+    opts: &RunOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<Ran, RunError> {
     // `.print ac vm(out)` and the like name parts of complex vectors: the `.ac` columns.
     let real_saves: Vec<String> = (el.saves.iter())
         .filter(|s| !is_ac_only(s))
@@ -363,11 +487,14 @@ pub fn run_deck(
         analyses: analyses.clone(),
     };
     observer.loaded(&deck);
-    let (csv_files, mut csv_writer) = match opts.csv {
+    let (csv_files, mut csv_writer) = match plan.csv {
         CsvOutput::None => (vec![None; analyses.len()], None),
         CsvOutput::File(p) => (csv_paths(&p, &analyses), None),
         CsvOutput::Writer(w) => (vec![None; analyses.len()], Some(w)),
     };
+    let mut per_analysis: Vec<Option<Box<dyn Write>>> =
+        plan.per_analysis.into_iter().map(Some).collect();
+    per_analysis.resize_with(analyses.len(), || None);
     let has_tran = analyses
         .iter()
         .any(|a| matches!(a, AnalysisRequest::Tran(_)));
@@ -377,14 +504,30 @@ pub fn run_deck(
         ));
     }
     let mut results = Vec::new();
-    for (an, csv_path) in analyses.iter().zip(&csv_files) {
+    for (k, (an, csv_path)) in analyses.iter().zip(&csv_files).enumerate() {
+        let writer = match per_analysis[k].as_mut() {
+            Some(w) => Some(w),
+            None => csv_writer.as_mut(),
+        };
+        let done = |results: Vec<AnalysisResult>, sys: System, error: RunError| Ran {
+            report: DeckReport {
+                deck: deck.clone(),
+                results,
+                stats: sys.stats,
+                steps: Vec::new(),
+            },
+            error: Some(error),
+        };
         let result = match an {
             AnalysisRequest::Op => {
                 // `.op` takes the sources' DC values (`DC 0.25 PULSE(…)` is 0.25 V).
                 sys.set_dc_values(true);
                 let op = operating_point(&mut sys, None);
                 sys.set_dc_values(false);
-                let op = op?;
+                let op = match op {
+                    Ok(op) => op,
+                    Err(e) => return Ok(done(results, sys, e.into())),
+                };
                 let values = sys
                     .circuit()
                     .unknowns()
@@ -401,7 +544,7 @@ pub fn run_deck(
             AnalysisRequest::Tran(t) => {
                 let outputs = tran::Outputs {
                     csv_path: csv_path.as_deref(),
-                    csv_writer: csv_writer.as_mut(),
+                    csv_writer: writer,
                     raw: opts.raw.as_ref(),
                     plot: opts.plot.as_deref(),
                     measured: (!tran_measures.is_empty() || !fours.is_empty()).then(|| {
@@ -413,24 +556,35 @@ pub fn run_deck(
                         }
                     }),
                 };
-                AnalysisResult::Tran(tran::run_transient(
-                    &mut sys, &deck, t, &vectors, outputs, observer,
-                )?)
+                match tran::run_transient(&mut sys, &deck, t, &vectors, outputs, observer) {
+                    Ok(r) => AnalysisResult::Tran(r),
+                    Err(e) => return Ok(done(results, sys, e)),
+                }
             }
-            AnalysisRequest::Ac(a) => AnalysisResult::Ac(sweeps::run_ac(
-                &mut sys,
-                &deck,
-                a,
-                &ac_vectors,
-                target(csv_path, &mut csv_writer),
-            )?),
-            AnalysisRequest::Dc(d) => AnalysisResult::Dc(sweeps::run_dc(
-                &mut sys,
-                &deck,
-                d,
-                &vectors,
-                target(csv_path, &mut csv_writer),
-            )?),
+            AnalysisRequest::Ac(a) => {
+                match sweeps::run_ac(&mut sys, &deck, a, &ac_vectors, target(csv_path, writer)) {
+                    Ok(r) => AnalysisResult::Ac(r),
+                    Err(e) => return Ok(done(results, sys, e)),
+                }
+            }
+            AnalysisRequest::Dc(d) => {
+                let r = if d.iter().any(|s| s.var.needs_elaboration()) {
+                    sweeps::run_dc_elaborated(
+                        &mut sys,
+                        redo,
+                        &deck,
+                        d,
+                        &vectors,
+                        target(csv_path, writer),
+                    )
+                } else {
+                    sweeps::run_dc(&mut sys, &deck, d, &vectors, target(csv_path, writer))
+                };
+                match r {
+                    Ok(r) => AnalysisResult::Dc(r),
+                    Err(e) => return Ok(done(results, sys, e)),
+                }
+            }
         };
         observer.analysis_done(&result, &sys.stats);
         let failed = match &result {
@@ -439,15 +593,26 @@ pub fn run_deck(
         };
         results.push(result);
         if let Some(e) = failed {
-            return Err(RunError::Failed(e));
+            return Ok(done(results, sys, RunError::Failed(e)));
         }
     }
-    write_measure_csvs(&opts.meas_csv, &opts.four_csv, &results)?;
-    Ok(DeckReport {
-        deck,
-        results,
-        stats: sys.stats,
+    Ok(Ran {
+        report: DeckReport {
+            deck,
+            results,
+            stats: sys.stats,
+            steps: Vec::new(),
+        },
+        error: None,
     })
+}
+
+/// Adds the counts of `more` to `to`.
+pub(crate) fn add_stats(to: &mut Stats, more: &Stats) {
+    to.newton_iterations += more.newton_iterations;
+    to.accepted_steps += more.accepted_steps;
+    to.rejected_steps += more.rejected_steps;
+    to.factorisations += more.factorisations;
 }
 
 /// Writes the `.meas` and `.four` results of the run's transients to the files asked for

@@ -3,7 +3,10 @@
 //! point, flushed as the sweep goes so a failed sweep keeps the points before the failure.
 
 use super::{DeckInfo, RunError};
-use crate::analysis::{AcOptions, DcSweep, System, ac_analysis, dc_sweep};
+use crate::analysis::{
+    AcOptions, DcSweep, DcVariable, System, ac_analysis, dc_sweep, operating_point,
+};
+use crate::elaborate::StepVariable;
 use crate::error::SimError;
 use crate::output::{AcVector, OutputVector, format_number};
 use std::io::Write;
@@ -168,4 +171,123 @@ pub(super) fn run_dc(
         iterations: summary.iterations,
         stepped: summary.stepped,
     })
+}
+
+/// Runs a `.dc` that sweeps a parameter or a resistor (and perhaps a source or TEMP as the
+/// other sweep): at each point the deck of `redo` is elaborated again with the point's
+/// parameter or resistance, and Newton starts from the previous point's solution (the
+/// circuit's unknowns are the same at every point). The CSV is as [`run_dc`]'s.
+pub(super) fn run_dc_elaborated(
+    sys: &mut System,
+    redo: &super::Redo<'_>,
+    deck: &DeckInfo,
+    sweeps: &[DcSweep],
+    vectors: &[OutputVector],
+    mut target: CsvTarget<'_>,
+) -> Result<DcResult, RunError> {
+    let path = match &target {
+        CsvTarget::File(p) => Some(p.to_path_buf()),
+        _ => None,
+    };
+    let mut header = vec![sweeps[0].var.column().to_string()];
+    header.extend(vectors.iter().map(|v| v.name.clone()));
+    let mut out = Rows::open(&mut target, &header)?;
+    let outer: Vec<Option<f64>> = match sweeps.get(1) {
+        Some(s) => s.values.iter().copied().map(Some).collect(),
+        None => vec![None],
+    };
+    let (mut points, mut iterations, mut stepped) = (0, 0, 0);
+    let mut last: Option<Vec<f64>> = None;
+    let mut result = Ok(());
+    'sweep: for o in outer {
+        for &v in &sweeps[0].values {
+            let mut set = vec![(&sweeps[0].var, v)];
+            if let (Some(s), Some(ov)) = (sweeps.get(1), o) {
+                set.push((&s.var, ov));
+            }
+            let at = (set.iter())
+                .map(|(var, x)| format!("{} = {x:e}{}", var.label(), unit_of(var)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let point = dc_point(sys, redo, &set, last.as_deref());
+            match point {
+                Ok(op) => {
+                    points += 1;
+                    iterations += op.iterations;
+                    if op.method != "newton" {
+                        stepped += 1;
+                    }
+                    if let Err(e) = out.write(v, vectors.iter().map(|o| o.value(&op.x))) {
+                        result = Err(e);
+                        break 'sweep;
+                    }
+                    last = Some(op.x);
+                }
+                Err(e) => {
+                    result = Err(SimError::Analysis(format!(".dc at {at}: {e}")));
+                    break 'sweep;
+                }
+            }
+        }
+    }
+    let rows = out.finish()?;
+    result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
+    Ok(DcResult {
+        points,
+        csv: path,
+        iterations,
+        stepped,
+    })
+}
+
+fn unit_of(var: &DcVariable) -> String {
+    match var.unit() {
+        "" => String::new(),
+        u => format!(" {u}"),
+    }
+}
+
+/// One point of [`run_dc_elaborated`]: the deck elaborated with the point's parameters and
+/// resistances, its sources and temperature set, the operating point from `guess`. The
+/// solver's counts go to `sys`.
+fn dc_point(
+    sys: &mut System,
+    redo: &super::Redo<'_>,
+    set: &[(&DcVariable, f64)],
+    guess: Option<&[f64]>,
+) -> Result<crate::analysis::OperatingPoint, SimError> {
+    let mut varied = Vec::new();
+    for (var, v) in set {
+        match var {
+            DcVariable::Param(p) => varied.push((StepVariable::Param(p.clone()), *v)),
+            DcVariable::Resistor(r) => varied.push((StepVariable::Resistor(r.clone()), *v)),
+            _ => {}
+        }
+    }
+    let (d, eo) = super::step::vary(redo.deck, redo.eo, &varied);
+    let el =
+        crate::elaborate::elaborate_with(&d, &eo).map_err(|e| SimError::Analysis(e.to_string()))?;
+    let mut options = el.options;
+    options.max_memory = sys.options.max_memory;
+    let mut point = System::new(el.circuit, options)?;
+    for (var, v) in set {
+        match var {
+            DcVariable::Temp => point.options.temp = *v,
+            DcVariable::Source(name) => {
+                let dev = (point.circuit_mut().devices_mut().iter_mut())
+                    .find(|d| d.name() == name)
+                    .ok_or_else(|| SimError::Analysis(format!(".dc: no source named '{name}'")))?;
+                if let Some(f) = dev.dc_source() {
+                    f.dc = *v;
+                    f.dc_given = true;
+                }
+            }
+            _ => {}
+        }
+    }
+    point.set_dc_values(true);
+    let guess = guess.filter(|g| g.len() == point.size() + 1);
+    let op = operating_point(&mut point, guess);
+    super::add_stats(&mut sys.stats, &point.stats);
+    op
 }

@@ -11,7 +11,6 @@ use crate::campaign::journal::{
 };
 use crate::campaign::shard::Shard;
 use crate::campaign::sweep::{Directions, LinearGrid};
-use crate::elaborate::load::load_netlist;
 use crate::error::SimError;
 use crate::output::{OutputVector, format_number, resolve_vectors};
 use crate::run::{RunError, include_dirs};
@@ -62,6 +61,9 @@ pub struct FrespSpec {
     pub output: Option<PathBuf>,
     /// Continue from the journal of an interrupted run.
     pub resume: bool,
+    /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`; see
+    /// [`crate::run::param_overrides`]).
+    pub params: Vec<(String, f64)>,
 }
 
 impl FrespSpec {
@@ -88,6 +90,7 @@ impl FrespSpec {
             unit_timeout: None,
             output: None,
             resume: false,
+            params: Vec::new(),
         }
     }
 
@@ -183,6 +186,14 @@ impl FrespSpec {
             self.overlap,
             self.shard
         );
+        let line = if self.params.is_empty() {
+            line
+        } else {
+            let p: Vec<String> = (self.params.iter())
+                .map(|(n, v)| format!("{n}={:016x}", v.to_bits()))
+                .collect();
+            format!("{line} params={}", p.join(","))
+        };
         match &o.harmonic_balance {
             None => line,
             Some(h) => format!(
@@ -194,7 +205,14 @@ impl FrespSpec {
 
     /// Loads the netlist, binds it, resolves the probes and checks the source.
     fn setup(&self) -> Result<(System, Vec<OutputVector>), RunError> {
-        let el = load_netlist(&self.netlist, &include_dirs(&self.include))?;
+        let parse = crate::netlist::ParseOptions {
+            include_dirs: include_dirs(&self.include),
+        };
+        let deck = crate::netlist::parse_file(&self.netlist, &parse)
+            .map_err(crate::elaborate::load::with_source_line)?;
+        let eo = crate::run::param_overrides(&deck, &self.params)?;
+        let el = crate::elaborate::elaborate_with(&deck, &eo)
+            .map_err(crate::elaborate::load::with_source_line)?;
         let probes = resolve_vectors(&el.circuit, &self.probes)?;
         let source = self.source.to_ascii_lowercase();
         let dev = el

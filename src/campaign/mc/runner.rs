@@ -117,6 +117,9 @@ pub struct McSpec {
     pub resume: bool,
     /// Time limit of each unit (`None`: none).
     pub unit_timeout: Option<Duration>,
+    /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`; see
+    /// [`crate::run::param_overrides`]).
+    pub params: Vec<(String, f64)>,
 }
 
 impl McSpec {
@@ -599,14 +602,9 @@ pub fn run_mc(spec: &McSpec, observer: &dyn McObserver) -> Result<McOutcome, Run
     )
     .map_err(with_source_line)?;
     let inputs = deck.input_hash();
-    let campaign = Campaign::new(
-        deck,
-        ElaborateOptions::default(),
-        overrides,
-        analysis,
-        measures,
-    )
-    .map_err(|e| format!("{}: {e}", spec.netlist.display()))?;
+    let eo: ElaborateOptions = crate::run::param_overrides(&deck, &spec.params)?;
+    let campaign = Campaign::new(deck, eo, overrides, analysis, measures)
+        .map_err(|e| format!("{}: {e}", spec.netlist.display()))?;
     let keys: Vec<String> = campaign.variables.iter().map(|v| v.key.clone()).collect();
     if campaign.variables.is_empty() {
         observer.no_tolerances();
@@ -643,7 +641,7 @@ pub fn run_mc(spec: &McSpec, observer: &dyn McObserver) -> Result<McOutcome, Run
     header.push("error".into());
     let (ncols, nmeas) = (campaign.columns.len(), campaign.measures().len());
     // Identifies the campaign a journal belongs to.
-    let fingerprint = vec![
+    let mut fingerprint = vec![
         "# resona mc".to_string(),
         format!("netlist={}", spec.netlist.display()),
         format!("inputs={inputs}"),
@@ -655,6 +653,12 @@ pub fn run_mc(spec: &McSpec, observer: &dyn McObserver) -> Result<McOutcome, Run
         format!("tol={}", spec.tol.clone().unwrap_or_default()),
         format!("analysis={}", spec.analysis.fingerprint()),
     ];
+    if !spec.params.is_empty() {
+        let p: Vec<String> = (spec.params.iter())
+            .map(|(n, v)| format!("{n}={}", crate::output::format_number(*v)))
+            .collect();
+        fingerprint.push(format!("params={}", p.join(",")));
+    }
     observer.started(&McStart {
         elements: ncols,
         variables: keys.len(),
