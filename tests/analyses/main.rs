@@ -24,5 +24,6 @@ mod newton_modes;
 mod pss;
 mod pss_matrix_free;
 mod solvers;
+mod step_decks;
 mod vendor_models;
 mod vendor_pss;
