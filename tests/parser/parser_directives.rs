@@ -134,8 +134,11 @@ fn dc_sweeps() {
     assert_eq!(vals[2], Expr::Ident("vmax".into()));
     assert_eq!(s[1].var, SweepVar::Temp);
 
-    let e = err("t\n.dc R1 0 1k 100\n");
-    assert_eq!(e.message, ".dc cannot sweep 'r1'");
+    // ngspice sweeps a resistor's value.
+    let s = dc(".dc R1 1k 10k 1k");
+    assert_eq!(s[0].var, SweepVar::Element("r1".into()));
+    let e = err("t\n.dc C1 0 1n 100p\n");
+    assert_eq!(e.message, ".dc cannot sweep 'c1'");
     assert_eq!(e.loc.to_string(), "t.cir:2:5");
     assert!(e.hint.unwrap().contains("PARAM NAME"));
     let e = err("t\n.dc V1 0 5\n");
@@ -182,7 +185,20 @@ fn step_sweeps() {
         err("t\n.step param a 1 2 1\n.step param b 1 2 1\n.step temp 0 50 50\n.step V1 0 1 1\n");
     assert_eq!(e.message, "more than 3 .step directives (nested sweeps)");
     assert_eq!(e.loc.to_string(), "t.cir:5:1");
-    let e = err("t\n.step NPN 2N2222(VAF) 50 100 25\n");
+    // LTspice's model parameter: TYPE MODEL(PARAM).
+    let s = step(".step NPN 2N2222(VAF) 50 100 25");
+    assert_eq!(
+        s.var,
+        SweepVar::ModelParam {
+            kind: "npn".into(),
+            model: "2n2222".into(),
+            param: "vaf".into()
+        }
+    );
+    assert!(matches!(&s.values, SweepValues::Linear { step, .. } if n(step) == 25.0));
+    let s = step(".step D DMOD(N) list 1 1.5 2");
+    assert!(matches!(&s.values, SweepValues::List(v) if v.len() == 3));
+    let e = err("t\n.step NPN 50 100 25\n");
     assert_eq!(e.message, ".step cannot sweep 'npn'");
     assert_eq!(e.loc.to_string(), "t.cir:2:7");
 }
@@ -571,7 +587,6 @@ fn not_run_warnings() {
     assert_eq!(
         w,
         [
-            "t.cir:3:1: warning: '.step' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:6:1: warning: '.noise' is not run by Resona (kept as an unexecuted directive)",
             "t.cir:7:1: warning: .control ... .endc block skipped (Resona does not run .control commands yet)",
         ]

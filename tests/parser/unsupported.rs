@@ -24,7 +24,6 @@ fn library_policy() {
         items,
         [
             (".noise", "ac.cir:6:1".to_string()),
-            (".temp", "ac.cir:7:1".to_string()),
             (".control", "ac.cir:8:1".to_string()),
         ]
     );
@@ -34,17 +33,15 @@ fn library_policy() {
         .unwrap_err();
     assert_eq!(
         e.message,
-        "'.noise' is not run by Resona (and 2 more unsupported directives)"
+        "'.noise' is not run by Resona (and 1 more unsupported directive)"
     );
     assert_eq!(e.loc.to_string(), "ac.cir:6:1");
     assert!(e.hint.unwrap().contains("--allow-unsupported"));
     assert!(el.check_supported(UnsupportedPolicy::Warn).is_ok());
-    // The .temp list is a warning besides (only the first temperature is used).
-    assert!(
-        el.warnings
-            .iter()
-            .any(|w| w.message == "'.temp' lists 2 temperatures; only the first is used")
-    );
+    // The .temp list runs every temperature: it is the deck's (outermost) step.
+    assert_eq!(el.steps.len(), 1);
+    assert_eq!(el.steps[0].var, resona::elaborate::StepVariable::Temp);
+    assert_eq!(el.steps[0].values, [0.0, 50.0]);
     // A deck of supported directives passes.
     let ok = parse_str(
         "t\nV1 a 0 1\nR1 a 0 1\n.op\n.temp 50\n",
@@ -88,7 +85,7 @@ fn run_refuses_unless_allowed() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     let want = format!(
-        "{}:6:1: error: '.noise' is not run by Resona (and 2 more unsupported directives)\n    6 | .noise v(out) v1 dec 10 1 1k\n      | ^^^^^^",
+        "{}:6:1: error: '.noise' is not run by Resona (and 1 more unsupported directive)\n    6 | .noise v(out) v1 dec 10 1 1k\n      | ^^^^^^",
         p.display()
     );
     assert!(err.contains(&want), "{err}");
@@ -109,7 +106,9 @@ fn run_refuses_unless_allowed() {
         )),
         "{err}"
     );
+    // The .temp list runs the .op at each temperature: one CSV row each.
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("v(out) = 1.0"), "{stdout}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines, ["temp,v(in),v(out),i(v1)", "0,1e0,1e0,0", "5e1,1e0,1e0,0"], "{stdout}");
     std::fs::remove_file(&p).ok();
 }
