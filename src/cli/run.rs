@@ -137,6 +137,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         unknowns: 0,
         progress: None,
         stepped: false,
+        step: None,
     };
     let report = run_deck(&a.netlist, opts, &mut terminal).map_err(super::from_run_error)?;
     let failed = report.failed_measures();
@@ -175,6 +176,8 @@ struct Terminal<'a> {
     unknowns: usize,
     progress: Option<Progress>,
     stepped: bool,
+    /// The values of the `.step` run whose results are being reported.
+    step: Option<String>,
 }
 
 /// A `.step` run's values as `r=1e3, c=2e-9`.
@@ -198,6 +201,9 @@ impl Terminal<'_> {
         } else {
             Box::new(std::io::stdout().lock())
         };
+        if let Some(s) = &self.step {
+            let _ = writeln!(out, "\nstep {s}:");
+        }
         for f in &r.fourier {
             match &f.outcome {
                 Ok(t) => {
@@ -283,6 +289,7 @@ impl RunObserver for Terminal<'_> {
 
     fn step_started(&mut self, values: &[(String, f64)]) {
         self.stepped = true;
+        self.step = Some(step_label(values));
         if self.a.verbose {
             eprintln!("step {}:", step_label(values));
         }

@@ -186,6 +186,8 @@ struct Shared {
     include_dirs: Vec<PathBuf>,
     max_memory: Option<u64>,
     raw: Option<(PathBuf, crate::output::RawFormat)>,
+    /// The CSVs go somewhere (else the runs write none).
+    csv: bool,
 }
 
 /// One run: the deck varied by `values`, elaborated, its analyses run into buffers.
@@ -207,7 +209,10 @@ fn run_one(
         .zip(values)
         .map(|(s, v)| (s.var.column(), *v))
         .collect();
-    let bufs: Vec<SharedBuf> = (0..analyses).map(|_| SharedBuf::default()).collect();
+    let bufs: Vec<SharedBuf> = match opts.csv {
+        true => (0..analyses).map(|_| SharedBuf::default()).collect(),
+        false => Vec::new(),
+    };
     let part = opts.raw.as_ref().map(|(p, _)| raw_part(p, k));
     let step_opts = RunOptions {
         include_dirs: opts.include_dirs.clone(),
@@ -279,6 +284,7 @@ pub(super) fn run_steps(
         include_dirs: opts.include_dirs.clone(),
         max_memory: opts.max_memory,
         raw: opts.raw.clone(),
+        csv: !matches!(csv, CsvOutput::None),
     };
     let points = combinations(&steps);
     let outcomes: Vec<Outcome> = (points.par_iter().enumerate())
@@ -414,7 +420,8 @@ fn write_csvs(
         } else {
             let mut header_done = false;
             for o in outcomes {
-                let mut rd = csv::ReaderBuilder::new().from_reader(&o.csvs[a][..]);
+                let Some(bytes) = o.csvs.get(a) else { continue };
+                let mut rd = csv::ReaderBuilder::new().from_reader(&bytes[..]);
                 if !header_done {
                     match rd.headers() {
                         Ok(h) if !h.is_empty() => {

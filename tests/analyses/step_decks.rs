@@ -28,7 +28,13 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .records()
         .map(|rec| {
             (rec.unwrap().iter())
-                .map(|v| if v.is_empty() { f64::NAN } else { v.parse().unwrap() })
+                .map(|v| {
+                    if v.is_empty() {
+                        f64::NAN
+                    } else {
+                        v.parse().unwrap()
+                    }
+                })
                 .collect()
         })
         .collect();
@@ -51,7 +57,10 @@ fn run(netlist: &Path, tag: &str) -> (PathBuf, PathBuf) {
         ..RunOptions::default()
     };
     let report = run_deck(netlist, opts, &mut ()).unwrap_or_else(|e| panic!("{tag}: {e}"));
-    assert!(!report.steps.is_empty() || tag.starts_with("dc"), "{tag}: runs reported");
+    assert!(
+        !report.steps.is_empty() || tag.starts_with("dc"),
+        "{tag}: runs reported"
+    );
     (csv, meas)
 }
 
@@ -106,7 +115,10 @@ fn step_param_linear_measures() {
     for row in &got.1 {
         let tau = row[0] * 100e-9;
         assert!((row[1] / (tau * 2f64.ln()) - 1.0).abs() < 1e-4, "{row:?}");
-        assert!((row[2] - (1.0 - (-1e-3 / tau).exp())).abs() < 1e-4, "{row:?}");
+        assert!(
+            (row[2] - (1.0 - (-1e-3 / tau).exp())).abs() < 1e-4,
+            "{row:?}"
+        );
     }
     let (h, rows) = read_csv(&csv);
     assert_eq!(&h[..2], ["r", "time"]);
@@ -114,9 +126,17 @@ fn step_param_linear_measures() {
         .filter(|w| w[0][0] != w[1][0])
         .map(|w| w[1][0])
         .collect();
-    assert_eq!(firsts.len(), 9, "the runs' rows one after another, in order");
+    assert_eq!(
+        firsts.len(),
+        9,
+        "the runs' rows one after another, in order"
+    );
     let text = std::fs::read_to_string(&raw).unwrap();
-    assert_eq!(text.matches("Plotname:").count(), 10, "one raw plot per run");
+    assert_eq!(
+        text.matches("Plotname:").count(),
+        10,
+        "one raw plot per run"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -211,7 +231,15 @@ fn step_nested_ac() {
         .iter()
         .map(|s| (s.values[0].1, s.values[1].1))
         .collect();
-    assert_eq!(&order[..4], &[(1e3, 1e-9), (2e3, 1e-9), (5e3, 1e-9), (1e3, 2f64.sqrt() * 1e-9)]);
+    assert_eq!(
+        &order[..4],
+        &[
+            (1e3, 1e-9),
+            (2e3, 1e-9),
+            (5e3, 1e-9),
+            (1e3, 2f64.sqrt() * 1e-9)
+        ]
+    );
     let (kr, kc, kf, km) = (0, 1, 2, col(&h, "vm(out)"));
     let level = -3.010299956639812;
     let mut found = Vec::new();
@@ -327,7 +355,10 @@ fn step_of_unknown_names_is_an_error() {
     for (line, want) in [
         (".step param RX list 1 2", "no top-level .param 'rx'"),
         (".step V9 0 1 1", "'v9'"),
-        (".step D NOPE(N) list 1 2", "no top-level .model named 'nope'"),
+        (
+            ".step D NOPE(N) list 1 2",
+            "no top-level .model named 'nope'",
+        ),
     ] {
         let netlist = dir.join("u.cir");
         std::fs::write(
@@ -356,11 +387,22 @@ fn param_flag_on_run() {
     let dir = scratch("flag-run");
     let out = dir.join("o.csv");
     let st = common::resona()
-        .args(["run", &data("divider_param.cir"), "--param", "RB=3k", "-q", "-o"])
+        .args([
+            "run",
+            &data("divider_param.cir"),
+            "--param",
+            "RB=3k",
+            "-q",
+            "-o",
+        ])
         .arg(&out)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let (h, rows) = read_csv(&out);
     let k = col(&h, "v(out)");
     assert!(!rows.is_empty());
@@ -402,7 +444,11 @@ fn param_flag_on_fresp() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let mut r = csv::Reader::from_path(&out).unwrap();
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     assert_eq!(rows.len(), 2);
@@ -438,7 +484,11 @@ fn param_flag_on_mc() {
         .args(["run", "--measure", "v=at(v(out), 0.5m)"])
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let (h, rows) = read_csv(&out);
     let k = col(&h, "v");
     let v: Vec<f64> = rows.iter().map(|r| r[k]).collect();

@@ -109,6 +109,10 @@ fn run_refuses_unless_allowed() {
     // The .temp list runs the .op at each temperature: one CSV row each.
     let stdout = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines, ["temp,v(in),v(out),i(v1)", "0,1e0,1e0,0", "5e1,1e0,1e0,0"], "{stdout}");
+    assert_eq!(
+        lines,
+        ["temp,v(in),v(out),i(v1)", "0,1e0,1e0,0", "5e1,1e0,1e0,0"],
+        "{stdout}"
+    );
     std::fs::remove_file(&p).ok();
 }
