@@ -188,6 +188,8 @@ struct Shared {
     raw: Option<(PathBuf, crate::output::RawFormat)>,
     /// The CSVs go somewhere (else the runs write none).
     csv: bool,
+    /// The deck's analyses.
+    analyses: usize,
 }
 
 /// One run: the deck varied by `values`, elaborated, its analyses run into buffers.
@@ -199,7 +201,6 @@ fn run_one(
     values: &[f64],
     k: usize,
     opts: &Shared,
-    analyses: usize,
 ) -> Outcome {
     let set: Vec<(StepVariable, f64)> = (steps.iter())
         .zip(values)
@@ -210,7 +211,7 @@ fn run_one(
         .map(|(s, v)| (s.var.column(), *v))
         .collect();
     let bufs: Vec<SharedBuf> = match opts.csv {
-        true => (0..analyses).map(|_| SharedBuf::default()).collect(),
+        true => (0..opts.analyses).map(|_| SharedBuf::default()).collect(),
         false => Vec::new(),
     };
     let part = opts.raw.as_ref().map(|(p, _)| raw_part(p, k));
@@ -285,10 +286,11 @@ pub(super) fn run_steps(
         max_memory: opts.max_memory,
         raw: opts.raw.clone(),
         csv: !matches!(csv, CsvOutput::None),
+        analyses: analyses.len(),
     };
     let points = combinations(&steps);
     let outcomes: Vec<Outcome> = (points.par_iter().enumerate())
-        .map(|(k, values)| run_one(path, deck, eo, &steps, values, k, &shared, analyses.len()))
+        .map(|(k, values)| run_one(path, deck, eo, &steps, values, k, &shared))
         .collect();
 
     // Report in step order.
