@@ -80,7 +80,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub verbose: bool,
     /// Run the analyses Resona supports even when the netlist asks for others
-    /// (.meas ac, .meas dc, .control, ...), warning about those; without it
+    /// (.noise, .tf, .control, ...), warning about those; without it
     /// such a netlist is an error.
     #[arg(long = "allow-unsupported")]
     pub allow_unsupported: bool,
@@ -192,8 +192,13 @@ impl Terminal<'_> {
     /// The `.four` tables and `.meas` results as ngspice prints them, on standard output
     /// (standard error when the CSV is on standard output); why each failed one failed,
     /// on standard error.
-    fn print_measures(&self, r: &resona::run::TranResult) {
-        if r.measures.is_empty() && r.fourier.is_empty() {
+    fn print_measures(
+        &self,
+        analysis: resona::measure::MeasAnalysis,
+        measures: &[resona::measure::MeasResult],
+        fourier: &[resona::run::FourResult],
+    ) {
+        if measures.is_empty() && fourier.is_empty() {
             return;
         }
         let mut out: Box<dyn Write> = if self.csv_on_stdout {
@@ -204,7 +209,7 @@ impl Terminal<'_> {
         if let Some(s) = &self.step {
             let _ = writeln!(out, "\nstep {s}:");
         }
-        for f in &r.fourier {
+        for f in fourier {
             match &f.outcome {
                 Ok(t) => {
                     let _ = resona::measure::four::print(&mut out, t);
@@ -212,16 +217,12 @@ impl Terminal<'_> {
                 Err(e) => eprintln!("{}: .four {} failed: {e}", f.loc, f.vector),
             }
         }
-        if !r.measures.is_empty() {
-            let _ = resona::measure::report::print(
-                &mut out,
-                resona::measure::MeasAnalysis::Tran,
-                &r.measures,
-            );
+        if !measures.is_empty() {
+            let _ = resona::measure::report::print(&mut out, analysis, measures);
         }
         let _ = out.flush();
         drop(out);
-        for m in &r.measures {
+        for m in measures {
             if let Err(e) = &m.outcome {
                 eprintln!("measure {} failed: {e}", m.name);
             }
@@ -300,11 +301,20 @@ impl RunObserver for Terminal<'_> {
     }
 
     fn analysis_done(&mut self, result: &AnalysisResult, stats: &Stats) {
+        use resona::measure::MeasAnalysis;
+        if let (AnalysisResult::Tran(_), Some(p)) = (result, self.progress.take()) {
+            p.finish();
+        }
+        match result {
+            AnalysisResult::Tran(r) => {
+                self.print_measures(MeasAnalysis::Tran, &r.measures, &r.fourier)
+            }
+            AnalysisResult::Ac(r) => self.print_measures(MeasAnalysis::Ac, &r.measures, &[]),
+            AnalysisResult::Dc(r) => self.print_measures(MeasAnalysis::Dc, &r.measures, &[]),
+            AnalysisResult::Op(_) => {}
+        }
         if self.stepped && !self.a.verbose {
             // One summary line per analysis and step would bury the results.
-            if let AnalysisResult::Tran(r) = result {
-                self.print_measures(r);
-            }
             return;
         }
         match result {
@@ -351,7 +361,6 @@ impl RunObserver for Terminal<'_> {
                 if let Some(p) = self.progress.take() {
                     p.finish();
                 }
-                self.print_measures(r);
                 if self.a.quiet {
                     return;
                 }

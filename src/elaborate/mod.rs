@@ -180,21 +180,10 @@ impl Elaborated {
 /// it, in order. The top level's `.four` and `.meas` (for a transient, or no analysis
 /// named) run; `.meas ac`/`.meas dc` wait for those analyses.
 fn collect_unsupported(body: &Body, top: bool, out: &mut Vec<Unsupported>) {
-    use crate::netlist::MeasAnalysis;
     for d in &body.directives {
         let directive = d.name().to_string();
         let message = match d {
-            Directive::Meas(m) if top && matches!(m.analysis, None | Some(MeasAnalysis::Tran)) => {
-                continue;
-            }
-            Directive::Four { .. } if top => continue,
-            Directive::Meas(m) if top => format!(
-                "'{directive} {}' is not run by Resona (Resona measures transients)",
-                match m.analysis {
-                    Some(MeasAnalysis::Ac) => "ac",
-                    _ => "dc",
-                }
-            ),
+            Directive::Meas(_) | Directive::Four { .. } if top => continue,
             Directive::Meas(_) | Directive::Four { .. } => {
                 format!(
                     "'{directive}' inside a subcircuit is not run by Resona (put it at the top level)"

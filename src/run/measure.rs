@@ -81,12 +81,17 @@ pub(super) fn evaluate(
     (meas, tables)
 }
 
-/// Writes the measures (`FILE.meas.csv`, columns [`crate::measure::report::CSV_HEADER`]).
-pub(super) fn write_meas_csv(path: &Path, results: &[MeasResult]) -> Result<(), String> {
+/// Writes the measures of each analysis in turn (`FILE.meas.csv`, columns
+/// [`crate::measure::report::CSV_HEADER`], one header).
+pub(super) fn write_meas_csv(
+    path: &Path,
+    results: &[(MeasAnalysis, Vec<MeasResult>)],
+) -> Result<(), String> {
     let io = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| io(&e))?);
-    crate::measure::report::write_csv(&mut f, true, MeasAnalysis::Tran, results)
-        .map_err(|e| io(&e))?;
+    for (k, (analysis, r)) in results.iter().enumerate() {
+        crate::measure::report::write_csv(&mut f, k == 0, *analysis, r).map_err(|e| io(&e))?;
+    }
     std::io::Write::flush(&mut f).map_err(|e| io(&e))
 }
 

@@ -450,6 +450,27 @@ pub(crate) fn run_elaborated(
         .filter(|m| crate::measure::applies(m, crate::output::PlotKind::Tran))
         .cloned()
         .collect();
+    let sweep_measures = |a: crate::netlist::MeasAnalysis| -> Vec<crate::measure::Measure> {
+        (el.measures.iter())
+            .filter(|m| m.analysis == Some(a))
+            .cloned()
+            .collect()
+    };
+    let ac_measures = sweep_measures(crate::netlist::MeasAnalysis::Ac);
+    let dc_measures = sweep_measures(crate::netlist::MeasAnalysis::Dc);
+    for (measures, kind) in [(&ac_measures, "ac"), (&dc_measures, "dc")] {
+        let has = el.analyses.iter().any(|a| match a {
+            AnalysisRequest::Ac(_) => kind == "ac",
+            AnalysisRequest::Dc(_) => kind == "dc",
+            _ => false,
+        });
+        if !has && let Some(m) = measures.first() {
+            return Err(RunError::Failed(format!(
+                "{}: '.meas {kind} {}' needs an .{kind} and the deck has none",
+                m.loc, m.name
+            )));
+        }
+    }
     let fours = el.fours.clone();
     let params = el.params.clone();
     let has_tran = el
@@ -562,23 +583,28 @@ pub(crate) fn run_elaborated(
                 }
             }
             AnalysisRequest::Ac(a) => {
-                match sweeps::run_ac(&mut sys, &deck, a, &ac_vectors, target(csv_path, writer)) {
+                let measured = (!ac_measures.is_empty()).then(|| sweeps::SweepMeasures {
+                    measures: &ac_measures,
+                    params: &params,
+                    vectors: &measured_vectors,
+                });
+                let to = target(csv_path, writer);
+                match sweeps::run_ac(&mut sys, &deck, a, &ac_vectors, measured, to) {
                     Ok(r) => AnalysisResult::Ac(r),
                     Err(e) => return Ok(done(results, sys, e)),
                 }
             }
             AnalysisRequest::Dc(d) => {
+                let measured = (!dc_measures.is_empty()).then(|| sweeps::SweepMeasures {
+                    measures: &dc_measures,
+                    params: &params,
+                    vectors: &measured_vectors,
+                });
+                let to = target(csv_path, writer);
                 let r = if d.iter().any(|s| s.var.needs_elaboration()) {
-                    sweeps::run_dc_elaborated(
-                        &mut sys,
-                        redo,
-                        &deck,
-                        d,
-                        &vectors,
-                        target(csv_path, writer),
-                    )
+                    sweeps::run_dc_elaborated(&mut sys, redo, &deck, d, &vectors, measured, to)
                 } else {
-                    sweeps::run_dc(&mut sys, &deck, d, &vectors, target(csv_path, writer))
+                    sweeps::run_dc(&mut sys, &deck, d, &vectors, measured, to)
                 };
                 match r {
                     Ok(r) => AnalysisResult::Dc(r),
@@ -622,15 +648,20 @@ fn write_measure_csvs(
     four_csv: &Option<PathBuf>,
     results: &[AnalysisResult],
 ) -> Result<(), RunError> {
-    let trans = results.iter().filter_map(|r| match r {
-        AnalysisResult::Tran(t) => Some(t),
-        _ => None,
-    });
+    use crate::measure::MeasAnalysis;
     let (mut meas, mut fourier) = (Vec::new(), Vec::new());
-    for t in trans {
-        meas.extend(t.measures.iter().cloned());
-        fourier.extend(t.fourier.iter().cloned());
+    for r in results {
+        match r {
+            AnalysisResult::Tran(t) => {
+                meas.push((MeasAnalysis::Tran, t.measures.clone()));
+                fourier.extend(t.fourier.iter().cloned());
+            }
+            AnalysisResult::Ac(a) => meas.push((MeasAnalysis::Ac, a.measures.clone())),
+            AnalysisResult::Dc(d) => meas.push((MeasAnalysis::Dc, d.measures.clone())),
+            AnalysisResult::Op(_) => {}
+        }
     }
+    meas.retain(|(_, m)| !m.is_empty());
     if let Some(p) = meas_csv
         && !meas.is_empty()
     {
@@ -650,12 +681,18 @@ impl DeckReport {
     pub fn failed_measures(&self) -> Vec<String> {
         let mut out = Vec::new();
         for r in &self.results {
-            if let AnalysisResult::Tran(t) = r {
-                for m in &t.measures {
-                    if m.outcome.is_err() {
-                        out.push(m.name.clone());
-                    }
+            let measures = match r {
+                AnalysisResult::Tran(t) => &t.measures[..],
+                AnalysisResult::Ac(a) => &a.measures[..],
+                AnalysisResult::Dc(d) => &d.measures[..],
+                AnalysisResult::Op(_) => &[],
+            };
+            for m in measures {
+                if m.outcome.is_err() {
+                    out.push(m.name.clone());
                 }
+            }
+            if let AnalysisResult::Tran(t) = r {
                 for f in &t.fourier {
                     if f.outcome.is_err() {
                         out.push(format!(".four {}", f.vector));

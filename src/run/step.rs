@@ -470,7 +470,9 @@ fn write_meas(path: &Path, columns: &[String], runs: &[StepRun]) -> Result<(), R
         (r.results.iter())
             .filter_map(|a| match a {
                 AnalysisResult::Tran(t) => Some(t.measures.clone()),
-                _ => None,
+                AnalysisResult::Ac(a) => Some(a.measures.clone()),
+                AnalysisResult::Dc(d) => Some(d.measures.clone()),
+                AnalysisResult::Op(_) => None,
             })
             .flatten()
             .collect()

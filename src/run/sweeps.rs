@@ -31,6 +31,62 @@ pub struct AcResult {
     pub csv: Option<PathBuf>,
     /// How the operating point was found ("newton", "gmin stepping", …).
     pub op_method: &'static str,
+    /// The deck's `.meas ac` results, in deck order.
+    pub measures: Vec<crate::measure::MeasResult>,
+}
+
+/// What a sweep's `.meas` lines need: the measures, the deck's parameters, and the vectors
+/// kept for them (every unknown and saved vector).
+pub(super) struct SweepMeasures<'a> {
+    pub measures: &'a [crate::measure::Measure],
+    pub params: &'a std::collections::HashMap<String, f64>,
+    pub vectors: &'a [OutputVector],
+}
+
+impl SweepMeasures<'_> {
+    fn evaluate(&self, plot: &crate::output::Plot) -> Vec<crate::measure::MeasResult> {
+        let lookup = |n: &str| self.params.get(n).copied();
+        crate::measure::measure_plot(self.measures, plot, &lookup)
+    }
+
+    fn unit(v: &OutputVector) -> &'static str {
+        match v.kind {
+            crate::mna::UnknownKind::Voltage => "voltage",
+            crate::mna::UnknownKind::Current => "current",
+        }
+    }
+
+    /// The measures on a DC sweep's points (scale `column`; `columns[k]` the values of
+    /// `self.vectors[k]`).
+    fn on_dc(
+        &self,
+        title: &str,
+        column: &str,
+        scale: Vec<f64>,
+        columns: Vec<Vec<f64>>,
+    ) -> Vec<crate::measure::MeasResult> {
+        let mut p = crate::output::Plot::new(title, crate::output::PlotKind::Dc, column);
+        p.scale = scale;
+        for (v, c) in self.vectors.iter().zip(columns) {
+            p = p.with_real(&v.name, Self::unit(v), c);
+        }
+        self.evaluate(&p)
+    }
+}
+
+/// Values kept along a sweep for its measures.
+struct Kept<T> {
+    scale: Vec<f64>,
+    columns: Vec<Vec<T>>,
+}
+
+impl<T> Kept<T> {
+    fn new(n: usize) -> Self {
+        Kept {
+            scale: Vec::new(),
+            columns: (0..n).map(|_| Vec::new()).collect(),
+        }
+    }
 }
 
 /// A `.dc`'s result.
@@ -44,6 +100,8 @@ pub struct DcResult {
     pub iterations: usize,
     /// Points that needed gmin or source stepping.
     pub stepped: usize,
+    /// The deck's `.meas dc` results, in deck order.
+    pub measures: Vec<crate::measure::MeasResult>,
 }
 
 /// A CSV writer over the target, its header written.
@@ -124,6 +182,7 @@ pub(super) fn run_ac(
     deck: &DeckInfo,
     opts: &AcOptions,
     vectors: &[AcVector],
+    measured: Option<SweepMeasures<'_>>,
     mut target: CsvTarget<'_>,
 ) -> Result<AcResult, RunError> {
     let path = match &target {
@@ -133,15 +192,36 @@ pub(super) fn run_ac(
     let mut header = vec!["frequency".to_string()];
     header.extend(vectors.iter().map(|v| v.name.clone()));
     let mut out = Rows::open(&mut target, &header)?;
+    let n = measured.as_ref().map_or(0, |m| m.vectors.len());
+    let mut kept = Kept::new(n);
     let result = ac_analysis(sys, opts, &mut |f, x| {
+        if let Some(m) = &measured {
+            kept.scale.push(f);
+            for (c, v) in kept.columns.iter_mut().zip(m.vectors) {
+                c.push(x[v.plus] - x[v.minus]);
+            }
+        }
         out.write(f, vectors.iter().map(|v| v.value(x)))
     });
     let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
+    let measures = match &measured {
+        Some(m) => {
+            let mut p =
+                crate::output::Plot::new(&deck.title, crate::output::PlotKind::Ac, "frequency");
+            p.scale = kept.scale;
+            for (v, c) in m.vectors.iter().zip(kept.columns) {
+                p = p.with_complex(&v.name, SweepMeasures::unit(v), c);
+            }
+            m.evaluate(&p)
+        }
+        None => Vec::new(),
+    };
     Ok(AcResult {
         points: summary.points,
         csv: path,
         op_method: summary.op_method,
+        measures,
     })
 }
 
@@ -151,6 +231,7 @@ pub(super) fn run_dc(
     deck: &DeckInfo,
     sweeps: &[DcSweep],
     vectors: &[OutputVector],
+    measured: Option<SweepMeasures<'_>>,
     mut target: CsvTarget<'_>,
 ) -> Result<DcResult, RunError> {
     let path = match &target {
@@ -160,16 +241,34 @@ pub(super) fn run_dc(
     let mut header = vec![sweeps[0].var.column().to_string()];
     header.extend(vectors.iter().map(|v| v.name.clone()));
     let mut out = Rows::open(&mut target, &header)?;
+    let n = measured.as_ref().map_or(0, |m| m.vectors.len());
+    let mut kept = Kept::new(n);
     let result = dc_sweep(sys, sweeps, &mut |v, x| {
+        if let Some(m) = &measured {
+            kept.scale.push(v);
+            for (c, o) in kept.columns.iter_mut().zip(m.vectors) {
+                c.push(o.value(x));
+            }
+        }
         out.write(v, vectors.iter().map(|o| o.value(x)))
     });
     let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
+    let measures = match &measured {
+        Some(m) => m.on_dc(
+            &deck.title,
+            sweeps[0].var.column(),
+            kept.scale,
+            kept.columns,
+        ),
+        None => Vec::new(),
+    };
     Ok(DcResult {
         points: summary.points,
         csv: path,
         iterations: summary.iterations,
         stepped: summary.stepped,
+        measures,
     })
 }
 
@@ -183,6 +282,7 @@ pub(super) fn run_dc_elaborated(
     deck: &DeckInfo,
     sweeps: &[DcSweep],
     vectors: &[OutputVector],
+    measured: Option<SweepMeasures<'_>>,
     mut target: CsvTarget<'_>,
 ) -> Result<DcResult, RunError> {
     let path = match &target {
@@ -192,6 +292,8 @@ pub(super) fn run_dc_elaborated(
     let mut header = vec![sweeps[0].var.column().to_string()];
     header.extend(vectors.iter().map(|v| v.name.clone()));
     let mut out = Rows::open(&mut target, &header)?;
+    let n = measured.as_ref().map_or(0, |m| m.vectors.len());
+    let mut kept = Kept::new(n);
     let outer: Vec<Option<f64>> = match sweeps.get(1) {
         Some(s) => s.values.iter().copied().map(Some).collect(),
         None => vec![None],
@@ -217,6 +319,12 @@ pub(super) fn run_dc_elaborated(
                     if op.method != "newton" {
                         stepped += 1;
                     }
+                    if let Some(m) = &measured {
+                        kept.scale.push(v);
+                        for (c, o) in kept.columns.iter_mut().zip(m.vectors) {
+                            c.push(o.value(&op.x));
+                        }
+                    }
                     if let Err(e) = out.write(v, vectors.iter().map(|o| o.value(&op.x))) {
                         result = Err(e);
                         break 'sweep;
@@ -232,11 +340,21 @@ pub(super) fn run_dc_elaborated(
     }
     let rows = out.finish()?;
     result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
+    let measures = match &measured {
+        Some(m) => m.on_dc(
+            &deck.title,
+            sweeps[0].var.column(),
+            kept.scale,
+            kept.columns,
+        ),
+        None => Vec::new(),
+    };
     Ok(DcResult {
         points,
         csv: path,
         iterations,
         stepped,
+        measures,
     })
 }
 

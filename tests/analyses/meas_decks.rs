@@ -332,7 +332,6 @@ fn real_duffing_pair_matches_ngspice() {
 
 #[test]
 fn real_sallen_key_tran_measures_match_ngspice() {
-    // The deck's .ac does not run (its .meas ac neither): run the rest with warnings.
     let r = run("real/sallen_key.cir", UnsupportedPolicy::Warn);
     let (m, _) = tran(&r);
     let g = golden_measures(&deck("real/sallen_key.out"));
@@ -341,23 +340,79 @@ fn real_sallen_key_tran_measures_match_ngspice() {
     compare("real/sallen_key", m, &g, 1e-4, &[]);
     assert!(
         m.iter().all(|x| x.name != "f3db"),
-        ".meas ac ran without .ac"
+        "the .meas ac is the .ac's, not the transient's"
     );
 }
 
-/// The decks of .meas ac/dc need .ac/.dc, which Resona does not run: they are refused,
-/// naming the directive, instead of being run without their measures.
+/// The measures of the deck's `analysis` (the `.ac` or `.dc` of a deck with one).
+fn sweep_measures(r: &DeckReport, ac: bool) -> &[MeasResult] {
+    r.results
+        .iter()
+        .find_map(|a| match a {
+            AnalysisResult::Ac(x) if ac => Some(&x.measures[..]),
+            AnalysisResult::Dc(x) if !ac => Some(&x.measures[..]),
+            _ => None,
+        })
+        .expect("the analysis")
+}
+
+/// `.meas ac` on the series RLC band-pass: every measure within 1e-5 relative of ngspice
+/// (README §4: its 6–7 printed digits), except `pk` (MAX vdb = 0 dB at resonance: the
+/// golden prints round-off, 1.9e-15, so it is compared absolutely, 1e-9 dB).
 #[test]
-fn meas_ac_and_dc_decks_are_refused_until_those_analyses_run() {
-    for (rel, what) in [
-        ("meas/ac.cir", ".ac"),
-        ("meas/dc.cir", ".dc"),
-        ("meas/dc_isweep.cir", ".dc"),
+fn meas_ac_matches_ngspice() {
+    let r = run("meas/ac.cir", UnsupportedPolicy::Error);
+    let m = sweep_measures(&r, true);
+    let g = golden_measures(&deck("meas/ac.out"));
+    compare("meas/ac", m, &g, 1e-5, &["pk"]);
+    assert!(value(m, "pk").abs() < 1e-9);
+    // The closed forms: bandwidth R/(2πL) = 159.155 Hz, Q = 2π f0 L/R (README §4).
+    let bw = 10.0 / (2.0 * std::f64::consts::PI * 10e-3);
+    assert!((value(m, "bw") / bw - 1.0).abs() < 1e-5);
+    let csv = std::fs::read_to_string(scratch("meas_ac.cir.meas.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().starts_with("ac,pk,"), "{csv}");
+}
+
+/// `.meas dc` on the diode sweep: every measure within 1e-5 relative of ngspice (README §4).
+#[test]
+fn meas_dc_matches_ngspice() {
+    let r = run("meas/dc.cir", UnsupportedPolicy::Error);
+    let m = sweep_measures(&r, false);
+    let g = golden_measures(&deck("meas/dc.out"));
+    compare("meas/dc", m, &g, 1e-5, &[]);
+    // r_on = (1.5 − v(d))/(−i(V1)) is R1 exactly (to round-off).
+    assert!((value(m, "r_on") - 1e3).abs() < 1e-9);
+}
+
+/// `.meas dc` over a current-source sweep: ngspice 39 fails MAX and AVG there (README quirk
+/// 8); Resona gives v(1) = 1k·I1's values, 1e-9 (linear).
+#[test]
+fn meas_dc_over_a_current_sweep() {
+    let r = run("meas/dc_isweep.cir", UnsupportedPolicy::Error);
+    let m = sweep_measures(&r, false);
+    for (name, want) in [
+        ("v_max", 1.0),
+        ("v_avg", 0.5),
+        ("v_half", 0.5),
+        ("i_quarter", 0.25e-3),
     ] {
-        let e = run_deck(&deck(rel), RunOptions::default(), &mut ())
-            .err()
-            .unwrap_or_else(|| panic!("{rel} ran"))
-            .to_string();
-        assert!(e.contains(what) && e.contains("not run"), "{rel}: {e}");
+        assert!((value(m, name) - want).abs() < 1e-9, "{name}");
     }
+}
+
+/// A `.meas ac` or `.meas dc` in a deck without that analysis is an error naming it.
+#[test]
+fn meas_ac_without_ac_is_an_error() {
+    let dir = scratch("meas_no_ac");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("d.cir");
+    std::fs::write(
+        &p,
+        "t\nV1 a 0 1\nR1 a 0 1k\n.op\n.meas ac x MAX vm(a)\n.end\n",
+    )
+    .unwrap();
+    let e = run_deck(&p, RunOptions::default(), &mut ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("'.meas ac x' needs an .ac"), "{e}");
 }

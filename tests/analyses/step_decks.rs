@@ -206,19 +206,18 @@ fn step_model_parameter() {
     }
 }
 
-/// `.step param R list 1k 2k 5k` × `.step oct param C 1n 4n 2` (15 runs) with `.ac`: the
-/// deck's `.meas ac` is not run by Resona yet, so the test takes the −3.0103 dB crossing
-/// from the stepped AC CSV itself, interpolating linearly in frequency between the
-/// 1000-per-decade points as ngspice's WHEN does: against the reference 1e-5 relative (its
-/// 6 printed digits), and 1/(2πRC) within 1e-5 (the interpolation of a smooth curve between
-/// points 0.23 % apart).
+/// `.step param R list 1k 2k 5k` × `.step oct param C 1n 4n 2` (15 runs) with `.ac` and
+/// `.meas ac`: f3db per run (the meas CSV) against the reference, 1e-5 relative (its 6
+/// printed digits), and 1/(2πRC) within 1e-5 (WHEN interpolates linearly between the
+/// 1000-per-decade points, 0.23 % apart, of a smooth curve). The same crossing taken from
+/// the stepped AC CSV by the test itself agrees with the measure to 1e-12.
 #[test]
 fn step_nested_ac() {
     let dir = scratch("nested");
-    let csv = dir.join("o.csv");
+    let (csv, meas) = (dir.join("o.csv"), dir.join("o.meas.csv"));
     let opts = RunOptions {
         csv: CsvOutput::File(csv.clone()),
-        unsupported: resona::elaborate::UnsupportedPolicy::Warn,
+        meas_csv: Some(meas.clone()),
         ..RunOptions::default()
     };
     let report = run_deck(&deck("step/nested.cir"), opts, &mut ()).unwrap();
@@ -254,13 +253,16 @@ fn step_nested_ac() {
             found.push(vec![a[kr], a[kc], f]);
         }
     }
-    let got = (vec!["r".to_string(), "c".into(), "f3db".into()], found);
+    let got = read_csv(&meas);
+    assert_eq!(got.0, ["r", "c", "f3db"]);
     let want = common::read_table(&deck("step/nested.txt"));
     compare(&got, &want, &["r", "c"], &["f3db"], |b| 1e-5 * b.abs());
     for row in &got.1 {
         let f0 = 1.0 / (2.0 * std::f64::consts::PI * row[0] * row[1]);
         assert!((row[2] / f0 - 1.0).abs() < 1e-5, "{row:?} vs {f0}");
     }
+    let mine = (got.0.clone(), found);
+    compare(&mine, &got, &["r", "c"], &["f3db"], |b| 1e-12 * b.abs());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
