@@ -61,6 +61,10 @@ pub struct RunArgs {
     /// Directories searched for .include/.lib files (after the netlist's own).
     #[arg(short = 'I', long = "include")]
     pub include: Vec<PathBuf>,
+    /// Use VALUE for the deck's top-level .param NAME (SPICE suffixes: R=2.2k);
+    /// repeatable. A NAME the deck does not define is an error.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = resona::run::parse_param)]
+    pub param: Vec<(String, f64)>,
     /// After the transient, plot the saved vectors against time (.png or .svg).
     #[arg(long = "plot", value_name = "FILE")]
     pub plot: Option<PathBuf>,
@@ -76,7 +80,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub verbose: bool,
     /// Run the analyses Resona supports even when the netlist asks for others
-    /// (.step, .meas ac, .meas dc, .control, ...), warning about those; without it
+    /// (.noise, .tf, .control, ...), warning about those; without it
     /// such a netlist is an error.
     #[arg(long = "allow-unsupported")]
     pub allow_unsupported: bool,
@@ -124,6 +128,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 .clone()
                 .unwrap_or_else(|| beside_output(a, "four.csv")),
         ),
+        params: a.param.clone(),
     };
     let mut terminal = Terminal {
         a,
@@ -131,6 +136,8 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         csv_on_stdout: false,
         unknowns: 0,
         progress: None,
+        stepped: false,
+        step: None,
     };
     let report = run_deck(&a.netlist, opts, &mut terminal).map_err(super::from_run_error)?;
     let failed = report.failed_measures();
@@ -168,14 +175,30 @@ struct Terminal<'a> {
     csv_on_stdout: bool,
     unknowns: usize,
     progress: Option<Progress>,
+    stepped: bool,
+    /// The values of the `.step` run whose results are being reported.
+    step: Option<String>,
+}
+
+/// A `.step` run's values as `r=1e3, c=2e-9`.
+fn step_label(values: &[(String, f64)]) -> String {
+    (values.iter())
+        .map(|(n, v)| format!("{n}={}", resona::output::format_number(*v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl Terminal<'_> {
     /// The `.four` tables and `.meas` results as ngspice prints them, on standard output
     /// (standard error when the CSV is on standard output); why each failed one failed,
     /// on standard error.
-    fn print_measures(&self, r: &resona::run::TranResult) {
-        if r.measures.is_empty() && r.fourier.is_empty() {
+    fn print_measures(
+        &self,
+        analysis: resona::measure::MeasAnalysis,
+        measures: &[resona::measure::MeasResult],
+        fourier: &[resona::run::FourResult],
+    ) {
+        if measures.is_empty() && fourier.is_empty() {
             return;
         }
         let mut out: Box<dyn Write> = if self.csv_on_stdout {
@@ -183,7 +206,10 @@ impl Terminal<'_> {
         } else {
             Box::new(std::io::stdout().lock())
         };
-        for f in &r.fourier {
+        if let Some(s) = &self.step {
+            let _ = writeln!(out, "\nstep {s}:");
+        }
+        for f in fourier {
             match &f.outcome {
                 Ok(t) => {
                     let _ = resona::measure::four::print(&mut out, t);
@@ -191,16 +217,12 @@ impl Terminal<'_> {
                 Err(e) => eprintln!("{}: .four {} failed: {e}", f.loc, f.vector),
             }
         }
-        if !r.measures.is_empty() {
-            let _ = resona::measure::report::print(
-                &mut out,
-                resona::measure::MeasAnalysis::Tran,
-                &r.measures,
-            );
+        if !measures.is_empty() {
+            let _ = resona::measure::report::print(&mut out, analysis, measures);
         }
         let _ = out.flush();
         drop(out);
-        for m in &r.measures {
+        for m in measures {
             if let Err(e) = &m.outcome {
                 eprintln!("measure {} failed: {e}", m.name);
             }
@@ -211,11 +233,13 @@ impl Terminal<'_> {
 impl RunObserver for Terminal<'_> {
     fn loaded(&mut self, deck: &DeckInfo) {
         self.unknowns = deck.unknowns;
+        // A `.step` deck's operating points are CSV rows too.
         self.csv_on_stdout = self.a.output.is_none()
-            && deck
-                .analyses
-                .iter()
-                .any(|an| !matches!(an, AnalysisRequest::Op));
+            && (self.stepped
+                || deck
+                    .analyses
+                    .iter()
+                    .any(|an| !matches!(an, AnalysisRequest::Op)));
         if self.a.verbose {
             eprintln!(
                 "{}: \"{}\", {} unknowns",
@@ -264,7 +288,35 @@ impl RunObserver for Terminal<'_> {
         }
     }
 
+    fn step_started(&mut self, values: &[(String, f64)]) {
+        self.stepped = true;
+        self.step = Some(step_label(values));
+        if self.a.verbose {
+            eprintln!("step {}:", step_label(values));
+        }
+    }
+
+    fn step_failed(&mut self, values: &[(String, f64)], error: &str) {
+        eprintln!("step {} failed: {error}", step_label(values));
+    }
+
     fn analysis_done(&mut self, result: &AnalysisResult, stats: &Stats) {
+        use resona::measure::MeasAnalysis;
+        if let (AnalysisResult::Tran(_), Some(p)) = (result, self.progress.take()) {
+            p.finish();
+        }
+        match result {
+            AnalysisResult::Tran(r) => {
+                self.print_measures(MeasAnalysis::Tran, &r.measures, &r.fourier)
+            }
+            AnalysisResult::Ac(r) => self.print_measures(MeasAnalysis::Ac, &r.measures, &[]),
+            AnalysisResult::Dc(r) => self.print_measures(MeasAnalysis::Dc, &r.measures, &[]),
+            AnalysisResult::Op(_) => {}
+        }
+        if self.stepped && !self.a.verbose {
+            // One summary line per analysis and step would bury the results.
+            return;
+        }
         match result {
             AnalysisResult::Op(op) => {
                 let mut out: Box<dyn Write> = if self.csv_on_stdout {
@@ -309,7 +361,6 @@ impl RunObserver for Terminal<'_> {
                 if let Some(p) = self.progress.take() {
                     p.finish();
                 }
-                self.print_measures(r);
                 if self.a.quiet {
                     return;
                 }

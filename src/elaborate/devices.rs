@@ -36,14 +36,25 @@ pub(super) fn build_device(
     Ok(match &fe.element.kind {
         // A value that reads node voltages or branch currents: a nonlinear element.
         ElementKind::Resistor { value, params, .. }
-            if value.as_ref().or(param(params, "r")).is_some_and(Expr::has_probes) =>
+            if value
+                .as_ref()
+                .or(param(params, "r"))
+                .is_some_and(Expr::has_probes) =>
         {
-            let e = value.as_ref().or(param(params, "r")).expect("matched above");
+            let e = value
+                .as_ref()
+                .or(param(params, "r"))
+                .expect("matched above");
             nonlinear_passive(fe, b, [n0, n1], e, params, NonlinearPassive::Resistance)?
         }
-        ElementKind::Capacitor { value, params, .. } if value.has_probes() => {
-            nonlinear_passive(fe, b, [n0, n1], value, params, NonlinearPassive::Capacitance)?
-        }
+        ElementKind::Capacitor { value, params, .. } if value.has_probes() => nonlinear_passive(
+            fe,
+            b,
+            [n0, n1],
+            value,
+            params,
+            NonlinearPassive::Capacitance,
+        )?,
         ElementKind::Resistor { .. }
         | ElementKind::Capacitor { .. }
         | ElementKind::Inductor { .. } => super::passive::build_passive(fe, b, options, warnings)?,

@@ -16,7 +16,7 @@ use crate::circuit::CircuitBuilder;
 use crate::devices::semiconductor::ModelParams;
 use crate::devices::{Capacitor, Device, Inductor, Resistor};
 use crate::expr::Expr;
-use crate::netlist::{Directive, ElementKind, ModelDef, NetlistError, SweepVar, Warning};
+use crate::netlist::{ElementKind, ModelDef, NetlistError, Warning};
 
 /// Vacuum permittivity, F/m (the value ngspice uses for a capacitor's `DI`/`THICK`).
 const EPS0: f64 = 8.854214871e-12;
@@ -221,63 +221,6 @@ fn value_and_model<'a, 'e>(
         None => None,
     };
     Ok((value, model))
-}
-
-/// True when `fe` (R, C or L) has a temperature coefficient and follows the circuit
-/// temperature (no instance `temp=`): its value depends on `.temp`/`.dc TEMP`.
-pub(super) fn follows_temperature(fe: &FlatElement) -> Result<bool, NetlistError> {
-    let p = parts(fe);
-    if p.params.iter().any(|(k, _)| k == "temp") {
-        return Ok(false);
-    }
-    let (_, model) = value_and_model(fe, &p)?;
-    let model_params = model.map(|m| m.params.as_slice()).unwrap_or(&[]);
-    for (k, e) in p.params.iter().chain(model_params) {
-        if matches!(k.as_str(), "tc1" | "tc2" | "tc1r" | "tc2r" | "tce") && fe.eval(e)? != 0.0 {
-            return Ok(true);
-        }
-    }
-    Ok(false)
-}
-
-/// A `.dc TEMP` sweep changes the circuit temperature after elaboration, where R, C and L
-/// values are fixed: an element that follows the temperature is an error rather than a
-/// sweep that silently keeps its value.
-pub(super) fn check_temperature_sweeps(
-    directives: &[Directive],
-    flat: &[FlatElement],
-) -> Result<(), NetlistError> {
-    let sweep = directives.iter().find_map(|d| match d {
-        Directive::Dc { sweeps, loc } if sweeps.iter().any(|s| s.var == SweepVar::Temp) => {
-            Some(loc)
-        }
-        _ => None,
-    });
-    let Some(loc) = sweep else {
-        return Ok(());
-    };
-    for fe in flat {
-        let passive = matches!(
-            fe.element.kind,
-            ElementKind::Resistor { .. }
-                | ElementKind::Capacitor { .. }
-                | ElementKind::Inductor { .. }
-        );
-        if passive && follows_temperature(fe)? {
-            return Err(NetlistError::new(
-                loc.clone(),
-                format!(
-                    "'.dc TEMP' cannot sweep '{}' (at {}): Resona applies the temperature coefficients of R, C and L once, at the '.temp' temperature",
-                    fe.name,
-                    fe.loc()
-                ),
-            )
-            .with_hint(
-                "run the deck once per temperature with '.temp T' (or give the element a fixed temp=)",
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Evaluates `params` into a read-tracking table.

@@ -303,3 +303,21 @@ fn temper_at_a_fixed_temperature() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `temper` over a `.dc TEMP` sweep (−40 … 125 °C), in a B source and in a resistor's value
+/// (the deck is elaborated at each temperature): ngspice's o1 = T and v(t) = 1 + 0.004·(T − 27)
+/// to 1e-12 (both are the closed form to round-off).
+#[test]
+fn temper_over_a_temperature_sweep_matches_ngspice() {
+    let ours = run_csv("temper");
+    let gold = golden_table("temper");
+    assert_eq!(ours["temp-sweep"].len(), gold["temp-sweep"].len());
+    for name in ["temp-sweep", "v(o1)", "v(t)"] {
+        for (a, b) in ours[name].iter().zip(&gold[name]) {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "{name}: {a} vs {b}"
+            );
+        }
+    }
+}

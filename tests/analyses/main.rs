@@ -26,5 +26,6 @@ mod passive_decks;
 mod pss;
 mod pss_matrix_free;
 mod solvers;
+mod step_decks;
 mod vendor_models;
 mod vendor_pss;

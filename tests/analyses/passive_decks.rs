@@ -289,6 +289,36 @@ fn dc_temp_sweep_with_fixed_instance_temperature() {
     }
 }
 
+/// A `.dc TEMP` sweep over a TC resistor that follows the circuit temperature elaborates the
+/// deck at each temperature: 1 mA through 1k·(1 + 1e-3·(T − 27)) at T = 0, 10, … 50, 1e-12 V.
+#[test]
+fn dc_temp_sweep_follows_temperature_coefficients() {
+    let dir = scratch("dctemp-follow");
+    let deck = dir.join("deck.cir");
+    let csv = dir.join("out.csv");
+    std::fs::write(
+        &deck,
+        "dc temp\nI1 0 1 1m\nR1 1 0 1k tc1=1e-3\n.dc TEMP 0 50 10\n.end\n",
+    )
+    .unwrap();
+    let opts = RunOptions {
+        csv: CsvOutput::File(csv.clone()),
+        ..RunOptions::default()
+    };
+    run_deck(&deck, opts, &mut ()).unwrap_or_else(|e| panic!("{e}"));
+    let mut r = csv::Reader::from_path(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        let want = 1.0 + 1e-3 * (row[0] - 27.0);
+        assert!((row[1] - want).abs() < 1e-12, "{row:?} vs {want}");
+    }
+}
+
 // ---- LTspice parasitics --------------------------------------------------------------------
 
 /// `L1 a b 1m Rser=10 Rpar=1k Cpar=1n` and `C1 a b 1u Rser=5 Rpar=1meg` give the same
@@ -375,7 +405,7 @@ fn unmodelled_parameters_are_warnings() {
 
 /// Parameters that would change the answer and are not modelled are errors naming the
 /// element and the parameter, exit status 1: a separate AC resistance, LTspice's Lser, an
-/// inductor's turns, and a `.dc TEMP` sweep over an element with a temperature coefficient.
+/// inductor's turns, a three-value TC and an undefined model.
 #[test]
 fn material_unmodelled_parameters_are_errors() {
     for (deck, want) in [
@@ -390,10 +420,6 @@ fn material_unmodelled_parameters_are_errors() {
         (
             "e\nI1 0 1 1m\nR9 1 0 1k\nL1 1 0 1m nt=10\n.op\n.end\n",
             "inductor 'l1': parameter 'nt' is not modelled",
-        ),
-        (
-            "e\nI1 0 1 1m\nR1 1 0 1k tc1=1e-3\n.dc TEMP 0 50 10\n.end\n",
-            "'.dc TEMP' cannot sweep 'r1'",
         ),
         (
             "e\nI1 0 1 1m\nR1 1 0 1k TC=1,2,3\n.op\n.end\n",
