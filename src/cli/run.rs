@@ -124,6 +124,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 .clone()
                 .unwrap_or_else(|| beside_output(a, "four.csv")),
         ),
+        cancel: None,
     };
     let mut terminal = Terminal {
         a,

@@ -32,12 +32,21 @@ pub fn load_str(
     file_name: &str,
     include_dirs: &[PathBuf],
 ) -> Result<Elaborated, NetlistError> {
+    load_str_with(text, file_name, include_dirs, &ElaborateOptions::default())
+}
+
+/// As [`load_str`], with elaboration overrides.
+pub fn load_str_with(
+    text: &str,
+    file_name: &str,
+    include_dirs: &[PathBuf],
+    eo: &ElaborateOptions,
+) -> Result<Elaborated, NetlistError> {
     let opts = ParseOptions {
         include_dirs: include_dirs.to_vec(),
     };
     let deck = parse_str(text, file_name, &opts)?;
-    elaborate_with(&deck, &ElaborateOptions::default())
-        .map_err(|e| with_source_text(e, file_name, text))
+    elaborate_with(&deck, eo).map_err(|e| with_source_text(e, file_name, text))
 }
 
 /// Fills in the source line of an error that points into a readable file,

@@ -154,6 +154,9 @@ pub struct RunOptions {
     pub meas_csv: Option<PathBuf>,
     /// Write the transient's `.four` tables here as CSV (when the deck has `.four` lines).
     pub four_csv: Option<PathBuf>,
+    /// Stops the analyses when it fires (checked at every Newton iteration): the run ends
+    /// with the analysis's error ("interrupted: cancelled").
+    pub cancel: Option<crate::analysis::Cancel>,
 }
 
 /// A deck as read, before its analyses run.
@@ -307,6 +310,17 @@ pub fn run_deck(
     observer: &mut dyn RunObserver,
 ) -> Result<DeckReport, RunError> {
     let el = load_netlist(path, &include_dirs(&opts.include_dirs))?;
+    run_elaborated(el, path, opts, observer)
+}
+
+/// As [`run_deck`], on a netlist already read and elaborated (from `path`, or from text
+/// with `path` its name in messages); `opts.include_dirs` is not used.
+pub fn run_elaborated(
+    el: crate::elaborate::Elaborated,
+    path: &Path,
+    opts: RunOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<DeckReport, RunError> {
     el.check_supported(opts.unsupported)
         .map_err(with_source_line)?;
     for w in &el.warnings {
@@ -355,6 +369,9 @@ pub fn run_deck(
         options.max_memory = m;
     }
     let mut sys = System::new(el.circuit, options)?;
+    if let Some(c) = opts.cancel {
+        sys.set_cancel(c);
+    }
     let deck = DeckInfo {
         path: path.to_path_buf(),
         title,
