@@ -25,8 +25,18 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::Duration;
 
-create_exception!(_native, NetlistError, PyException, "A netlist that cannot be read: the message names file:line:col and shows the line with a caret.");
-create_exception!(_native, SimulationError, PyException, "A simulation that failed: the message names the time point, node or element.");
+create_exception!(
+    _native,
+    NetlistError,
+    PyException,
+    "A netlist that cannot be read: the message names file:line:col and shows the line with a caret."
+);
+create_exception!(
+    _native,
+    SimulationError,
+    PyException,
+    "A simulation that failed: the message names the time point, node or element."
+);
 
 /// How often the waiting thread looks for a pending signal (Ctrl-C).
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
@@ -50,7 +60,8 @@ where
         });
         let mut interrupted: Option<PyErr> = None;
         loop {
-            let got = py.allow_threads(|| rx.lock().expect("receiver lock").recv_timeout(SIGNAL_POLL));
+            let got =
+                py.allow_threads(|| rx.lock().expect("receiver lock").recv_timeout(SIGNAL_POLL));
             match got {
                 Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
@@ -208,7 +219,11 @@ fn run_one(
     }
 }
 
-fn table<'py>(py: Python<'py>, header: Vec<String>, cols: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyDict>> {
+fn table<'py>(
+    py: Python<'py>,
+    header: Vec<String>,
+    cols: Vec<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (h, c) in header.into_iter().zip(cols) {
         d.set_item(h, c.into_pyarray(py))?;
@@ -271,7 +286,9 @@ fn op<'py>(
     let src = source(path, text, include, params);
     let cancel = Cancel::new();
     let c = cancel.clone();
-    let out = run_released(py, &cancel, move || run_one(&src, c, |_| Ok(AnalysisRequest::Op)))?;
+    let out = run_released(py, &cancel, move || {
+        run_one(&src, c, |_| Ok(AnalysisRequest::Op))
+    })?;
     match out.map_err(Failure::into_py)? {
         Outcome::Op(values) => {
             let d = PyDict::new(py);
@@ -280,7 +297,9 @@ fn op<'py>(
             }
             Ok(d)
         }
-        Outcome::Table(..) => Err(SimulationError::new_err("the operating point returned rows")),
+        Outcome::Table(..) => Err(SimulationError::new_err(
+            "the operating point returned rows",
+        )),
     }
 }
 
@@ -312,7 +331,9 @@ fn tran<'py>(
             });
             let mut t = match (deck, tstep, tstop) {
                 (Some(t), _, _) => t,
-                (None, Some(step), Some(stop)) => resona::analysis::TransientOptions::new(step, stop),
+                (None, Some(step), Some(stop)) => {
+                    resona::analysis::TransientOptions::new(step, stop)
+                }
                 (None, _, _) => {
                     return Err("the deck has no .tran: give tstep and tstop (s)".to_string());
                 }
@@ -519,8 +540,8 @@ impl NetlistFile {
                 static COUNTER: std::sync::atomic::AtomicUsize =
                     std::sync::atomic::AtomicUsize::new(0);
                 let k = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let path = std::env::temp_dir()
-                    .join(format!("resona-py-{}-{k}.cir", std::process::id()));
+                let path =
+                    std::env::temp_dir().join(format!("resona-py-{}-{k}.cir", std::process::id()));
                 std::fs::write(&path, t).map_err(|e| {
                     SimulationError::new_err(format!("cannot write {}: {e}", path.display()))
                 })?;
@@ -612,7 +633,11 @@ fn fresp<'py>(
     d.set_item("probes", outcome.probes.clone())?;
     let sweeps = PyDict::new(py);
     for dir in [Direction::Up, Direction::Down] {
-        let pts: Vec<_> = outcome.points.iter().filter(|(p, _)| p.sweep == dir).collect();
+        let pts: Vec<_> = outcome
+            .points
+            .iter()
+            .filter(|(p, _)| p.sweep == dir)
+            .collect();
         if pts.is_empty() {
             continue;
         }
@@ -624,8 +649,18 @@ fn fresp<'py>(
         let np = outcome.probes.len();
         let amp: Vec<Vec<f64>> = (0..np).map(|i| col(&|p| p.amplitudes[i])).collect();
         let ph: Vec<Vec<f64>> = (0..np).map(|i| col(&|p| p.phases[i])).collect();
-        s.set_item("amplitudes", amp.into_iter().map(|v| v.into_pyarray(py)).collect::<Vec<_>>())?;
-        s.set_item("phases", ph.into_iter().map(|v| v.into_pyarray(py)).collect::<Vec<_>>())?;
+        s.set_item(
+            "amplitudes",
+            amp.into_iter()
+                .map(|v| v.into_pyarray(py))
+                .collect::<Vec<_>>(),
+        )?;
+        s.set_item(
+            "phases",
+            ph.into_iter()
+                .map(|v| v.into_pyarray(py))
+                .collect::<Vec<_>>(),
+        )?;
         let bools = |f: &dyn Fn(&resona::campaign::fresp::ResponsePoint) -> bool| {
             pts.iter().map(|(p, _)| f(p)).collect::<Vec<bool>>()
         };
@@ -668,12 +703,16 @@ fn duffing<'py>(
     all_driven: bool,
     sine: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use resona::duffing::{Coupling, DrivePhase, DuffingChain, ShootingOptions, sweep_with_callback};
+    use resona::duffing::{
+        Coupling, DrivePhase, DuffingChain, ShootingOptions, sweep_with_callback,
+    };
     if n == 0 {
         return Err(PyValueError::new_err("n must be at least 1"));
     }
     if omega.is_empty() || omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
-        return Err(PyValueError::new_err("omega: expected positive finite values, at least one"));
+        return Err(PyValueError::new_err(
+            "omega: expected positive finite values, at least one",
+        ));
     }
     let model = DuffingChain {
         n,
@@ -693,7 +732,11 @@ fn duffing<'py>(
             }
         },
         all_driven,
-        drive: if sine { DrivePhase::Sin } else { DrivePhase::Cos },
+        drive: if sine {
+            DrivePhase::Sin
+        } else {
+            DrivePhase::Cos
+        },
     };
     let dir = directions(direction)?;
     let cancel = Cancel::new();
@@ -707,18 +750,52 @@ fn duffing<'py>(
             continue;
         }
         let s = PyDict::new(py);
-        s.set_item("omega", v.iter().map(|p| p.omega).collect::<Vec<f64>>().into_pyarray(py))?;
+        s.set_item(
+            "omega",
+            v.iter()
+                .map(|p| p.omega)
+                .collect::<Vec<f64>>()
+                .into_pyarray(py),
+        )?;
         let q: Vec<_> = (0..n)
-            .map(|i| v.iter().map(|p| p.q[i]).collect::<Vec<f64>>().into_pyarray(py))
+            .map(|i| {
+                v.iter()
+                    .map(|p| p.q[i])
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+            })
             .collect();
         s.set_item("q", q)?;
         let a: Vec<_> = (0..n)
-            .map(|i| v.iter().map(|p| p.amplitudes[i]).collect::<Vec<f64>>().into_pyarray(py))
+            .map(|i| {
+                v.iter()
+                    .map(|p| p.amplitudes[i])
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+            })
             .collect();
         s.set_item("amplitudes", a)?;
-        s.set_item("stable", v.iter().map(|p| p.stable).collect::<Vec<bool>>().into_pyarray(py))?;
-        s.set_item("periodic", v.iter().map(|p| p.periodic).collect::<Vec<bool>>().into_pyarray(py))?;
-        s.set_item("floquet_max", v.iter().map(|p| p.floquet_max).collect::<Vec<f64>>().into_pyarray(py))?;
+        s.set_item(
+            "stable",
+            v.iter()
+                .map(|p| p.stable)
+                .collect::<Vec<bool>>()
+                .into_pyarray(py),
+        )?;
+        s.set_item(
+            "periodic",
+            v.iter()
+                .map(|p| p.periodic)
+                .collect::<Vec<bool>>()
+                .into_pyarray(py),
+        )?;
+        s.set_item(
+            "floquet_max",
+            v.iter()
+                .map(|p| p.floquet_max)
+                .collect::<Vec<f64>>()
+                .into_pyarray(py),
+        )?;
         out.set_item(sd.as_str(), s)?;
     }
     Ok(out)
@@ -737,22 +814,38 @@ fn hb<'py>(
     omega: Vec<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use resona::duffing::hb::{HbParams, HbSolution};
-    let p = HbParams { d, w0sq, beta, delta, f };
+    let p = HbParams {
+        d,
+        w0sq,
+        beta,
+        delta,
+        f,
+    };
     let cancel = Cancel::new();
     let sols = run_released(py, &cancel, || {
         omega.iter().flat_map(|&w| p.solve(w)).collect::<Vec<_>>()
     })?;
     let out = PyDict::new(py);
-    let col = |g: &dyn Fn(&HbSolution) -> f64| {
-        sols.iter().map(g).collect::<Vec<f64>>()
-    };
+    let col = |g: &dyn Fn(&HbSolution) -> f64| sols.iter().map(g).collect::<Vec<f64>>();
     out.set_item("omega", col(&|s| s.omega).into_pyarray(py))?;
     out.set_item("a1", col(&|s| s.a1).into_pyarray(py))?;
     out.set_item("a2", col(&|s| s.a2).into_pyarray(py))?;
     out.set_item("theta1", col(&|s| s.theta1).into_pyarray(py))?;
     out.set_item("theta2", col(&|s| s.theta2).into_pyarray(py))?;
-    out.set_item("stable", sols.iter().map(|s| s.stable).collect::<Vec<bool>>().into_pyarray(py))?;
-    out.set_item("branch", sols.iter().map(|s| s.branch as u64).collect::<Vec<u64>>().into_pyarray(py))?;
+    out.set_item(
+        "stable",
+        sols.iter()
+            .map(|s| s.stable)
+            .collect::<Vec<bool>>()
+            .into_pyarray(py),
+    )?;
+    out.set_item(
+        "branch",
+        sols.iter()
+            .map(|s| s.branch as u64)
+            .collect::<Vec<u64>>()
+            .into_pyarray(py),
+    )?;
     out.set_item("residual", col(&|s| s.residual).into_pyarray(py))?;
     let mut ev = Vec::with_capacity(sols.len() * 4);
     for s in &sols {
@@ -798,9 +891,18 @@ fn fourier<'py>(
     .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let d = thd(&h);
     Ok((
-        h.iter().map(|c| c.k as u64).collect::<Vec<_>>().into_pyarray(py),
-        h.iter().map(|c| c.amplitude).collect::<Vec<_>>().into_pyarray(py),
-        h.iter().map(|c| c.phase).collect::<Vec<_>>().into_pyarray(py),
+        h.iter()
+            .map(|c| c.k as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+        h.iter()
+            .map(|c| c.amplitude)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+        h.iter()
+            .map(|c| c.phase)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
         d,
     ))
 }
