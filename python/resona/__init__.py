@@ -23,6 +23,8 @@ from ._native import NetlistError, SimulationError
 
 __all__ = [
     "Circuit",
+    "Comparison",
+    "MonteCarlo",
     "FrequencyResponse",
     "NetlistError",
     "RawPlot",
@@ -36,6 +38,8 @@ __all__ = [
     "grid",
     "hb",
     "load",
+    "compare",
+    "mc",
     "read_raw",
 ]
 
@@ -384,3 +388,138 @@ class RawPlot(Table):
 def read_raw(path: PathLike) -> List[RawPlot]:
     """Every plot of a SPICE raw file (ngspice, LTspice or Resona; ASCII or binary)."""
     return [RawPlot(d) for d in _native.read_raw(os.fspath(path))]
+
+
+class MonteCarlo:
+    """The result of :func:`mc`: ``.table`` (columns ``sample`` or ``corner``, each
+    toleranced element's value in Ω/F/H, each measure; NaN where a unit could not compute
+    it), ``.errors`` (unit → why it failed), ``.header`` and ``.csv`` (the CLI's CSV, text),
+    ``.summary`` (the CLI's statistics lines)."""
+
+    def __init__(self, header, rows, summary, csv):
+        self.header: List[str] = list(header)
+        self.csv: str = csv
+        self.summary: List[str] = list(summary)
+        self.errors: Dict[int, str] = {u: e for u, _, _, e in rows if e}
+        names = self.header[:-1]  # the last column is `error`
+        nan = float("nan")
+        cols = [[] for _ in names]
+        for u, values, measures, _ in rows:
+            cells = [float(u)] + [nan if v is None else v for v in values] + [nan if m is None else m for m in measures]
+            for c, v in zip(cols, cells):
+                c.append(v)
+        table = {n: np.array(c, dtype=float) for n, c in zip(names, cols)}
+        table[names[0]] = table[names[0]].astype(np.int64)
+        self.table = Table(table)
+
+    def __repr__(self) -> str:
+        return f"MonteCarlo({len(self.table[self.header[0]])} units, columns={self.header[:-1]}, {len(self.errors)} failed)"
+
+
+def mc(
+    circuit: Circuit,
+    runs: Optional[int] = None,
+    seed: int = 0,
+    tol: Optional[Mapping[str, float]] = None,
+    analysis: str = "tran",
+    measures: Optional[Mapping[str, str]] = None,
+    dist: Optional[str] = None,
+    worst_case: bool = False,
+    asserts: Sequence[str] = (),
+    source: Optional[str] = None,
+    omega=None,
+    hz: bool = False,
+    direction: str = "up",
+    steps: int = 1000,
+    pss_tol: float = 1e-9,
+) -> MonteCarlo:
+    """``resona mc``: ``runs`` Monte Carlo samples (or, with ``worst_case``, the corners) of
+    the netlist's toleranced elements (its ``DEV``/``LOT`` model tolerances, and ``tol``:
+    relative tolerance of every element of a kind, ``{"R": 0.01, "C": 0.05}`` = 1 %, 5 %,
+    uniform, or Gaussian with ``dist="gauss:3sigma"``). Sample k depends only on
+    (``seed``, k). Each unit runs ``analysis``: ``"tran"`` (the deck's ``.tran``) or
+    ``"fresp"`` (``source``, ``omega`` in rad/s, ``direction``, ``steps``), and is measured
+    by ``measures``: name → ``FUNC(VECTOR, …)`` as the CLI's ``--measure NAME=FUNC(…)``
+    (``max``, ``min``, ``pp``, ``rms``, ``avg``, ``at``, ``when``; fresp: ``res``,
+    ``antires``, ``resamp``, …)."""
+    if not measures:
+        raise ValueError("mc() needs measures, e.g. {'vmax': 'max(v(v1))'}")
+    if runs is None and not worst_case:
+        raise ValueError("mc() needs runs (or worst_case=True)")
+    tol_text = None
+    if tol:
+        parts = [f"{k}={float(v)!r}" for k, v in tol.items()]
+        if dist:
+            parts.append(f"dist={dist}")
+        tol_text = ",".join(parts)
+    elif dist:
+        raise ValueError("dist needs tol")
+    header, rows, summary, csv = _native.mc(
+        circuit._path, circuit._text, circuit._include,
+        runs=runs, seed=int(seed), tol=tol_text, worst_case=worst_case, asserts=list(asserts),
+        analysis=analysis, measures=[f"{k}={v}" for k, v in measures.items()],
+        source=source, omega=None if omega is None else _omega_array(omega), hz=hz,
+        direction=direction, steps=steps, pss_tol=pss_tol,
+    )
+    return MonteCarlo(header, rows, summary, csv)
+
+
+class Comparison:
+    """The result of :func:`compare`: ``.rc`` (the time scale, s) and per sweep (``.up``,
+    ``.down``) a :class:`Table` with ``omega`` (dimensionless ω·RC), ``Q{i}_circuit``
+    (A_i/f of the circuit), ``Q{i}_ode`` (the equations'), ``rel_dev_{i}``
+    (|Q_circuit − Q_ode|/Q_ode), ``stable_circuit``, ``stable_ode`` — the CLI's CSV columns,
+    by increasing ω."""
+
+    def __init__(self, rc: float, points, n: int):
+        self.rc = rc
+        self.up: Optional[Table] = None
+        self.down: Optional[Table] = None
+        for d in ("up", "down"):
+            pts = [p for p in points if p[0] == d]
+            if not pts:
+                continue
+            cols: Dict[str, np.ndarray] = {"omega": np.array([p[1] for p in pts])}
+            for i in range(n):
+                qc = np.array([p[2][i] for p in pts])
+                qo = np.array([p[3][i] for p in pts])
+                cols[f"Q{i + 1}_circuit"] = qc
+                cols[f"Q{i + 1}_ode"] = qo
+                cols[f"rel_dev_{i + 1}"] = np.abs(qc - qo) / np.abs(qo)
+            cols["stable_circuit"] = np.array([p[4] for p in pts], dtype=bool)
+            cols["stable_ode"] = np.array([p[5] for p in pts], dtype=bool)
+            setattr(self, d, Table(cols))
+
+    def __repr__(self) -> str:
+        return f"Comparison(rc={self.rc:g} s, up={self.up}, down={self.down})"
+
+
+def compare(
+    circuit: Circuit,
+    source: str = "VDRV",
+    probes: Optional[Sequence[str]] = None,
+    omega=None,
+    n: int = 2,
+    d: float = 0.1,
+    w0sq: float = 1.0,
+    beta: float = 1.0,
+    delta: float = 1.0,
+    f: float = 0.1,
+    rc: Optional[float] = None,
+    direction: str = "both",
+    steps: int = 1000,
+    tol: float = 1e-9,
+) -> Comparison:
+    """``resona compare``: the circuit's frequency response against the ideal equations
+    (paper Eq. 1 with these ``n``, ``d``, ``w0sq``, ``beta``, ``delta``, ``f``; ``f`` is also
+    the drive's peak amplitude in V) on the dimensionless grid ``omega`` (ω·RC, increasing;
+    or ``"LO:HI:N"``). The circuit runs at ω/RC rad/s, ``rc`` in s (default: r·c from the
+    netlist's parameters). ``probes`` default to ``v(v1)``…``v(vn)``."""
+    if omega is None:
+        raise TypeError("compare() needs omega (dimensionless ω·RC)")
+    probes = list(probes) if probes is not None else [f"v(v{i + 1})" for i in range(n)]
+    r, pts = _native.compare(
+        circuit._path, circuit._text, circuit._include, source, probes, n, d, w0sq, beta, delta, f,
+        _omega_array(omega), rc=rc, direction=direction, steps=steps, tol=tol,
+    )
+    return Comparison(r, pts, n)

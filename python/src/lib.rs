@@ -948,6 +948,176 @@ fn read_raw<'py>(py: Python<'py>, path: String) -> PyResult<Bound<'py, PyList>> 
     Ok(list)
 }
 
+/// `resona mc`: Monte Carlo samples (or worst-case corners) of the netlist's toleranced
+/// elements, each measured by `measures` (`NAME=FUNC(…)`). Returns the CSV header, the rows
+/// (unit, element values, measures, error) and the summary lines.
+#[pyfunction]
+#[pyo3(signature = (path, text, include, runs, seed, tol, worst_case, asserts, analysis, measures, source=None, omega=None, hz=false, direction="up", steps=1000, pss_tol=1e-9))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn mc(
+    py: Python<'_>,
+    path: String,
+    text: Option<String>,
+    include: Vec<String>,
+    runs: Option<usize>,
+    seed: u64,
+    tol: Option<String>,
+    worst_case: bool,
+    asserts: Vec<String>,
+    analysis: &str,
+    measures: Vec<String>,
+    source: Option<String>,
+    omega: Option<Vec<f64>>,
+    hz: bool,
+    direction: &str,
+    steps: usize,
+    pss_tol: f64,
+) -> PyResult<(
+    Vec<String>,
+    Vec<(usize, Vec<Option<f64>>, Vec<Option<f64>>, Option<String>)>,
+    Vec<String>,
+    String,
+)> {
+    use resona::campaign::mc::{McAnalysisSpec, McSpec, run_mc};
+    let src = self::source(path, text, include, HashMap::new());
+    let analysis = match analysis {
+        "tran" => McAnalysisSpec::Transient { measures },
+        "fresp" => {
+            let source = source.ok_or_else(|| {
+                PyValueError::new_err("mc(analysis=\"fresp\") needs source (the SIN drive)")
+            })?;
+            let omega = omega.ok_or_else(|| {
+                PyValueError::new_err("mc(analysis=\"fresp\") needs omega (rad/s)")
+            })?;
+            let direction = match direction {
+                "up" => Direction::Up,
+                "down" => Direction::Down,
+                _ => {
+                    return Err(PyValueError::new_err(format!(
+                        "direction '{direction}': expected 'up' or 'down'"
+                    )));
+                }
+            };
+            McAnalysisSpec::Fresp {
+                source,
+                omega: linear_grid(&omega)?,
+                hz,
+                direction,
+                steps,
+                pss_tol,
+                measures,
+            }
+        }
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "analysis '{analysis}': expected 'tran' or 'fresp'"
+            )));
+        }
+    };
+    let file = NetlistFile::new(&src)?;
+    let spec = McSpec {
+        netlist: file.path.clone(),
+        include: campaign_include(&src),
+        runs: if worst_case { None } else { runs },
+        worst_case,
+        seed,
+        sample: None,
+        shard: None,
+        tol,
+        asserts,
+        analysis,
+        output: None,
+        resume: false,
+        unit_timeout: None,
+    };
+    let cancel = Cancel::new();
+    let out = run_released(py, &cancel, || run_mc(&spec, &()))?;
+    drop(file);
+    let outcome = out.map_err(|e| match e {
+        RunError::Usage(m) => PyValueError::new_err(m),
+        RunError::Failed(m) => SimulationError::new_err(m),
+    })?;
+    let rows = outcome
+        .rows
+        .iter()
+        .map(|(u, o)| (*u, o.values.clone(), o.measures.clone(), o.error.clone()))
+        .collect();
+    Ok((
+        outcome.header.clone(),
+        rows,
+        outcome.summary(),
+        outcome.csv(),
+    ))
+}
+
+/// `resona compare`: the circuit's frequency response against the ideal equations on the
+/// dimensionless grid `omega` (ω·RC). Returns (RC in s, per point: sweep, ω, Q circuit, Q
+/// equations, stable circuit, stable equations).
+#[pyfunction]
+#[pyo3(signature = (path, text, include, source, probes, n, d, w0sq, beta, delta, f, omega, rc=None, direction="both", steps=1000, tol=1e-9))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn compare(
+    py: Python<'_>,
+    path: String,
+    text: Option<String>,
+    include: Vec<String>,
+    source: String,
+    probes: Vec<String>,
+    n: usize,
+    d: f64,
+    w0sq: f64,
+    beta: f64,
+    delta: f64,
+    f: f64,
+    omega: Vec<f64>,
+    rc: Option<f64>,
+    direction: &str,
+    steps: usize,
+    tol: f64,
+) -> PyResult<(f64, Vec<(String, f64, Vec<f64>, Vec<f64>, bool, bool)>)> {
+    use resona::campaign::compare::{CompareSetup, compare};
+    use resona::duffing::DuffingChain;
+    if n == 0 || probes.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "compare: give one probe per oscillator (n = {n}, {} probes)",
+            probes.len()
+        )));
+    }
+    let src = self::source(path, text, include, HashMap::new());
+    let file = NetlistFile::new(&src)?;
+    let setup = CompareSetup {
+        netlist: file.path.clone(),
+        include: include_dirs(&campaign_include(&src)),
+        source,
+        probes,
+        model: DuffingChain::new(n, d, w0sq, beta, delta, f),
+        omegas: omega,
+        rc,
+        direction: directions(direction)?,
+        steps,
+        tol,
+    };
+    let cancel = Cancel::new();
+    let out = run_released(py, &cancel, || compare(&setup))?;
+    drop(file);
+    let c = out.map_err(|e| SimulationError::new_err(e.to_string()))?;
+    let pts = c
+        .points
+        .iter()
+        .map(|p| {
+            (
+                p.sweep.as_str().to_string(),
+                p.omega,
+                p.q_circuit.clone(),
+                p.q_ode.clone(),
+                p.stable_circuit,
+                p.stable_ode,
+            )
+        })
+        .collect();
+    Ok((c.rc, pts))
+}
+
 /// The values of the linear grid `LO:HI:N` (the command line's `--omega`), exactly as the
 /// command line computes them.
 #[pyfunction]
@@ -979,5 +1149,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_raw, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add_function(wrap_pyfunction!(grid, m)?)?;
+    m.add_function(wrap_pyfunction!(mc, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     Ok(())
 }

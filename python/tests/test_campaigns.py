@@ -155,3 +155,51 @@ def test_read_raw_of_ngspice_files(repo):
     assert len(resona.read_raw(d / "multi.raw")) > 1
     with pytest.raises(ValueError, match="rc.cir"):
         resona.read_raw(d / "rc.cir")
+
+
+def test_mc_equals_cli(repo, cli, tmp_path):
+    deck = repo / "netlists/duffing_pair_mc.cir"
+    out = tmp_path / "mc.csv"
+    cli("mc", deck, "--runs", "3", "--seed", "7", "--tol", "R=1%,C=5%", "-o", out, "-q",
+        "run", "--measure", "vmax=max(v(v1))", "--measure", "vpp=pp(v(v2))")
+    header, rows = read_csv(out)
+    r = resona.mc(resona.load(deck), runs=3, seed=7, tol={"R": 0.01, "C": 0.05},
+                  analysis="tran", measures={"vmax": "max(v(v1))", "vpp": "pp(v(v2))"})
+    assert r.header == header
+    assert r.csv == out.read_text()
+    t = r.table
+    assert t["sample"].tolist() == [0, 1, 2]
+    for j, name in enumerate(header[1:-1], start=1):
+        assert np.array_equal(t[name], [float(row[j]) for row in rows]), name
+    assert not r.errors
+    # The samples differ (tolerances applied) and the same seed repeats them.
+    assert len(set(t["vmax"].tolist())) == 3
+    again = resona.mc(resona.load(deck), runs=1, seed=7, tol={"R": 0.01, "C": 0.05},
+                      measures={"vmax": "max(v(v1))"})
+    assert again.table["vmax"][0] == t["vmax"][0]
+
+
+def test_compare_equals_cli(repo, cli, tmp_path):
+    out = tmp_path / "cmp.csv"
+    cli("compare", repo / PAIR, "--source", "VDRV", "--omega", "0.9:2.0:3", "--probe", "v(v1),v(v2)",
+        "--n", "2", "--d", "0.1", "--w0sq", "1", "--beta", "1", "--delta", "1", "--f", "0.1",
+        "--direction", "up", "-o", out)
+    header, rows = read_csv(out)
+    c = resona.compare(resona.load(repo / PAIR), omega="0.9:2.0:3", direction="up")
+    assert c.down is None
+    assert c.rc == pytest.approx(10e3 * 96.4e-9, rel=1e-15)
+    up = c.up
+    assert ["sweep"] + up.columns == header
+    for i, row in enumerate(rows):
+        for j, name in enumerate(header[1:], start=1):
+            v = up[name][i]
+            if name.startswith("stable"):
+                assert row[j] == str(bool(v)).lower()
+            elif name == "omega":
+                assert float(row[j]) == v
+            else:
+                # The CLI prints {:.10}.
+                assert same_digits(v, row[j], ".10f"), name
+    # Circuit against the equations: within 2e-4 at 1000 steps per period (docs/paper.md:
+    # 1.63e-4 at most on this grid).
+    assert np.nanmax(up["rel_dev_1"]) < 2e-4
