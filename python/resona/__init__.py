@@ -442,6 +442,8 @@ def mc(
     by ``measures``: name → ``FUNC(VECTOR, …)`` as the CLI's ``--measure NAME=FUNC(…)``
     (``max``, ``min``, ``pp``, ``rms``, ``avg``, ``at``, ``when``; fresp: ``res``,
     ``antires``, ``resamp``, …)."""
+    if circuit._params:
+        raise ValueError("mc: a circuit loaded with params is not supported yet")
     if not measures:
         raise ValueError("mc() needs measures, e.g. {'vmax': 'max(v(v1))'}")
     if runs is None and not worst_case:
@@ -517,6 +519,8 @@ def compare(
     netlist's parameters). ``probes`` default to ``v(v1)``…``v(vn)``."""
     if omega is None:
         raise TypeError("compare() needs omega (dimensionless ω·RC)")
+    if circuit._params:
+        raise ValueError("compare: a circuit loaded with params is not supported yet")
     probes = list(probes) if probes is not None else [f"v(v{i + 1})" for i in range(n)]
     r, pts = _native.compare(
         circuit._path, circuit._text, circuit._include, source, probes, n, d, w0sq, beta, delta, f,
