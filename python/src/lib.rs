@@ -354,7 +354,7 @@ fn tran<'py>(
                 t.uic = v;
             }
             if !(t.tstep > 0.0 && t.tstop > 0.0 && t.tstart >= 0.0 && t.tstart < t.tstop)
-                || t.tmax.is_some_and(|m| !(m > 0.0))
+                || t.tmax.is_some_and(|m| m.is_nan() || m <= 0.0)
             {
                 return Err(format!(
                     "transient settings out of range: tstep = {:e} s, tstop = {:e} s, tstart = {:e} s (need tstep > 0, 0 ≤ tstart < tstop, tmax > 0)",
@@ -433,7 +433,12 @@ fn ac<'py>(
             if let Some(v) = fstop {
                 o.fstop = v;
             }
-            if o.points == 0 || !(o.fstart > 0.0) || !(o.fstop >= o.fstart) {
+            if o.points == 0
+                || o.fstart.is_nan()
+                || o.fstart <= 0.0
+                || o.fstop.is_nan()
+                || o.fstop < o.fstart
+            {
                 return Err(format!(
                     "ac settings out of range: points = {}, fstart = {:e} Hz, fstop = {:e} Hz (need points ≥ 1, 0 < fstart ≤ fstop)",
                     o.points, o.fstart, o.fstop
@@ -862,6 +867,7 @@ fn hb<'py>(
 /// `t_start`; (k, amplitude (peak; k = 0 the mean), phase (radians, cosine), thd).
 #[pyfunction]
 #[pyo3(signature = (time, values, omega, periods, t_start, harmonics))]
+#[allow(clippy::type_complexity)]
 fn fourier<'py>(
     py: Python<'py>,
     time: Vec<f64>,
