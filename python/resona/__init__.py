@@ -7,7 +7,7 @@ frequencies ``omega`` are angular, rad/s, except in the ideal Duffing equations 
 ``hb``), where ω and time are dimensionless. Amplitudes are peak values, never RMS.
 
 Simulations release the GIL; Ctrl-C (``KeyboardInterrupt``) stops a running ``op``,
-``tran``, ``ac`` or ``dc`` at its next Newton iteration.
+``tran``, ``ac``, ``dc`` or ``fresp`` at its next Newton iteration.
 """
 
 from __future__ import annotations

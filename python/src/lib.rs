@@ -624,7 +624,7 @@ fn fresp<'py>(
         truncation,
         stability_steps,
     });
-    let cancel = Cancel::new();
+    let cancel = spec.cancel.clone();
     let out = run_released(py, &cancel, || run_fresp(&spec, &()))?;
     drop(file);
     let outcome = out.map_err(|e| match e {

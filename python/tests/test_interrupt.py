@@ -6,6 +6,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 import resona
@@ -39,6 +40,22 @@ def test_sigint_interrupts_a_long_transient(repo):
     # The interpreter and the library are still usable.
     w = c.tran(tstop=1e-4)
     assert w.time[-1] == pytest.approx(1e-4)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="needs POSIX signals")
+def test_sigint_interrupts_a_frequency_response(repo):
+    c = resona.load(repo / PAIR)
+    # 400 points in each direction: a minute or more of work uninterrupted.
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        resona.fresp(c, source="VDRV", omega=np.linspace(800, 2200, 400), probes=["v(v1)"])
+    elapsed = time.monotonic() - started
+    timer.join()
+    assert elapsed < 2.5, f"KeyboardInterrupt came {elapsed:.2f} s after the start (SIGINT at 0.5 s)"
+    r = resona.fresp(c, source="VDRV", omega=[1100.0], probes=["v(v1)"], direction="up")
+    assert r.up.periodic[0]
 
 
 def test_other_threads_run_during_a_simulation(repo):

@@ -35,6 +35,14 @@ pub struct TimeLimit {
     pub reason: String,
 }
 
+/// Two requests are equal when they share one flag (one is a clone of the other) and have
+/// the same deadline.
+impl PartialEq for Cancel {
+    fn eq(&self, other: &Cancel) -> bool {
+        Arc::ptr_eq(&self.flag, &other.flag) && self.deadline() == other.deadline()
+    }
+}
+
 impl Cancel {
     /// A request that fires only when [`Cancel::cancel`] is called.
     pub fn new() -> Cancel {
@@ -126,6 +134,10 @@ mod tests {
                 reason: CANCELLED.into()
             })
         );
+        // Equal: clones with the same deadline; a new request, or another deadline, is not.
+        assert_eq!(c, c.clone());
+        assert_ne!(c, Cancel::new());
+        assert_ne!(c, later);
         // A limit too large for the clock sets no deadline.
         let huge = TimeLimit {
             limit: Duration::MAX,

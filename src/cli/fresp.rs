@@ -140,6 +140,7 @@ impl FrespArgs {
             unit_timeout: self.unit_timeout.0,
             output: self.output.clone(),
             resume: self.resume,
+            cancel: resona::analysis::Cancel::new(),
         })
     }
 }

@@ -5,7 +5,7 @@
 use super::{
     Direction, ResponsePoint, SegmentRun, SweepOptions, SweepUnit, sweep_segment, sweep_units,
 };
-use crate::analysis::{HbSettings, System, TimeLimit};
+use crate::analysis::{Cancel, HbSettings, System, TimeLimit};
 use crate::campaign::journal::{
     SweepIdentity, SweepJournal, SweepRecord, hash_hex, journal_path, write_output,
 };
@@ -62,6 +62,9 @@ pub struct FrespSpec {
     pub output: Option<PathBuf>,
     /// Continue from the journal of an interrupted run.
     pub resume: bool,
+    /// Stops every point being computed when it fires (their units fail with
+    /// "interrupted: cancelled"; finished points stay in the journal).
+    pub cancel: Cancel,
 }
 
 impl FrespSpec {
@@ -88,6 +91,7 @@ impl FrespSpec {
             unit_timeout: None,
             output: None,
             resume: false,
+            cancel: Cancel::new(),
         }
     }
 
@@ -673,6 +677,7 @@ pub fn run_fresp(spec: &FrespSpec, observer: &dyn FrespObserver) -> Result<Fresp
             }
         };
         let (mut sys, probes) = spec.setup().map_err(|e| format!("{}: {e}", label()))?;
+        sys.set_cancel(spec.cancel.clone());
         let mut out = Vec::new();
         sweep_segment(&mut sys, &probes, &o, plan, &mut |index, p, next| {
             let r = row(p);
