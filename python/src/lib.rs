@@ -193,6 +193,8 @@ fn run_one(
     pick: impl FnOnce(&[AnalysisRequest]) -> Result<AnalysisRequest, String>,
 ) -> Result<Outcome, Failure> {
     let mut el = src.load().map_err(Failure::Netlist)?;
+    el.check_supported(UnsupportedPolicy::Error)
+        .map_err(|e| Failure::Netlist(e.to_string()))?;
     let an = pick(&el.analyses).map_err(Failure::Usage)?;
     el.analyses = vec![an];
     let buf = Buffer::default();
@@ -203,9 +205,6 @@ fn run_one(
     };
     let report = run_elaborated(el, &src.path, opts, &mut ()).map_err(|e| match e {
         RunError::Usage(m) => Failure::Usage(m),
-        RunError::Failed(m) if m.contains("unsupported") || m.contains("not supported") => {
-            Failure::Netlist(m)
-        }
         RunError::Failed(m) => Failure::Simulation(m),
     })?;
     match report.results.into_iter().next() {
