@@ -129,6 +129,7 @@ pub fn run(a: &RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 .unwrap_or_else(|| beside_output(a, "four.csv")),
         ),
         params: a.param.clone(),
+        cancel: None,
     };
     let mut terminal = Terminal {
         a,

@@ -159,6 +159,9 @@ pub struct RunOptions {
     /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`), in
     /// order (a later one of a name wins); a name the deck does not define is an error.
     pub params: Vec<(String, f64)>,
+    /// Stops the analyses when it fires (checked at every Newton iteration): the run ends
+    /// with the analysis's error ("interrupted: cancelled").
+    pub cancel: Option<crate::analysis::Cancel>,
 }
 
 /// A deck as read, before its analyses run.
@@ -337,21 +340,34 @@ pub fn run_deck(
     let deck = crate::netlist::parse_file(path, &parse).map_err(with_source_line)?;
     let eo = param_overrides(&deck, &opts.params)?;
     let el = crate::elaborate::elaborate_with(&deck, &eo).map_err(with_source_line)?;
+    run_elaborated(&deck, &eo, el, path, opts, observer)
+}
+
+/// As [`run_deck`], on a netlist already parsed (`deck`, from `path` or from text with
+/// `path` its name in messages) and elaborated with `eo` (`el`, whose analyses the caller
+/// may have replaced). `deck` and `eo` elaborate it again where an analysis needs that
+/// (`.step`, `.dc` of a parameter, a resistor or TEMP); `opts.include_dirs` and
+/// `opts.params` are not used.
+pub fn run_elaborated(
+    deck: &crate::netlist::Deck,
+    eo: &ElaborateOptions,
+    el: Elaborated,
+    path: &Path,
+    opts: RunOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<DeckReport, RunError> {
     el.check_supported(opts.unsupported)
         .map_err(with_source_line)?;
     if !el.steps.is_empty() {
-        return step::run_steps(path, &deck, &eo, el, opts, observer);
+        return step::run_steps(path, deck, eo, el, opts, observer);
     }
     for w in &el.warnings {
         observer.warning(&RunWarning::Netlist(w.clone()));
     }
-    let redo = Redo {
-        deck: &deck,
-        eo: &eo,
-    };
+    let redo = Redo { deck, eo };
     let mut opts = opts;
     let (csv, per_analysis) = (std::mem::take(&mut opts.csv), Vec::new());
-    let run = run_elaborated(path, &redo, el, Plan { csv, per_analysis }, &opts, observer)?;
+    let run = run_once(path, &redo, el, Plan { csv, per_analysis }, &opts, observer)?;
     let report = run.report;
     if let Some(e) = run.error {
         return Err(e);
@@ -428,7 +444,7 @@ pub(crate) struct Ran {
 
 /// Runs the analyses of `el` (read from `path`; `redo` is its deck) with the outputs of
 /// `opts` but the CSVs of `plan`. The `.meas`/`.four` CSVs are the caller's.
-pub(crate) fn run_elaborated(
+pub(crate) fn run_once(
     path: &Path,
     redo: &Redo<'_>,
     el: Elaborated,
@@ -500,6 +516,9 @@ pub(crate) fn run_elaborated(
         options.max_memory = m;
     }
     let mut sys = System::new(el.circuit, options)?;
+    if let Some(c) = &opts.cancel {
+        sys.set_cancel(c.clone());
+    }
     let deck = DeckInfo {
         path: path.to_path_buf(),
         title,

@@ -15,7 +15,7 @@
 
 use super::{
     AnalysisResult, CsvOutput, DeckReport, Plan, Ran, Redo, RunError, RunObserver, RunOptions,
-    RunWarning, add_stats, csv_paths_for, run_elaborated,
+    RunWarning, add_stats, csv_paths_for, run_once,
 };
 use crate::analysis::Stats;
 use crate::diag::Loc;
@@ -225,6 +225,7 @@ fn run_one(
         meas_csv: None,
         four_csv: None,
         params: Vec::new(),
+        cancel: None,
     };
     let (d, e) = vary(deck, eo, &set);
     let ran = elaborate_with(&d, &e)
@@ -238,7 +239,7 @@ fn run_one(
                     .collect(),
             };
             let redo = Redo { deck: &d, eo: &e };
-            run_elaborated(path, &redo, el, plan, &step_opts, &mut ())
+            run_once(path, &redo, el, plan, &step_opts, &mut ())
         });
     Outcome {
         values: named,

@@ -5,7 +5,7 @@
 use super::{
     Direction, ResponsePoint, SegmentRun, SweepOptions, SweepUnit, sweep_segment, sweep_units,
 };
-use crate::analysis::{HbSettings, System, TimeLimit};
+use crate::analysis::{Cancel, HbSettings, System, TimeLimit};
 use crate::campaign::journal::{
     SweepIdentity, SweepJournal, SweepRecord, hash_hex, journal_path, write_output,
 };
@@ -64,6 +64,9 @@ pub struct FrespSpec {
     /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`; see
     /// [`crate::run::param_overrides`]).
     pub params: Vec<(String, f64)>,
+    /// Stops every point being computed when it fires (their units fail with
+    /// "interrupted: cancelled"; finished points stay in the journal).
+    pub cancel: Cancel,
 }
 
 impl FrespSpec {
@@ -91,6 +94,7 @@ impl FrespSpec {
             output: None,
             resume: false,
             params: Vec::new(),
+            cancel: Cancel::new(),
         }
     }
 
@@ -691,6 +695,7 @@ pub fn run_fresp(spec: &FrespSpec, observer: &dyn FrespObserver) -> Result<Fresp
             }
         };
         let (mut sys, probes) = spec.setup().map_err(|e| format!("{}: {e}", label()))?;
+        sys.set_cancel(spec.cancel.clone());
         let mut out = Vec::new();
         sweep_segment(&mut sys, &probes, &o, plan, &mut |index, p, next| {
             let r = row(p);
