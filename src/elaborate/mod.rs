@@ -235,6 +235,18 @@ fn elaborate_sampled(
 ) -> Result<Elaborated, NetlistError> {
     let mut warnings = deck.warnings.clone();
     let top = &deck.body;
+    // `.if` branches were chosen when the deck was read: a parameter they read is fixed.
+    for (name, loc) in &deck.condition_params {
+        if eo.param_overrides.contains_key(name) {
+            return Err(NetlistError::new(
+                loc.clone(),
+                format!(
+                    "parameter '{name}' chooses an .if branch here, so it cannot be overridden (--param, .step, .dc)"
+                ),
+            )
+            .with_hint("the branches are chosen when the netlist is read; edit the .param line instead"));
+        }
+    }
 
     // Global parameters.
     let mut global = Scope::root(sampler);

@@ -38,7 +38,7 @@ const NOT_RUN: &[&str] = &[
 
 const KNOWN: &str = ".subckt .ends .param .func .include .inc .lib .endl .model .options \
                      .tran .op .ac .dc .ic .nodeset .save .print .probe .temp .global .title \
-                     .control .end .four .meas .step, and (not run) .noise .tf";
+                     .control .end .four .meas .step .if .elseif .else .endif, and (not run) .noise .tf";
 
 /// Most `.step` directives (nested sweeps) a deck may have, as in LTspice.
 pub const MAX_STEP_DEPTH: usize = 3;
@@ -69,7 +69,35 @@ pub(crate) struct Reader<'o> {
     inputs: Vec<InputFile>,
     control: Vec<ControlBlock>,
     steps: usize,
+    /// The open `.if` blocks, innermost last.
+    conditions: Vec<Condition>,
+    condition_params: Vec<(String, Loc)>,
 }
+
+/// An open `.if … .endif` block.
+struct Condition {
+    /// The lines of the current branch are read.
+    active: bool,
+    /// A branch before (or this one) was chosen.
+    taken: bool,
+    /// The enclosing block's lines are read.
+    outer: bool,
+    /// `.else` was seen.
+    in_else: bool,
+    loc: Loc,
+}
+
+/// The parameter values a `.if` condition reads.
+struct ConditionEnv<'a>(&'a HashMap<String, f64>);
+
+impl crate::expr::Env for ConditionEnv<'_> {
+    fn param(&self, name: &str) -> Option<f64> {
+        self.0.get(name).copied()
+    }
+}
+
+/// Deepest nesting of `.if` blocks.
+const MAX_IF_DEPTH: usize = 64;
 
 impl<'o> Reader<'o> {
     pub fn new(opts: &'o ParseOptions) -> Self {
@@ -90,6 +118,8 @@ impl<'o> Reader<'o> {
             inputs: Vec::new(),
             control: Vec::new(),
             steps: 0,
+            conditions: Vec::new(),
+            condition_params: Vec::new(),
         }
     }
 
@@ -117,6 +147,7 @@ impl<'o> Reader<'o> {
             warnings: self.warnings,
             inputs: self.inputs,
             control: self.control,
+            condition_params: self.condition_params,
         })
     }
 
@@ -136,10 +167,20 @@ impl<'o> Reader<'o> {
     /// Processes logical lines `from..to` of `file`; `dir` resolves relative includes.
     fn process(&mut self, file: &SourceFile, from: usize, to: usize, dir: &Path) -> R<()> {
         let entry_depth = self.scopes.len();
+        let entry_conditions = self.conditions.len();
         let mut i = from;
         while i < to {
             let line = &file.lines[i];
             i += 1;
+            let word = line.text.split_whitespace().next().unwrap_or("");
+            let word = word.split('(').next().unwrap_or("").to_ascii_lowercase();
+            if matches!(word.as_str(), ".if" | ".elseif" | ".else" | ".endif") {
+                self.conditional(file, line, &word, entry_conditions)?;
+                continue;
+            }
+            if self.conditions.last().is_some_and(|c| !c.active) {
+                continue;
+            }
             let toks = match tokenize(&line.text) {
                 Ok(t) => t,
                 Err((off, len, msg)) => {
@@ -372,6 +413,15 @@ impl<'o> Reader<'o> {
                 }
             }
         }
+        if self.conditions.len() > entry_conditions {
+            let c = self.conditions.pop().expect("checked above");
+            self.conditions.truncate(entry_conditions);
+            return Err(
+                NetlistError::new(c.loc, "missing .endif for this .if").with_hint(
+                    "every .if needs a matching .endif in the same file (or .lib section)",
+                ),
+            );
+        }
         if self.scopes.len() > entry_depth {
             let Some(s) = self.scopes.last() else {
                 return Ok(());
@@ -389,6 +439,129 @@ impl<'o> Reader<'o> {
     }
 
     /// Parses one line of a `.control` block.
+    /// `.if (cond)`, `.elseif (cond)`, `.else`, `.endif`: chooses the branch whose lines are
+    /// read. Conditions are read with the top-level `.param`s defined above them (as ngspice
+    /// reads them before the circuit is built); `base` is the number of blocks open when the
+    /// current file (or section) began, which `.endif` may not close.
+    fn conditional(&mut self, file: &SourceFile, line: &Line, word: &str, base: usize) -> R<()> {
+        let funcs = self.funcs.clone();
+        let st = Stmt {
+            file,
+            line,
+            toks: Vec::new(),
+            funcs: &funcs,
+        };
+        let start = line.text.len() - line.text.trim_start().len();
+        let after = start + word.len();
+        let rest = &line.text[after..];
+        let outer_active = self.conditions.last().is_none_or(|c| c.active);
+        match word {
+            ".if" => {
+                if self.conditions.len() >= MAX_IF_DEPTH {
+                    return Err(st.err_at(
+                        start,
+                        word.len(),
+                        format!(".if blocks nested deeper than {MAX_IF_DEPTH}"),
+                    ));
+                }
+                let value = if outer_active {
+                    self.condition(&st, after, rest)?
+                } else {
+                    false
+                };
+                self.conditions.push(Condition {
+                    active: outer_active && value,
+                    taken: !outer_active || value,
+                    outer: outer_active,
+                    in_else: false,
+                    loc: st.loc(),
+                });
+            }
+            ".elseif" | ".else" | ".endif" => {
+                if self.conditions.len() <= base {
+                    return Err(st
+                        .err_at(start, word.len(), format!("{word} without a matching .if"))
+                        .with_hint("open the block with '.if (condition)' in the same file"));
+                }
+                let open = self.conditions.len() - 1;
+                if word == ".endif" {
+                    self.conditions.pop();
+                    return Ok(());
+                }
+                if self.conditions[open].in_else {
+                    return Err(st.err_at(
+                        start,
+                        word.len(),
+                        format!("{word} after .else in the same .if block"),
+                    ));
+                }
+                let (outer, taken) = (self.conditions[open].outer, self.conditions[open].taken);
+                let value = match word {
+                    ".else" => {
+                        if !rest.trim().is_empty() {
+                            return Err(st.err_at(
+                                after,
+                                rest.len(),
+                                "'.else' takes no condition (use .elseif)",
+                            ));
+                        }
+                        self.conditions[open].in_else = true;
+                        true
+                    }
+                    _ if outer && !taken => self.condition(&st, after, rest)?,
+                    _ => false,
+                };
+                let c = &mut self.conditions[open];
+                c.active = outer && !taken && value;
+                c.taken = taken || c.active;
+            }
+            _ => unreachable!("called for the four words only"),
+        }
+        Ok(())
+    }
+
+    /// Evaluates the condition `text` (at byte `at` of the line) with the top-level
+    /// parameters defined so far; non-zero is true.
+    fn condition(&mut self, st: &Stmt, at: usize, text: &str) -> R<bool> {
+        if text.trim().is_empty() {
+            return Err(st.err_at(
+                at.saturating_sub(1),
+                1,
+                "'.if' needs a condition, e.g. .if (MODE == 1)",
+            ));
+        }
+        let funcs = &self.funcs;
+        let expr = crate::expr::parse_expr_with(text, &|n| funcs.get(n).copied())
+            .map_err(|e| st.err_at(at + e.offset, 1, format!("bad condition: {}", e.message)))?;
+        // A subcircuit's parameters differ per instance: a condition may not read them.
+        for scope in self.scopes.iter().skip(1) {
+            let local = (scope.params.iter().map(|p| &p.name))
+                .chain(scope.body.params.iter().map(|p| &p.name));
+            for name in local {
+                if expr.idents().iter().any(|i| i == name) {
+                    return Err(st.err_at(at, text.len(), format!(
+                        "'.if' reads '{name}', a parameter of subcircuit '{}': conditions are chosen when the netlist is read, with the top-level .params",
+                        scope.name
+                    )));
+                }
+            }
+        }
+        let mut values: HashMap<String, f64> = HashMap::new();
+        for p in &self.scopes[0].body.params {
+            if let Ok(v) = p.value.eval(&ConditionEnv(&values)) {
+                values.insert(p.name.clone(), v);
+            }
+        }
+        for name in expr.idents() {
+            self.condition_params.push((name, st.loc()));
+        }
+        let v = expr.eval(&ConditionEnv(&values)).map_err(|e| {
+            st.err_at(at, text.len(), format!("'.if' condition: {e}"))
+                .with_hint("a condition reads the top-level .params defined above it")
+        })?;
+        Ok(v != 0.0)
+    }
+
     fn control_command(&self, file: &SourceFile, line: &Line) -> R<ControlCommand> {
         // `echo` prints its text as written: only its first word is a token.
         let text = &line.text;

@@ -22,6 +22,9 @@ pub struct Deck {
     pub inputs: Vec<InputFile>,
     /// The `.control` ... `.endc` blocks, in order (parsed, not run).
     pub control: Vec<ControlBlock>,
+    /// The parameters `.if`/`.elseif` conditions read, with the condition's location: the
+    /// reader chose the branches with their values, so overriding one later is an error.
+    pub condition_params: Vec<(String, Loc)>,
 }
 
 /// A file the reader read, and the content it found.

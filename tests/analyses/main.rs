@@ -10,6 +10,7 @@ mod ac_dc_decks;
 mod analytic_netlists;
 mod cancel;
 mod chain_generate;
+mod cond_decks;
 mod controlled_sources;
 mod current_convergence;
 mod devices;
