@@ -270,8 +270,6 @@ def fresp(
     ``"down"`` or ``"both"`` (hysteresis shows as the two disagree). ``hb=True`` solves each
     point by harmonic balance. Raises :class:`SimulationError` when points fail.
     """
-    if circuit._params:
-        raise ValueError("fresp: a circuit loaded with params is not supported yet")
     d = _native.fresp(
         circuit._path, circuit._text, circuit._include, circuit._params,
         source=source, omega=_omega_array(omega), probes=list(probes), direction=direction,
@@ -442,8 +440,6 @@ def mc(
     by ``measures``: name → ``FUNC(VECTOR, …)`` as the CLI's ``--measure NAME=FUNC(…)``
     (``max``, ``min``, ``pp``, ``rms``, ``avg``, ``at``, ``when``; fresp: ``res``,
     ``antires``, ``resamp``, …)."""
-    if circuit._params:
-        raise ValueError("mc: a circuit loaded with params is not supported yet")
     if not measures:
         raise ValueError("mc() needs measures, e.g. {'vmax': 'max(v(v1))'}")
     if runs is None and not worst_case:
@@ -457,7 +453,7 @@ def mc(
     elif dist:
         raise ValueError("dist needs tol")
     header, rows, summary, csv = _native.mc(
-        circuit._path, circuit._text, circuit._include,
+        circuit._path, circuit._text, circuit._include, circuit._params,
         runs=runs, seed=int(seed), tol=tol_text, worst_case=worst_case, asserts=list(asserts),
         analysis=analysis, measures=[f"{k}={v}" for k, v in measures.items()],
         source=source, omega=None if omega is None else _omega_array(omega), hz=hz,

@@ -84,6 +84,7 @@ def mc(
     path: str,
     text: Optional[str],
     include: List[str],
+    params: Dict[str, float],
     runs: Optional[int],
     seed: int,
     tol: Optional[str],

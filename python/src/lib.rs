@@ -623,13 +623,9 @@ fn fresp<'py>(
     stability_steps: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let src = self::source(path, text, include, params);
-    if !src.params.is_empty() {
-        return Err(PyValueError::new_err(
-            "fresp: params are not supported yet (the campaign reads the netlist as written)",
-        ));
-    }
     let file = NetlistFile::new(&src)?;
     let mut spec = FrespSpec::new(file.path.clone(), &source, linear_grid(&omega)?, probes);
+    spec.params = src.params.iter().map(|(k, v)| (k.clone(), *v)).collect();
     spec.include = campaign_include(&src);
     spec.hz = hz;
     spec.directions = directions(direction)?;
@@ -976,13 +972,14 @@ fn read_raw<'py>(py: Python<'py>, path: String) -> PyResult<Bound<'py, PyList>> 
 /// elements, each measured by `measures` (`NAME=FUNC(…)`). Returns the CSV header, the rows
 /// (unit, element values, measures, error) and the summary lines.
 #[pyfunction]
-#[pyo3(signature = (path, text, include, runs, seed, tol, worst_case, asserts, analysis, measures, source=None, omega=None, hz=false, direction="up", steps=1000, pss_tol=1e-9))]
+#[pyo3(signature = (path, text, include, params, runs, seed, tol, worst_case, asserts, analysis, measures, source=None, omega=None, hz=false, direction="up", steps=1000, pss_tol=1e-9))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn mc(
     py: Python<'_>,
     path: String,
     text: Option<String>,
     include: Vec<String>,
+    params: HashMap<String, f64>,
     runs: Option<usize>,
     seed: u64,
     tol: Option<String>,
@@ -1003,7 +1000,7 @@ fn mc(
     String,
 )> {
     use resona::campaign::mc::{McAnalysisSpec, McSpec, run_mc};
-    let src = self::source(path, text, include, HashMap::new());
+    let src = self::source(path, text, include, params);
     let analysis = match analysis {
         "tran" => McAnalysisSpec::Transient { measures },
         "fresp" => {
@@ -1053,9 +1050,10 @@ fn mc(
         output: None,
         resume: false,
         unit_timeout: None,
-        params: Vec::new(),
+        params: src.params.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        cancel: Cancel::new(),
     };
-    let cancel = Cancel::new();
+    let cancel = spec.cancel.clone();
     let out = run_released(py, &cancel, || run_mc(&spec, &()))?;
     drop(file);
     let outcome = out.map_err(|e| match e {

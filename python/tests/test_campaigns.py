@@ -179,6 +179,30 @@ def test_mc_equals_cli(repo, cli, tmp_path):
     assert again.table["vmax"][0] == t["vmax"][0]
 
 
+def test_params_on_campaigns_equal_cli_param(repo, cli, tmp_path):
+    """``params=`` on a circuit reaches fresp and mc as the CLI's ``--param`` does: the
+    same rows, to the last digit, and different from the deck's own F."""
+    out = tmp_path / "fresp.csv"
+    cli("fresp", repo / PAIR, "--source", "VDRV", "--omega", "1000:1100:2", "--probe", "v(v1)",
+        "--direction", "up", "--param", "F=0.2", "-o", out, "-q")
+    header, rows = read_csv(out)
+    c = resona.load(repo / PAIR, params={"F": 0.2})
+    r = resona.fresp(c, source="VDRV", omega=np.linspace(1000, 1100, 2), probes=["v(v1)"],
+                     direction="up")
+    assert r.header == header
+    assert r.up.csv_rows == rows
+    plain = resona.fresp(resona.load(repo / PAIR), source="VDRV", omega=[1000.0],
+                         probes=["v(v1)"], direction="up")
+    assert plain.up.amplitudes[0][0] != r.up.amplitudes[0][0]
+    deck = repo / "netlists/duffing_pair_mc.cir"
+    out = tmp_path / "mc.csv"
+    cli("mc", deck, "--runs", "2", "--seed", "3", "--tol", "R=1%", "--param", "F=0.2", "-o", out,
+        "-q", "run", "--measure", "vmax=max(v(v1))")
+    m = resona.mc(resona.load(deck, params={"F": 0.2}), runs=2, seed=3, tol={"R": 0.01},
+                  analysis="tran", measures={"vmax": "max(v(v1))"})
+    assert m.csv == out.read_text()
+
+
 def test_compare_equals_cli(repo, cli, tmp_path):
     out = tmp_path / "cmp.csv"
     cli("compare", repo / PAIR, "--source", "VDRV", "--omega", "0.9:2.0:3", "--probe", "v(v1),v(v2)",

@@ -58,11 +58,7 @@ def test_bad_arguments_raise_value_error(repo):
         resona.duffing(omega=[1.0], direction="sideways")
 
 
-def test_campaigns_refuse_params_they_would_ignore(repo):
+def test_compare_refuses_params_it_would_ignore(repo):
     c = resona.load(repo / "netlists/duffing_pair.cir", params={"F": 0.2})
-    with pytest.raises(ValueError, match="params"):
-        resona.fresp(c, source="VDRV", omega=[1000.0], probes=["v(v1)"])
-    with pytest.raises(ValueError, match="params"):
-        resona.mc(c, runs=1, measures={"m": "max(v(v1))"})
     with pytest.raises(ValueError, match="params"):
         resona.compare(c, omega=[1.0])

@@ -43,6 +43,24 @@ def test_sigint_interrupts_a_long_transient(repo):
 
 
 @pytest.mark.skipif(os.name != "posix", reason="needs POSIX signals")
+def test_sigint_interrupts_a_monte_carlo_run(repo):
+    deck = repo / "netlists/duffing_pair_mc.cir"
+    # 400 transient units: minutes of work uninterrupted.
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        resona.mc(resona.load(deck), runs=400, seed=1, tol={"R": 0.01},
+                  measures={"vmax": "max(v(v1))"})
+    elapsed = time.monotonic() - started
+    timer.join()
+    assert elapsed < 3.0, f"KeyboardInterrupt came {elapsed:.2f} s after the start (SIGINT at 0.5 s)"
+    r = resona.mc(resona.load(deck), runs=1, seed=1, tol={"R": 0.01},
+                  measures={"vmax": "max(v(v1))"})
+    assert not r.errors
+
+
+@pytest.mark.skipif(os.name != "posix", reason="needs POSIX signals")
 def test_sigint_interrupts_a_frequency_response(repo):
     c = resona.load(repo / PAIR)
     # 400 points in each direction: a minute or more of work uninterrupted.

@@ -154,6 +154,7 @@ impl McArgs {
             output: self.output.clone(),
             resume: self.resume,
             unit_timeout: self.unit_timeout.0,
+            cancel: resona::analysis::Cancel::new(),
         })
     }
 }

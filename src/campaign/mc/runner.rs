@@ -120,6 +120,9 @@ pub struct McSpec {
     /// Top-level `.param` values to use instead of the deck's (`--param NAME=VALUE`; see
     /// [`crate::run::param_overrides`]).
     pub params: Vec<(String, f64)>,
+    /// Stops every unit being computed when it fires (their rows hold "interrupted:
+    /// cancelled"; finished units stay in the journal).
+    pub cancel: Cancel,
 }
 
 impl McSpec {
@@ -729,8 +732,8 @@ pub fn run_mc(spec: &McSpec, observer: &dyn McObserver) -> Result<McOutcome, Run
     // Each unit's own deadline starts when the unit does.
     let limit = spec.unit_limit();
     let unit_cancel = || match &limit {
-        Some(l) => Cancel::new().limited(l),
-        None => Cancel::new(),
+        Some(l) => spec.cancel.limited(l),
+        None => spec.cancel.clone(),
     };
     // The sensitivity runs of a guided worst case are needed by every later corner.
     let mut first: Vec<Outcome> = Vec::new();
