@@ -1,7 +1,8 @@
-//! `resona fourier`: Fourier analysis of transient output stored as CSV.
+//! `resona fourier`: Fourier analysis of transient output stored as CSV or as a raw file.
 //!
 //! The CSV's first column is `time` (seconds, or dimensionless), the header row names the
-//! vectors. For each `--vector` the harmonics `k = 0..=K` of the fundamental are computed over
+//! vectors. A raw file (ngspice, LTspice, Xyce or Resona; ASCII or binary) is read by its
+//! header: its transient plot's `time` scale and the named vectors. For each `--vector` the harmonics `k = 0..=K` of the fundamental are computed over
 //! a whole number of periods by exact integration of a cubic spline through the (possibly
 //! non-uniform) samples. Output columns: `vector,k,freq_hz,omega,amplitude,phase_deg,thd`,
 //! where `freq_hz = kω/2π`, `omega = kω` (rad/s), `amplitude` is the **peak** value (k = 0:
@@ -15,7 +16,8 @@ use std::io::Write;
 /// Arguments of `resona fourier`.
 #[derive(clap::Args, Debug)]
 pub struct FourierArgs {
-    /// CSV file with a `time` column first and one column per vector.
+    /// CSV file with a `time` column first and one column per vector, or a raw file
+    /// (ngspice, LTspice, Xyce, Resona) with a transient plot.
     pub file: std::path::PathBuf,
     /// Vector (column name) to analyse; may be repeated.
     #[arg(long = "vector", required = true)]
@@ -50,9 +52,72 @@ pub fn run(args: &FourierArgs) -> Result<(), Box<dyn std::error::Error>> {
         (None, Some(f)) => 2.0 * PI * f,
         (None, None) => return Err(super::usage("give --omega or --freq")),
     };
+    let bytes = std::fs::read(&args.file)
+        .map_err(|e| format!("cannot read {}: {e}", args.file.display()))?;
+    let (t, data) = if resona::output::looks_like_raw(&bytes) {
+        raw_columns(args, &bytes)?
+    } else {
+        csv_columns(args, &bytes)?
+    };
+    analyse(args, omega, &t, &data)
+}
+
+/// The transient plot of a raw file: its time scale and the `--vector`s (real parts).
+fn raw_columns(
+    args: &FourierArgs,
+    bytes: &[u8],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), Box<dyn std::error::Error>> {
+    let file = args.file.display();
+    let plots = resona::output::read_raw(bytes).map_err(|e| format!("{file}: {e}"))?;
+    let tran: Vec<_> = (plots.iter())
+        .filter(|p| p.kind == resona::output::PlotKind::Tran)
+        .collect();
+    let plot = match tran.as_slice() {
+        [p] => *p,
+        [] => {
+            return Err(format!(
+                "{file}: no transient plot (the raw file has {} plot(s))",
+                plots.len()
+            )
+            .into());
+        }
+        _ => {
+            return Err(format!(
+                "{file}: {} transient plots; give a file with one",
+                tran.len()
+            )
+            .into());
+        }
+    };
+    if plot.step_ranges().len() > 1 {
+        return Err(format!(
+            "{file}: a stepped plot ({} runs); give a file with one run",
+            plot.step_ranges().len()
+        )
+        .into());
+    }
+    let mut data = Vec::new();
+    for v in &args.vectors {
+        let vector = plot.vector(v).ok_or_else(|| {
+            let names: Vec<&str> = plot.vectors.iter().map(|x| x.name.as_str()).collect();
+            format!(
+                "{file}: vector '{v}' not found; vectors: {}",
+                names.join(", ")
+            )
+        })?;
+        data.push(vector.values.real());
+    }
+    Ok((plot.scale.clone(), data))
+}
+
+/// The `time` column and the `--vector` columns of a CSV.
+fn csv_columns(
+    args: &FourierArgs,
+    bytes: &[u8],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), Box<dyn std::error::Error>> {
     let mut rd = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(&args.file)?;
+        .from_reader(bytes);
     let headers: Vec<String> = rd.headers()?.iter().map(|s| s.to_string()).collect();
     if headers.is_empty() || !headers[0].eq_ignore_ascii_case("time") {
         return Err(format!(
@@ -86,6 +151,16 @@ pub fn run(args: &FourierArgs) -> Result<(), Box<dyn std::error::Error>> {
             data[k].push(parse(c)?);
         }
     }
+    Ok((t, data))
+}
+
+/// Analyses each vector and writes the table.
+fn analyse(
+    args: &FourierArgs,
+    omega: f64,
+    t: &[f64],
+    data: &[Vec<f64>],
+) -> Result<(), Box<dyn std::error::Error>> {
     if t.is_empty() {
         return Err("no data rows".into());
     }
@@ -109,7 +184,7 @@ pub fn run(args: &FourierArgs) -> Result<(), Box<dyn std::error::Error>> {
         "thd",
     ])?;
     for (k, v) in args.vectors.iter().enumerate() {
-        let h = fourier_coefficients(&t, &data[k], omega, t_start, args.periods, args.harmonics)
+        let h = fourier_coefficients(t, &data[k], omega, t_start, args.periods, args.harmonics)
             .map_err(|e| format!("{v}: {e}"))?;
         let d = thd(&h);
         for c in &h {

@@ -193,3 +193,66 @@ fn broken_files_are_errors_naming_what_is_wrong() {
     assert!(read_raw(b"").is_err());
     assert!(!looks_like_raw(b"time,v(a)\n0,1\n"));
 }
+
+/// Runs `resona fourier FILE --vector V --freq F --harmonics 5` and returns its table.
+fn fourier_table(file: &std::path::Path, vector: &str, freq: &str) -> Result<String, String> {
+    let out = crate::common::resona()
+        .args(["fourier"])
+        .arg(file)
+        .args(["--vector", vector, "--freq", freq, "--harmonics", "5"])
+        .output()
+        .unwrap();
+    if out.status.success() {
+        Ok(String::from_utf8(out.stdout).unwrap())
+    } else {
+        Err(String::from_utf8(out.stderr).unwrap())
+    }
+}
+
+/// `resona fourier` reads raw files as well as CSV: on one transient written both ways
+/// (binary raw, and CSV with round-trip numbers) the two tables are identical, character
+/// for character; ngspice's ASCII and binary raw files of one run give the same table; a
+/// raw file without a transient plot, or without the vector, is an error naming it.
+#[test]
+fn fourier_reads_raw_files() {
+    let dir = std::env::temp_dir().join(format!("resona-raw-fourier-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let deck = dir.join("sine.cir");
+    std::fs::write(
+        &deck,
+        "sine\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 100n\n.tran 5u 5m\n.end\n",
+    )
+    .unwrap();
+    let st = crate::common::resona()
+        .arg("run")
+        .arg(&deck)
+        .arg("-o")
+        .arg(dir.join("out.csv"))
+        .arg("-r")
+        .arg(dir.join("out.raw"))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let from_csv = fourier_table(&dir.join("out.csv"), "v(out)", "1000").unwrap();
+    let from_raw = fourier_table(&dir.join("out.raw"), "v(out)", "1000").unwrap();
+    assert_eq!(from_csv, from_raw);
+    assert_eq!(from_raw.lines().count(), 7, "{from_raw}");
+    let ascii = fourier_table(&data("tran_ascii.raw"), "v(out)", "1000").unwrap();
+    let binary = fourier_table(&data("tran_binary.raw"), "v(out)", "1000").unwrap();
+    assert_eq!(ascii, binary);
+    let e = fourier_table(&data("ac_binary.raw"), "v(out)", "50").unwrap_err();
+    assert!(
+        e.contains("no transient plot") && e.contains("ac_binary.raw"),
+        "{e}"
+    );
+    let e = fourier_table(&data("tran_binary.raw"), "v(nope)", "50").unwrap_err();
+    assert!(
+        e.contains("'v(nope)' not found") && e.contains("v(out)"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
