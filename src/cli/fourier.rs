@@ -62,11 +62,11 @@ pub fn run(args: &FourierArgs) -> Result<(), Box<dyn std::error::Error>> {
     analyse(args, omega, &t, &data)
 }
 
+/// A time scale and one column per `--vector`.
+type Columns = (Vec<f64>, Vec<Vec<f64>>);
+
 /// The transient plot of a raw file: its time scale and the `--vector`s (real parts).
-fn raw_columns(
-    args: &FourierArgs,
-    bytes: &[u8],
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), Box<dyn std::error::Error>> {
+fn raw_columns(args: &FourierArgs, bytes: &[u8]) -> Result<Columns, Box<dyn std::error::Error>> {
     let file = args.file.display();
     let plots = resona::output::read_raw(bytes).map_err(|e| format!("{file}: {e}"))?;
     let tran: Vec<_> = (plots.iter())
@@ -111,10 +111,7 @@ fn raw_columns(
 }
 
 /// The `time` column and the `--vector` columns of a CSV.
-fn csv_columns(
-    args: &FourierArgs,
-    bytes: &[u8],
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), Box<dyn std::error::Error>> {
+fn csv_columns(args: &FourierArgs, bytes: &[u8]) -> Result<Columns, Box<dyn std::error::Error>> {
     let mut rd = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(bytes);
