@@ -20,7 +20,7 @@ pub use dc::{
 };
 pub use hb::{HbOptions, HbSolution, HbWorkspace, Spectrum, harmonic_balance, harmonic_balance_in};
 pub use op::{OperatingPoint, operating_point};
-pub use options::{DEFAULT_MAX_MEMORY, Method, SimOptions, SolverKind, format_bytes};
+pub use options::{DEFAULT_MAX_MEMORY, DEFAULT_SEED, Method, SimOptions, SolverKind, format_bytes};
 pub use pss::{
     HbSettings, PeriodicOrbit, PssCache, PssOptions, periodic_steady_state,
     periodic_steady_state_cached, periodic_steady_state_from,

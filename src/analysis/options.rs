@@ -64,6 +64,10 @@ pub struct SimOptions {
     /// lower bound (TSTOP/TMAX) exceeds it is refused before it starts
     /// (`.options maxpoints`; 0 = no limit, the default).
     pub max_points: usize,
+    /// Seed of the random sources (`TRNOISE`, `TRRANDOM`): `.options seed=N`,
+    /// default [`DEFAULT_SEED`]. A source's values depend only on the seed and
+    /// the source's name.
+    pub seed: u64,
     /// Memory, bytes, that results held in memory (the waveforms of
     /// `resona run --plot`, the sampled orbits of `resona fresp`) may take,
     /// estimated as points × (vectors + 1) × 8 B; a run whose estimate
@@ -99,6 +103,9 @@ pub const MODIFIED_NEWTON_RESIDUAL: f64 = 0.01;
 
 /// Default of [`SimOptions::max_memory`]: 2 GiB.
 pub const DEFAULT_MAX_MEMORY: u64 = 2 << 30;
+
+/// The seed of the random sources when `.options seed` is not given.
+pub const DEFAULT_SEED: u64 = 1;
 
 /// `bytes` for a message: `1.5 GiB`, `12.0 MiB`, `512 B`.
 pub fn format_bytes(bytes: f64) -> String {
@@ -150,6 +157,7 @@ impl Default for SimOptions {
             temp: 27.0,
             tnom: 27.0,
             max_points: 0,
+            seed: DEFAULT_SEED,
             max_memory: DEFAULT_MAX_MEMORY,
             solver: SolverKind::Refactor,
             modified_newton: true,

@@ -36,7 +36,7 @@ pub use resistor::Resistor;
 pub use vccs::Vccs;
 pub use vcvs::Vcvs;
 pub use vsource::VoltageSource;
-pub use waveform::{SourceFunction, Waveform};
+pub use waveform::{NoiseKey, RandomKind, SourceFunction, Waveform};
 
 use crate::mna::{ConductanceSlots, PatternBuilder, Slot, Stamp};
 pub use rustfft::num_complex::Complex64;

@@ -1,7 +1,42 @@
-//! Time functions of independent sources: DC, SIN, PULSE, PWL, EXP, with
-//! ngspice semantics. Frequencies in Hz, phases in degrees, times in s.
+//! Time functions of independent sources: DC, SIN, PULSE, PWL, EXP, AM, SFFM,
+//! TRNOISE, TRRANDOM, with ngspice semantics. Frequencies in Hz, phases in
+//! degrees, times in s.
 
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp, Poisson, StandardNormal};
 use std::f64::consts::PI;
+
+/// The random stream of a noise source: a ChaCha8 key. Sample `k` is drawn
+/// from stream `k` of that key, so every sample is a function of (key, k)
+/// alone: the same on every run, thread count and evaluation order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NoiseKey(pub [u8; 32]);
+
+impl NoiseKey {
+    fn rng(&self, k: u64) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::from_seed(self.0);
+        rng.set_stream(k);
+        rng
+    }
+    /// Sample `k` of a standard normal sequence (mean 0, RMS 1).
+    pub fn gauss(&self, k: u64) -> f64 {
+        self.rng(k).sample(StandardNormal)
+    }
+}
+
+/// The distribution of a `TRRANDOM` source (its TYPE).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RandomKind {
+    /// TYPE 1: uniform in [−PARAM1, PARAM1) plus PARAM2.
+    Uniform,
+    /// TYPE 2: Gaussian of standard deviation PARAM1 and mean PARAM2.
+    Gauss,
+    /// TYPE 3: exponential of mean PARAM1 plus PARAM2.
+    Exponential,
+    /// TYPE 4: Poisson of mean (λ) PARAM1 plus PARAM2.
+    Poisson,
+}
 
 /// The value of an independent source as a function of time.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +103,88 @@ pub enum Waveform {
         /// Fall time constant, s.
         tau2: f64,
     },
+    /// `AM(VA VO MF FC TD [PHASEC PHASES])`, as ngspice 39 computes it:
+    /// `VA·(VO + sin(2π·MF·s + PHASES))·sin(2π·FC·s + PHASES)`, s = t − TD, for
+    /// t ≥ TD and 0 before. ngspice 39 applies PHASES to both the modulation
+    /// and the carrier and does not use PHASEC; so does this.
+    Am {
+        /// Amplitude (multiplies everything).
+        va: f64,
+        /// Offset added to the modulating sine.
+        vo: f64,
+        /// Modulation frequency, Hz.
+        mf: f64,
+        /// Carrier frequency, Hz.
+        fc: f64,
+        /// Delay, s.
+        td: f64,
+        /// Phase, degrees (modulation and carrier).
+        phases: f64,
+    },
+    /// `SFFM(VO VA FC MDI FS [PHASEC PHASES])`:
+    /// `VO + VA·sin(2π·FC·t + PHASEC + MDI·sin(2π·FS·t + PHASES))`.
+    Sffm {
+        /// Offset.
+        vo: f64,
+        /// Peak amplitude.
+        va: f64,
+        /// Carrier frequency, Hz.
+        fc: f64,
+        /// Modulation index (peak phase deviation, rad).
+        mdi: f64,
+        /// Signal (modulation) frequency, Hz.
+        fs: f64,
+        /// Carrier phase, degrees.
+        phasec: f64,
+        /// Signal phase, degrees.
+        phases: f64,
+    },
+    /// `TRNOISE(NA NT 0 0)`: white Gaussian samples of RMS `na` at t = k·NT
+    /// (k ≥ 1; the sample at t = 0 is 0, so the DC value holds at t = 0),
+    /// linear in between, added to `offset` (the source's DC value).
+    Trnoise {
+        /// RMS of the samples (V or A).
+        na: f64,
+        /// Sample interval, s.
+        nt: f64,
+        /// The source's DC value, added.
+        offset: f64,
+        /// The random stream.
+        key: NoiseKey,
+    },
+    /// `TRRANDOM(TYPE TS TD PARAM1 PARAM2)`: `offset + PARAM2` up to TD, then
+    /// random value k (of `kind`) held over (TD + k·TS, TD + (k+1)·TS].
+    Trrandom {
+        /// The distribution.
+        kind: RandomKind,
+        /// Hold time, s.
+        ts: f64,
+        /// Delay, s.
+        td: f64,
+        /// PARAM1: range, standard deviation, mean or λ (see [`RandomKind`]).
+        param1: f64,
+        /// PARAM2: offset or mean.
+        param2: f64,
+        /// The source's DC value, added.
+        offset: f64,
+        /// The random stream.
+        key: NoiseKey,
+    },
+}
+
+/// The random part (without PARAM2) of value `k` of a TRRANDOM source.
+fn random_value(kind: RandomKind, param1: f64, key: &NoiseKey, k: u64) -> f64 {
+    let mut rng = key.rng(k);
+    match kind {
+        RandomKind::Uniform => param1 * (2.0 * rng.random::<f64>() - 1.0),
+        RandomKind::Gauss => param1 * rng.sample::<f64, _>(StandardNormal),
+        RandomKind::Exponential => Exp::new(1.0 / param1)
+            .map(|d| d.sample(&mut rng))
+            .unwrap_or(0.0),
+        RandomKind::Poisson => Poisson::new(param1)
+            .map(|d| d.sample(&mut rng))
+            .unwrap_or(0.0),
+    }
 }
 
 impl Waveform {
@@ -140,6 +257,64 @@ impl Waveform {
                     v += (v1 - v2) * (1.0 - (-(t - td2) / tau2).exp());
                 }
                 v
+            }
+            Waveform::Am {
+                va,
+                vo,
+                mf,
+                fc,
+                td,
+                phases,
+            } => {
+                if t < td {
+                    return 0.0;
+                }
+                let s = t - td;
+                let ph = phases.to_radians();
+                va * (vo + (2.0 * PI * mf * s + ph).sin()) * (2.0 * PI * fc * s + ph).sin()
+            }
+            Waveform::Sffm {
+                vo,
+                va,
+                fc,
+                mdi,
+                fs,
+                phasec,
+                phases,
+            } => {
+                let m = mdi * (2.0 * PI * fs * t + phases.to_radians()).sin();
+                vo + va * (2.0 * PI * fc * t + phasec.to_radians() + m).sin()
+            }
+            Waveform::Trnoise {
+                na,
+                nt,
+                offset,
+                ref key,
+            } => {
+                if t <= 0.0 || na == 0.0 || nt <= 0.0 {
+                    return offset;
+                }
+                let u = t / nt;
+                let k = u.floor();
+                let s = u - k;
+                let k = k as u64;
+                let sample = |k: u64| if k == 0 { 0.0 } else { key.gauss(k) };
+                offset + na * (sample(k) * (1.0 - s) + sample(k + 1) * s)
+            }
+            Waveform::Trrandom {
+                kind,
+                ts,
+                td,
+                param1,
+                param2,
+                offset,
+                ref key,
+            } => {
+                if t <= td || ts <= 0.0 {
+                    return offset + param2;
+                }
+                let k = (((t - td) / ts).ceil() as u64).saturating_sub(1);
+                offset + param2 + random_value(kind, param1, key, k)
             }
         }
     }
@@ -235,6 +410,19 @@ impl Waveform {
                 push(td1);
                 push(td2);
             }
+            Waveform::Am { td, .. } => push(td),
+            Waveform::Sffm { .. } => {}
+            Waveform::Trnoise { na, nt, .. } => {
+                if na != 0.0 && nt > 0.0 {
+                    sample_instants(0.0, nt, t_from, t_to, &mut push);
+                }
+            }
+            Waveform::Trrandom { ts, td, .. } => {
+                push(td);
+                if ts > 0.0 {
+                    sample_instants(td, ts, t_from, t_to, &mut push);
+                }
+            }
         }
     }
 }
@@ -312,6 +500,15 @@ impl SourceFunction {
         if let Some(w) = &self.waveform {
             w.breakpoints(t_from, t_to, out);
         }
+    }
+}
+
+/// Pushes `start + k·step` (k ≥ 1) that fall in (t_from, t_to].
+fn sample_instants(start: f64, step: f64, t_from: f64, t_to: f64, push: &mut impl FnMut(f64)) {
+    let first = ((t_from - start) / step).floor().max(0.0) as u64 + 1;
+    let last = ((t_to - start) / step).ceil().max(0.0) as u64;
+    for k in first..=last {
+        push(start + k as f64 * step);
     }
 }
 

@@ -60,7 +60,7 @@ pub(super) fn build_device(
         | ElementKind::Inductor { .. } => super::passive::build_passive(fe, b, options, warnings)?,
         ElementKind::VoltageSource { source, .. } => {
             let k = b.branch_of(&name).expect("branch allocated");
-            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            let (dc, w) = source_values(fe, source, tstep, tstop, options.seed)?;
             let (mag, phase) = ac_value(fe, source)?;
             // LTspice's Rser: a resistor from n+ to a hidden node, the source from there.
             let n0 = match &source.rser {
@@ -86,7 +86,7 @@ pub(super) fn build_device(
             )
         }
         ElementKind::CurrentSource { source, .. } => {
-            let (dc, w) = source_values(fe, source, tstep, tstop)?;
+            let (dc, w) = source_values(fe, source, tstep, tstop, options.seed)?;
             let (mag, phase) = ac_value(fe, source)?;
             Box::new(
                 CurrentSource::new(name, n0, n1, dc, w)

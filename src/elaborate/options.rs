@@ -45,7 +45,6 @@ pub(super) const IGNORED_OPTIONS: &[&str] = &[
     "xmu",
     "autostop",
     "ngbehavior",
-    "seed",
     "gminsteps",
     "srcsteps",
     "klu",
@@ -101,6 +100,18 @@ pub(super) fn apply_options(
                         "maxmem" => o.max_memory = pos(num(v)?)?.min(u64::MAX as f64) as u64,
                         "maxpoints" => o.max_points = pos(num(v)?)?.min(usize::MAX as f64) as usize,
                         "currentcheck" => o.current_check = num(v)? != 0.0,
+                        "seed" => {
+                            let x = num(v)?;
+                            if x.fract() != 0.0 || !(0.0..=u64::MAX as f64).contains(&x) {
+                                return Err(NetlistError::new(
+                                    loc.clone(),
+                                    format!(
+                                        "option 'seed' must be a non-negative integer, got {x}"
+                                    ),
+                                ));
+                            }
+                            o.seed = x as u64;
+                        }
                         // Read with the `.four` lines (measures_and_fours).
                         "fourperiods" => {}
                         "maxord" => {

@@ -175,7 +175,7 @@ pub fn elaborate_toleranced(
 }
 
 /// FNV-1a hash of a variable name (stable across platforms and versions).
-fn fnv1a(s: &str, basis: u64) -> u64 {
+pub(super) fn fnv1a(s: &str, basis: u64) -> u64 {
     let mut h = basis;
     for b in s.bytes() {
         h ^= u64::from(b);

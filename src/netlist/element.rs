@@ -275,8 +275,8 @@ fn passive_params(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Token, Expr)>> {
 }
 
 const SOURCE_WORDS: &[&str] = &[
-    "dc", "ac", "sin", "pulse", "pwl", "exp", "sffm", "am", "distof1", "distof2", "trnoise",
-    "trrandom",
+    "dc", "ac", "sin", "sine", "pulse", "pwl", "exp", "sffm", "am", "distof1", "distof2",
+    "trnoise", "trrandom",
 ];
 
 fn is_source_word(st: &Stmt, t: &Token) -> bool {
@@ -342,8 +342,8 @@ fn source_part<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, SourceP
         if let Ok((j, (t, w))) = kw_of(
             st,
             &[
-                "dc", "ac", "sin", "pulse", "pwl", "exp", "sffm", "am", "distof1", "distof2",
-                "trnoise", "trrandom",
+                "dc", "ac", "sin", "sine", "pulse", "pwl", "exp", "sffm", "am", "distof1",
+                "distof2", "trnoise", "trrandom",
             ],
         )(i)
         {
@@ -367,7 +367,8 @@ fn source_part<'a>(st: &'a Stmt<'_>) -> impl Fn(Toks<'a>) -> PResult<'a, SourceP
                     };
                     Ok((j, SourcePart::Ac(mag.unwrap_or(Expr::Number(1.0)), phase)))
                 }
-                "sin" | "pulse" | "pwl" | "exp" => {
+                "sin" | "sine" | "pulse" | "pwl" | "exp" | "sffm" | "am" | "trnoise"
+                | "trrandom" => {
                     let (j, args) = if w == "pwl" {
                         // One parenthesised list, or `(t1,v1) (t2,v2) ...`.
                         match many1(paren_values(st, w)).parse(j) {
@@ -479,9 +480,25 @@ fn waveform(st: &Stmt, t: &Token, word: &str, args: Vec<Expr>) -> R<TransientSou
         }
     };
     Ok(match word {
-        "sin" => {
+        "sin" | "sine" => {
             check(2, 6, "VO VA FREQ TD THETA PHASE")?;
             TransientSource::Sin(args)
+        }
+        "am" => {
+            check(4, 7, "VA VO MF FC TD PHASEC PHASES")?;
+            TransientSource::Am(args)
+        }
+        "sffm" => {
+            check(2, 7, "VO VA FC MDI FS PHASEC PHASES")?;
+            TransientSource::Sffm(args)
+        }
+        "trnoise" => {
+            check(2, 7, "NA NT NALPHA NAMP RTSAM RTSCAPT RTSEMT")?;
+            TransientSource::Trnoise(args)
+        }
+        "trrandom" => {
+            check(2, 5, "TYPE TS TD PARAM1 PARAM2")?;
+            TransientSource::Trrandom(args)
         }
         "pulse" => {
             check(2, 8, "V1 V2 TD TR TF PW PER NP")?;

@@ -370,6 +370,14 @@ pub enum TransientSource {
     },
     /// `EXP(V1 V2 [TD1 [TAU1 [TD2 [TAU2]]]])`, 2 to 6 values.
     Exp(Vec<Expr>),
+    /// `AM(VA VO MF FC [TD [PHASEC [PHASES]]])`, 4 to 7 values.
+    Am(Vec<Expr>),
+    /// `SFFM(VO VA [FC [MDI [FS [PHASEC [PHASES]]]]])`, 2 to 7 values.
+    Sffm(Vec<Expr>),
+    /// `TRNOISE(NA NT [NALPHA [NAMP [RTSAM [RTSCAPT [RTSEMT]]]]])`, 2 to 7 values.
+    Trnoise(Vec<Expr>),
+    /// `TRRANDOM(TYPE TS [TD [PARAM1 [PARAM2]]])`, 2 to 5 values.
+    Trrandom(Vec<Expr>),
 }
 
 /// Control law of an `E` or `G` source.

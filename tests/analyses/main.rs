@@ -27,6 +27,7 @@ mod passive_decks;
 mod pss;
 mod pss_matrix_free;
 mod solvers;
+mod source_decks;
 mod step_decks;
 mod vendor_models;
 mod vendor_pss;
