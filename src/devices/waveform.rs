@@ -617,4 +617,140 @@ mod tests {
         assert!((w.value(1.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
         assert!(w.value(30.0).abs() < 1e-8);
     }
+
+    fn key(b: u8) -> NoiseKey {
+        NoiseKey([b; 32])
+    }
+
+    #[test]
+    fn am_and_sffm_formulas() {
+        let am = Waveform::Am {
+            va: 2.0,
+            vo: 0.5,
+            mf: 1e3,
+            fc: 1e4,
+            td: 1e-4,
+            phases: 30.0,
+        };
+        assert_eq!(am.value(0.5e-4), 0.0);
+        let t: f64 = 3.7e-4;
+        let (s, p) = (t - 1e-4, PI / 6.0);
+        let want = 2.0 * (0.5 + (2.0 * PI * 1e3 * s + p).sin()) * (2.0 * PI * 1e4 * s + p).sin();
+        assert!((am.value(t) - want).abs() < 1e-15);
+        let sffm = Waveform::Sffm {
+            vo: 0.5,
+            va: 2.0,
+            fc: 1e4,
+            mdi: 3.0,
+            fs: 1e3,
+            phasec: 45.0,
+            phases: -30.0,
+        };
+        // t = 0: 0.5 + 2 sin(45° + 3 sin(−30°)).
+        let want0 = 0.5 + 2.0 * (PI / 4.0 - 1.5).sin();
+        assert!((sffm.value(0.0) - want0).abs() < 1e-15);
+        let m = 3.0 * (2.0 * PI * 1e3 * t - PI / 6.0).sin();
+        let want = 0.5 + 2.0 * (2.0 * PI * 1e4 * t + PI / 4.0 + m).sin();
+        assert!((sffm.value(t) - want).abs() < 1e-14);
+    }
+
+    #[test]
+    fn trnoise_interpolates_samples_and_starts_at_dc() {
+        let w = Waveform::Trnoise {
+            na: 1e-3,
+            nt: 1e-6,
+            offset: 0.25,
+            key: key(3),
+        };
+        assert_eq!(w.value(0.0), 0.25);
+        let k = key(3);
+        // At the sample instants: offset + NA·g(k); k = 0 is 0.
+        for j in 1..50u64 {
+            let got = w.value(j as f64 * 1e-6);
+            assert!(
+                (got - (0.25 + 1e-3 * k.gauss(j))).abs() < 1e-12,
+                "sample {j}"
+            );
+        }
+        // Between: the straight line (first interval from 0 to g(1)).
+        let mid = w.value(0.25e-6);
+        assert!((mid - (0.25 + 0.25 * 1e-3 * k.gauss(1))).abs() < 1e-12);
+        let mid = w.value(7.5e-6);
+        let lin = 0.25 + 1e-3 * 0.5 * (k.gauss(7) + k.gauss(8));
+        assert!((mid - lin).abs() < 1e-12);
+        let mut bp = Vec::new();
+        w.breakpoints(0.0, 10e-6, &mut bp);
+        assert_eq!(bp.len(), 10);
+        for (j, t) in bp.iter().enumerate() {
+            assert!((t - (j + 1) as f64 * 1e-6).abs() < 1e-18);
+        }
+    }
+
+    #[test]
+    fn noise_samples_depend_only_on_key_and_index() {
+        let k = key(9);
+        let fwd: Vec<f64> = (0..100).map(|j| k.gauss(j)).collect();
+        let rev: Vec<f64> = (0..100).rev().map(|j| k.gauss(j)).collect();
+        assert!(fwd.iter().eq(rev.iter().rev()));
+        let other: Vec<f64> = (0..100).map(|j| key(10).gauss(j)).collect();
+        assert!(fwd.iter().zip(&other).all(|(a, b)| a != b));
+        // 20000 standard normal samples: mean 0 ± 4/√N, RMS 1 ± 4/√(2N).
+        let n: f64 = 20000.0;
+        let (sum, sq) = (0..20000u64)
+            .map(|j| k.gauss(j))
+            .fold((0.0, 0.0), |(s, q), x| (s + x, q + x * x));
+        assert!((sum / n).abs() < 4.0 / f64::sqrt(n));
+        assert!(((sq / n).sqrt() - 1.0).abs() < 4.0 / f64::sqrt(2.0 * n));
+    }
+
+    #[test]
+    fn trrandom_holds_after_delay() {
+        let w = Waveform::Trrandom {
+            kind: RandomKind::Uniform,
+            ts: 1e-5,
+            td: 2e-5,
+            param1: 1.0,
+            param2: 0.5,
+            offset: 0.0,
+            key: key(1),
+        };
+        assert_eq!(w.value(0.0), 0.5);
+        assert_eq!(w.value(2e-5), 0.5);
+        let a = w.value(2.1e-5);
+        assert_eq!(a, w.value(3e-5), "held up to TD + TS inclusive");
+        assert_ne!(a, w.value(3.01e-5), "a new value after TD + TS");
+        assert!((-0.5..1.5).contains(&a));
+        let mut bp = Vec::new();
+        // TD, then TD + k·TS: 2, 3, 4, 5 (× 10 µs) up to 55 µs.
+        w.breakpoints(0.0, 5.5e-5, &mut bp);
+        assert_eq!(bp.len(), 4, "{bp:?}");
+        let p = Waveform::Trrandom {
+            kind: RandomKind::Poisson,
+            ts: 1.0,
+            td: 0.0,
+            param1: 2.5,
+            param2: 0.0,
+            offset: 1.0,
+            key: key(2),
+        };
+        let vals: Vec<f64> = (0..4000).map(|j| p.value(j as f64 + 0.5)).collect();
+        assert!(vals.iter().all(|v| v.fract() == 0.0 && *v >= 1.0));
+        // mean 1 + λ = 3.5 ± 4·√2.5/√4000 = 0.1.
+        let mean = vals.iter().sum::<f64>() / 4000.0;
+        assert!((mean - 3.5).abs() < 0.1, "{mean}");
+        let e = Waveform::Trrandom {
+            kind: RandomKind::Exponential,
+            ts: 1.0,
+            td: 0.0,
+            param1: 0.2,
+            param2: 0.0,
+            offset: 0.0,
+            key: key(4),
+        };
+        // mean 0.2 ± 4·0.2/√4000 = 0.0127, all ≥ 0.
+        let vals: Vec<f64> = (0..4000).map(|j| e.value(j as f64 + 0.5)).collect();
+        assert!(vals.iter().all(|v| *v >= 0.0));
+        let mean = vals.iter().sum::<f64>() / 4000.0;
+        assert!((mean - 0.2).abs() < 0.0127, "{mean}");
+    }
 }

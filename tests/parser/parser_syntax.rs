@@ -240,9 +240,40 @@ fn sources() {
             .starts_with("SIN takes 2 to 6 values")
     );
     assert!(
-        err("t\nV1 a 0 SFFM(0 1 1k)\n")
+        err("t\nV1 a 0 DISTOF1(0 1)\n")
             .message
-            .contains("'sffm' is not supported")
+            .contains("'distof1' is not supported")
+    );
+    // SFFM, AM, TRNOISE, TRRANDOM and `sine` (as SIN), parentheses optional.
+    assert!(matches!(
+        src("V1 a 0 SFFM(0 1 1k)").transient,
+        Some(TransientSource::Sffm(v)) if v.len() == 3
+    ));
+    assert!(matches!(
+        src("V1 a 0 am 1 0.5 1k 10k 0").transient,
+        Some(TransientSource::Am(v)) if v.len() == 5
+    ));
+    assert!(matches!(
+        src("V1 a 0 DC 0 TRNOISE(1m 1u 0 0)").transient,
+        Some(TransientSource::Trnoise(v)) if v.len() == 4
+    ));
+    assert!(matches!(
+        src("I1 a 0 TRRANDOM(2, 10u, 0, 0.1, 0.5)").transient,
+        Some(TransientSource::Trrandom(v)) if v.len() == 5
+    ));
+    assert!(matches!(
+        src("V1 a 0 sine(0 1 1k)").transient,
+        Some(TransientSource::Sin(v)) if v.len() == 3
+    ));
+    assert!(
+        err("t\nV1 a 0 AM(1 2 3)\n")
+            .message
+            .starts_with("AM takes 4 to 7 values")
+    );
+    assert!(
+        err("t\nV1 a 0 TRRANDOM(1 2 3 4 5 6)\n")
+            .message
+            .starts_with("TRRANDOM takes 2 to 5 values")
     );
 }
 
