@@ -255,7 +255,7 @@ pub(super) fn source_values(
                 }
             };
             let (ts, td, param1, param2) = (g(1, 0.0), g(2, 0.0), g(3, 1.0), g(4, 0.0));
-            if !(ts > 0.0 && ts.is_finite()) || !(td >= 0.0 && td.is_finite()) {
+            if !(ts > 0.0 && ts.is_finite() && td >= 0.0 && td.is_finite()) {
                 return Err(fe.err(format!(
                     "TRRANDOM of '{}' needs TS > 0 and TD ≥ 0, got TS = {ts}, TD = {td}",
                     fe.name

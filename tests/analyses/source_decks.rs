@@ -19,9 +19,12 @@ fn deck(case: &str) -> PathBuf {
     common::root().join(format!("tests/decks/sources/{case}.cir"))
 }
 
+/// A transient's CSV header, its rows, and the `.meas` values by name.
+type TranOutput = (Vec<String>, Vec<Vec<f64>>, Vec<(String, f64)>);
+
 /// Runs `deck` with `resona run -o`, returns (header, rows) of the CSV and the `.meas`
 /// values by name (empty without `.meas`).
-fn run_csv(deck: &Path, tag: &str) -> (Vec<String>, Vec<Vec<f64>>, Vec<(String, f64)>) {
+fn run_csv(deck: &Path, tag: &str) -> TranOutput {
     let csv = scratch(&format!("{tag}.csv"));
     let meas = scratch(&format!("{tag}.meas.csv"));
     let _ = std::fs::remove_file(&meas);
@@ -439,5 +442,25 @@ fn unsupported_noise_parts_are_errors() {
         for w in words {
             assert!(err.contains(w), "{tag}: no '{w}' in {err}");
         }
+    }
+}
+
+/// `.options seed` takes a non-negative integer; anything else is an error naming it.
+#[test]
+fn seed_must_be_a_non_negative_integer() {
+    for bad in ["-1", "1.5"] {
+        let p = write_deck(
+            &format!("seed_{bad}"),
+            &format!(
+                "seed\nV1 a 0 TRNOISE(1m 1u)\nR1 a 0 1k\n.options seed={bad}\n.tran 1u 10u\n.end\n"
+            ),
+        );
+        let out = common::resona().arg("run").arg(&p).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "seed={bad} accepted");
+        assert!(
+            err.contains("option 'seed' must be a non-negative integer"),
+            "{err}"
+        );
     }
 }
