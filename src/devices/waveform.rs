@@ -1,7 +1,42 @@
-//! Time functions of independent sources: DC, SIN, PULSE, PWL, EXP, with
-//! ngspice semantics. Frequencies in Hz, phases in degrees, times in s.
+//! Time functions of independent sources: DC, SIN, PULSE, PWL, EXP, AM, SFFM,
+//! TRNOISE, TRRANDOM, with ngspice semantics. Frequencies in Hz, phases in
+//! degrees, times in s.
 
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp, Poisson, StandardNormal};
 use std::f64::consts::PI;
+
+/// The random stream of a noise source: a ChaCha8 key. Sample `k` is drawn
+/// from stream `k` of that key, so every sample is a function of (key, k)
+/// alone: the same on every run, thread count and evaluation order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NoiseKey(pub [u8; 32]);
+
+impl NoiseKey {
+    fn rng(&self, k: u64) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::from_seed(self.0);
+        rng.set_stream(k);
+        rng
+    }
+    /// Sample `k` of a standard normal sequence (mean 0, RMS 1).
+    pub fn gauss(&self, k: u64) -> f64 {
+        self.rng(k).sample(StandardNormal)
+    }
+}
+
+/// The distribution of a `TRRANDOM` source (its TYPE).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RandomKind {
+    /// TYPE 1: uniform in [−PARAM1, PARAM1) plus PARAM2.
+    Uniform,
+    /// TYPE 2: Gaussian of standard deviation PARAM1 and mean PARAM2.
+    Gauss,
+    /// TYPE 3: exponential of mean PARAM1 plus PARAM2.
+    Exponential,
+    /// TYPE 4: Poisson of mean (λ) PARAM1 plus PARAM2.
+    Poisson,
+}
 
 /// The value of an independent source as a function of time.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +103,88 @@ pub enum Waveform {
         /// Fall time constant, s.
         tau2: f64,
     },
+    /// `AM(VA VO MF FC TD [PHASEC PHASES])`, as ngspice 39 computes it:
+    /// `VA·(VO + sin(2π·MF·s + PHASES))·sin(2π·FC·s + PHASES)`, s = t − TD, for
+    /// t ≥ TD and 0 before. ngspice 39 applies PHASES to both the modulation
+    /// and the carrier and does not use PHASEC; so does this.
+    Am {
+        /// Amplitude (multiplies everything).
+        va: f64,
+        /// Offset added to the modulating sine.
+        vo: f64,
+        /// Modulation frequency, Hz.
+        mf: f64,
+        /// Carrier frequency, Hz.
+        fc: f64,
+        /// Delay, s.
+        td: f64,
+        /// Phase, degrees (modulation and carrier).
+        phases: f64,
+    },
+    /// `SFFM(VO VA FC MDI FS [PHASEC PHASES])`:
+    /// `VO + VA·sin(2π·FC·t + PHASEC + MDI·sin(2π·FS·t + PHASES))`.
+    Sffm {
+        /// Offset.
+        vo: f64,
+        /// Peak amplitude.
+        va: f64,
+        /// Carrier frequency, Hz.
+        fc: f64,
+        /// Modulation index (peak phase deviation, rad).
+        mdi: f64,
+        /// Signal (modulation) frequency, Hz.
+        fs: f64,
+        /// Carrier phase, degrees.
+        phasec: f64,
+        /// Signal phase, degrees.
+        phases: f64,
+    },
+    /// `TRNOISE(NA NT 0 0)`: white Gaussian samples of RMS `na` at t = k·NT
+    /// (k ≥ 1; the sample at t = 0 is 0, so the DC value holds at t = 0),
+    /// linear in between, added to `offset` (the source's DC value).
+    Trnoise {
+        /// RMS of the samples (V or A).
+        na: f64,
+        /// Sample interval, s.
+        nt: f64,
+        /// The source's DC value, added.
+        offset: f64,
+        /// The random stream.
+        key: NoiseKey,
+    },
+    /// `TRRANDOM(TYPE TS TD PARAM1 PARAM2)`: `offset + PARAM2` up to TD, then
+    /// random value k (of `kind`) held over (TD + k·TS, TD + (k+1)·TS].
+    Trrandom {
+        /// The distribution.
+        kind: RandomKind,
+        /// Hold time, s.
+        ts: f64,
+        /// Delay, s.
+        td: f64,
+        /// PARAM1: range, standard deviation, mean or λ (see [`RandomKind`]).
+        param1: f64,
+        /// PARAM2: offset or mean.
+        param2: f64,
+        /// The source's DC value, added.
+        offset: f64,
+        /// The random stream.
+        key: NoiseKey,
+    },
+}
+
+/// The random part (without PARAM2) of value `k` of a TRRANDOM source.
+fn random_value(kind: RandomKind, param1: f64, key: &NoiseKey, k: u64) -> f64 {
+    let mut rng = key.rng(k);
+    match kind {
+        RandomKind::Uniform => param1 * (2.0 * rng.random::<f64>() - 1.0),
+        RandomKind::Gauss => param1 * rng.sample::<f64, _>(StandardNormal),
+        RandomKind::Exponential => Exp::new(1.0 / param1)
+            .map(|d| d.sample(&mut rng))
+            .unwrap_or(0.0),
+        RandomKind::Poisson => Poisson::new(param1)
+            .map(|d| d.sample(&mut rng))
+            .unwrap_or(0.0),
+    }
 }
 
 impl Waveform {
@@ -140,6 +257,64 @@ impl Waveform {
                     v += (v1 - v2) * (1.0 - (-(t - td2) / tau2).exp());
                 }
                 v
+            }
+            Waveform::Am {
+                va,
+                vo,
+                mf,
+                fc,
+                td,
+                phases,
+            } => {
+                if t < td {
+                    return 0.0;
+                }
+                let s = t - td;
+                let ph = phases.to_radians();
+                va * (vo + (2.0 * PI * mf * s + ph).sin()) * (2.0 * PI * fc * s + ph).sin()
+            }
+            Waveform::Sffm {
+                vo,
+                va,
+                fc,
+                mdi,
+                fs,
+                phasec,
+                phases,
+            } => {
+                let m = mdi * (2.0 * PI * fs * t + phases.to_radians()).sin();
+                vo + va * (2.0 * PI * fc * t + phasec.to_radians() + m).sin()
+            }
+            Waveform::Trnoise {
+                na,
+                nt,
+                offset,
+                ref key,
+            } => {
+                if t <= 0.0 || na == 0.0 || nt <= 0.0 {
+                    return offset;
+                }
+                let u = t / nt;
+                let k = u.floor();
+                let s = u - k;
+                let k = k as u64;
+                let sample = |k: u64| if k == 0 { 0.0 } else { key.gauss(k) };
+                offset + na * (sample(k) * (1.0 - s) + sample(k + 1) * s)
+            }
+            Waveform::Trrandom {
+                kind,
+                ts,
+                td,
+                param1,
+                param2,
+                offset,
+                ref key,
+            } => {
+                if t <= td || ts <= 0.0 {
+                    return offset + param2;
+                }
+                let k = (((t - td) / ts).ceil() as u64).saturating_sub(1);
+                offset + param2 + random_value(kind, param1, key, k)
             }
         }
     }
@@ -235,6 +410,19 @@ impl Waveform {
                 push(td1);
                 push(td2);
             }
+            Waveform::Am { td, .. } => push(td),
+            Waveform::Sffm { .. } => {}
+            Waveform::Trnoise { na, nt, .. } => {
+                if na != 0.0 && nt > 0.0 {
+                    sample_instants(0.0, nt, t_from, t_to, &mut push);
+                }
+            }
+            Waveform::Trrandom { ts, td, .. } => {
+                push(td);
+                if ts > 0.0 {
+                    sample_instants(td, ts, t_from, t_to, &mut push);
+                }
+            }
         }
     }
 }
@@ -312,6 +500,15 @@ impl SourceFunction {
         if let Some(w) = &self.waveform {
             w.breakpoints(t_from, t_to, out);
         }
+    }
+}
+
+/// Pushes `start + k·step` (k ≥ 1) that fall in (t_from, t_to].
+fn sample_instants(start: f64, step: f64, t_from: f64, t_to: f64, push: &mut impl FnMut(f64)) {
+    let first = ((t_from - start) / step).floor().max(0.0) as u64 + 1;
+    let last = ((t_to - start) / step).ceil().max(0.0) as u64;
+    for k in first..=last {
+        push(start + k as f64 * step);
     }
 }
 
@@ -419,5 +616,141 @@ mod tests {
         };
         assert!((w.value(1.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
         assert!(w.value(30.0).abs() < 1e-8);
+    }
+
+    fn key(b: u8) -> NoiseKey {
+        NoiseKey([b; 32])
+    }
+
+    #[test]
+    fn am_and_sffm_formulas() {
+        let am = Waveform::Am {
+            va: 2.0,
+            vo: 0.5,
+            mf: 1e3,
+            fc: 1e4,
+            td: 1e-4,
+            phases: 30.0,
+        };
+        assert_eq!(am.value(0.5e-4), 0.0);
+        let t: f64 = 3.7e-4;
+        let (s, p) = (t - 1e-4, PI / 6.0);
+        let want = 2.0 * (0.5 + (2.0 * PI * 1e3 * s + p).sin()) * (2.0 * PI * 1e4 * s + p).sin();
+        assert!((am.value(t) - want).abs() < 1e-15);
+        let sffm = Waveform::Sffm {
+            vo: 0.5,
+            va: 2.0,
+            fc: 1e4,
+            mdi: 3.0,
+            fs: 1e3,
+            phasec: 45.0,
+            phases: -30.0,
+        };
+        // t = 0: 0.5 + 2 sin(45° + 3 sin(−30°)).
+        let want0 = 0.5 + 2.0 * (PI / 4.0 - 1.5).sin();
+        assert!((sffm.value(0.0) - want0).abs() < 1e-15);
+        let m = 3.0 * (2.0 * PI * 1e3 * t - PI / 6.0).sin();
+        let want = 0.5 + 2.0 * (2.0 * PI * 1e4 * t + PI / 4.0 + m).sin();
+        assert!((sffm.value(t) - want).abs() < 1e-14);
+    }
+
+    #[test]
+    fn trnoise_interpolates_samples_and_starts_at_dc() {
+        let w = Waveform::Trnoise {
+            na: 1e-3,
+            nt: 1e-6,
+            offset: 0.25,
+            key: key(3),
+        };
+        assert_eq!(w.value(0.0), 0.25);
+        let k = key(3);
+        // At the sample instants: offset + NA·g(k); k = 0 is 0.
+        for j in 1..50u64 {
+            let got = w.value(j as f64 * 1e-6);
+            assert!(
+                (got - (0.25 + 1e-3 * k.gauss(j))).abs() < 1e-12,
+                "sample {j}"
+            );
+        }
+        // Between: the straight line (first interval from 0 to g(1)).
+        let mid = w.value(0.25e-6);
+        assert!((mid - (0.25 + 0.25 * 1e-3 * k.gauss(1))).abs() < 1e-12);
+        let mid = w.value(7.5e-6);
+        let lin = 0.25 + 1e-3 * 0.5 * (k.gauss(7) + k.gauss(8));
+        assert!((mid - lin).abs() < 1e-12);
+        let mut bp = Vec::new();
+        w.breakpoints(0.0, 10e-6, &mut bp);
+        assert_eq!(bp.len(), 10);
+        for (j, t) in bp.iter().enumerate() {
+            assert!((t - (j + 1) as f64 * 1e-6).abs() < 1e-18);
+        }
+    }
+
+    #[test]
+    fn noise_samples_depend_only_on_key_and_index() {
+        let k = key(9);
+        let fwd: Vec<f64> = (0..100).map(|j| k.gauss(j)).collect();
+        let rev: Vec<f64> = (0..100).rev().map(|j| k.gauss(j)).collect();
+        assert!(fwd.iter().eq(rev.iter().rev()));
+        let other: Vec<f64> = (0..100).map(|j| key(10).gauss(j)).collect();
+        assert!(fwd.iter().zip(&other).all(|(a, b)| a != b));
+        // 20000 standard normal samples: mean 0 ± 4/√N, RMS 1 ± 4/√(2N).
+        let n: f64 = 20000.0;
+        let (sum, sq) = (0..20000u64)
+            .map(|j| k.gauss(j))
+            .fold((0.0, 0.0), |(s, q), x| (s + x, q + x * x));
+        assert!((sum / n).abs() < 4.0 / f64::sqrt(n));
+        assert!(((sq / n).sqrt() - 1.0).abs() < 4.0 / f64::sqrt(2.0 * n));
+    }
+
+    #[test]
+    fn trrandom_holds_after_delay() {
+        let w = Waveform::Trrandom {
+            kind: RandomKind::Uniform,
+            ts: 1e-5,
+            td: 2e-5,
+            param1: 1.0,
+            param2: 0.5,
+            offset: 0.0,
+            key: key(1),
+        };
+        assert_eq!(w.value(0.0), 0.5);
+        assert_eq!(w.value(2e-5), 0.5);
+        let a = w.value(2.1e-5);
+        assert_eq!(a, w.value(3e-5), "held up to TD + TS inclusive");
+        assert_ne!(a, w.value(3.01e-5), "a new value after TD + TS");
+        assert!((-0.5..1.5).contains(&a));
+        let mut bp = Vec::new();
+        // TD, then TD + k·TS: 2, 3, 4, 5 (× 10 µs) up to 55 µs.
+        w.breakpoints(0.0, 5.5e-5, &mut bp);
+        assert_eq!(bp.len(), 4, "{bp:?}");
+        let p = Waveform::Trrandom {
+            kind: RandomKind::Poisson,
+            ts: 1.0,
+            td: 0.0,
+            param1: 2.5,
+            param2: 0.0,
+            offset: 1.0,
+            key: key(2),
+        };
+        let vals: Vec<f64> = (0..4000).map(|j| p.value(j as f64 + 0.5)).collect();
+        assert!(vals.iter().all(|v| v.fract() == 0.0 && *v >= 1.0));
+        // mean 1 + λ = 3.5 ± 4·√2.5/√4000 = 0.1.
+        let mean = vals.iter().sum::<f64>() / 4000.0;
+        assert!((mean - 3.5).abs() < 0.1, "{mean}");
+        let e = Waveform::Trrandom {
+            kind: RandomKind::Exponential,
+            ts: 1.0,
+            td: 0.0,
+            param1: 0.2,
+            param2: 0.0,
+            offset: 0.0,
+            key: key(4),
+        };
+        // mean 0.2 ± 4·0.2/√4000 = 0.0127, all ≥ 0.
+        let vals: Vec<f64> = (0..4000).map(|j| e.value(j as f64 + 0.5)).collect();
+        assert!(vals.iter().all(|v| *v >= 0.0));
+        let mean = vals.iter().sum::<f64>() / 4000.0;
+        assert!((mean - 0.2).abs() < 0.0127, "{mean}");
     }
 }
