@@ -331,6 +331,16 @@ impl System {
         st
     }
 
+    /// The smallest of the devices' [`crate::devices::Device::max_step`] after a step of
+    /// `h` s whose solution is the present state.
+    pub fn device_max_step(&self, h: f64) -> f64 {
+        self.circuit
+            .devices()
+            .iter()
+            .map(|d| d.max_step(&self.states[0], &self.states[1], h))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Collects every device's breakpoints in (t_from, t_to].
     pub fn breakpoints(&self, t_from: f64, t_to: f64, out: &mut Vec<f64>) {
         for d in self.circuit.devices() {

@@ -564,6 +564,17 @@ pub fn transient_from(
             }
         }
 
+        // Devices' own step limits (a switch approaching its threshold).
+        if opts.grid.is_empty() {
+            let h_dev = sys.device_max_step(h);
+            if h_dev < 0.9 * h && h > hmin * 1.01 {
+                sys.stats.rejected_steps += 1;
+                h = h_dev.max(hmin);
+                continue;
+            }
+            h_new = h_new.min(h_dev);
+        }
+
         // Accept.
         cut = false;
         t += h;

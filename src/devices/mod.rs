@@ -15,6 +15,7 @@ mod jfet;
 mod poly;
 mod resistor;
 pub mod semiconductor;
+mod switch;
 mod vccs;
 mod vcvs;
 mod vsource;
@@ -33,6 +34,7 @@ pub use isource::CurrentSource;
 pub use jfet::{Jfet, JfetModel};
 pub use poly::{PolyControl, PolyKind, PolySource, spice2_terms};
 pub use resistor::Resistor;
+pub use switch::{Switch, SwitchControl, SwitchModel};
 pub use vccs::Vccs;
 pub use vcvs::Vcvs;
 pub use vsource::VoltageSource;
@@ -304,6 +306,13 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     /// |computed|) + `abstol` (A). Devices without such currents always agree.
     fn currents_converged(&self, _reltol: f64, _abstol: f64) -> bool {
         true
+    }
+    /// The largest next time step (s) the device allows, given the state
+    /// `present` just computed over a step of `h` s and the `accepted` state
+    /// before it (a switch approaching its threshold); a value below 0.9·h
+    /// rejects the step. Unlimited by default.
+    fn max_step(&self, _present: &[f64], _accepted: &[f64], _h: f64) -> f64 {
+        f64::INFINITY
     }
     /// Time points in (t_from, t_to] where the device's sources have corners.
     fn breakpoints(&self, _t_from: f64, _t_to: f64, _out: &mut Vec<f64>) {}

@@ -9,12 +9,14 @@ use crate::circuit::{CircuitBuilder, closest_name};
 use crate::devices::semiconductor::{ModelParams, positive};
 use crate::devices::{
     Behavioral, BehavioralInput, BehavioralKind, Cccs, Ccvs, CurrentSource, Device, PolyKind,
-    Resistor, TimeOperator, TimeOperatorKind, Vccs, Vcvs, VoltageSource,
+    Resistor, Switch, SwitchControl, SwitchModel, TimeOperator, TimeOperatorKind, Vccs, Vcvs,
+    VoltageSource,
 };
 use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
 use crate::expr::{BinaryOp, Builtin, Expr, Program};
 use crate::netlist::{
-    BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, VoltageControl, Warning,
+    BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, SwitchInput,
+    VoltageControl, Warning,
 };
 
 pub(super) fn param<'e>(params: &'e [(String, Expr)], name: &str) -> Option<&'e Expr> {
@@ -183,8 +185,86 @@ pub(super) fn build_device(
         ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
             semiconductor(fe, b, options, warnings)?
         }
+        ElementKind::Switch {
+            control, model, on, ..
+        } => switch(fe, b, n0, n1, control, model, *on, options, warnings)?,
         ElementKind::Instance { .. } => unreachable!("instances are flattened"),
     })
+}
+
+/// Builds an S (`SW` model: VT, VH in V) or W (`CSW` model: IT, IH in A) switch.
+/// Defaults as ngspice: threshold and hysteresis 0, RON = 1 Ω, ROFF = 1/GMIN.
+#[allow(clippy::too_many_arguments)]
+fn switch(
+    fe: &FlatElement,
+    b: &mut CircuitBuilder,
+    n0: usize,
+    n1: usize,
+    control: &SwitchInput,
+    model: &str,
+    on: bool,
+    options: &SimOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let (kind, threshold, hysteresis, control) = match control {
+        SwitchInput::Voltage(_) => (
+            "sw",
+            "vt",
+            "vh",
+            SwitchControl::Voltage {
+                p: fe.control_node(b, 0),
+                n: fe.control_node(b, 1),
+            },
+        ),
+        SwitchInput::Current(source) => (
+            "csw",
+            "it",
+            "ih",
+            SwitchControl::Current {
+                branch: fe.branch_of(b, source)?,
+            },
+        ),
+    };
+    let card = model_card(fe, model, &[kind])?;
+    let mut p = model_params(fe, card, "switch")?;
+    let bad = |e: String| {
+        fe.err(format!("model '{}' of '{}': {e}", card.name, fe.name))
+            .with_hint(format!("'{}' is defined at {}", card.name, card.loc))
+    };
+    let m = SwitchModel {
+        threshold: p.or(&[threshold], 0.0),
+        hysteresis: p.or(&[hysteresis], 0.0),
+        g_on: 1.0 / p.or(&["ron"], 1.0),
+        g_off: p.get(&["roff"]).map_or(options.gmin, |r| 1.0 / r),
+    };
+    let upper = hysteresis.to_uppercase();
+    if !(m.hysteresis >= 0.0 && m.hysteresis.is_finite()) {
+        return Err(bad(format!(
+            "{upper} = {} must be zero or positive (a negative hysteresis is not supported)",
+            m.hysteresis
+        )));
+    }
+    if !m.threshold.is_finite() {
+        return Err(bad(format!(
+            "{} = {} is not finite",
+            threshold.to_uppercase(),
+            m.threshold
+        )));
+    }
+    for (what, g) in [("RON", m.g_on), ("ROFF", m.g_off)] {
+        if !(g > 0.0 && g.is_finite()) {
+            return Err(bad(format!("{what} = {} Ω must be positive", 1.0 / g)));
+        }
+    }
+    report_unused(warnings, card, &p, &[]);
+    Ok(Box::new(Switch::new(
+        fe.name.clone(),
+        n0,
+        n1,
+        control,
+        m,
+        on,
+    )))
 }
 
 /// What the expression of a resistor or capacitor whose value reads node voltages or

@@ -7,7 +7,8 @@ use crate::circuit::{CircuitBuilder, is_ground};
 use crate::diag::Loc;
 use crate::expr::Expr;
 use crate::netlist::{
-    Body, Directive, Element, ElementKind, ModelDef, NetlistError, Subckt, VoltageControl, Warning,
+    Body, Directive, Element, ElementKind, ModelDef, NetlistError, Subckt, SwitchInput,
+    VoltageControl, Warning,
 };
 use std::collections::{HashMap, HashSet};
 
@@ -274,6 +275,10 @@ impl<'a> Flatten<'a, '_> {
                         _ => Vec::new(),
                     }
                 }
+                ElementKind::Switch {
+                    control: SwitchInput::Voltage(control),
+                    ..
+                } => control.to_vec(),
                 _ => Vec::new(),
             }
             .into_iter()

@@ -12,7 +12,7 @@ use nom::combinator::opt;
 use nom::multi::{many0, many1};
 use nom::{Input, Parser};
 
-const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q X";
+const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q S W X";
 
 /// Parses an element statement (the first token is its name).
 pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
@@ -62,6 +62,7 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         }
         'b' => behavioral(st, rest)?,
         'd' | 'j' | 'q' => semiconductor(st, rest, letter)?,
+        's' | 'w' => switch(st, rest, letter)?,
         'x' => instance(st, rest)?,
         'm' => {
             return Err(st
@@ -76,8 +77,6 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         other => {
             let known = match other {
                 'k' => Some("a coupled-inductor (K) element"),
-                's' => Some("a voltage-controlled switch"),
-                'w' => Some("a current-controlled switch"),
                 't' | 'o' | 'u' => Some("a transmission line"),
                 'z' => Some("a MESFET"),
                 'a' => Some("an XSPICE code model"),
@@ -834,6 +833,54 @@ fn semiconductor(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
             ic,
             params,
         },
+    })
+}
+
+/// S: `n+ n- nc+ nc- model [on|off]`; W: `n+ n- vctrl model [on|off]`.
+fn switch(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
+    let nodes = two_nodes(st, toks)?;
+    let rest = &toks[2..];
+    let (control, used) = if letter == 's' {
+        let p = st.node(rest.first(), "positive controlling node")?;
+        let n = st.node(rest.get(1), "negative controlling node")?;
+        (SwitchInput::Voltage([p, n]), 2)
+    } else {
+        let v = st.node(rest.first(), "controlling voltage source")?;
+        (SwitchInput::Current(v), 1)
+    };
+    let Some(model_tok) = rest.get(used) else {
+        return Err(st
+            .err_end(format!("missing model name in {}", st.quoted()))
+            .with_hint(if letter == 's' {
+                "write 'S1 n+ n- nc+ nc- MODEL [ON|OFF]' with '.model MODEL SW(VT= VH= RON= ROFF=)'"
+            } else {
+                "write 'W1 n+ n- VCTRL MODEL [ON|OFF]' with '.model MODEL CSW(IT= IH= RON= ROFF=)'"
+            }));
+    };
+    if model_tok.kind != Kind::Word || st.is_value(model_tok) {
+        return Err(st.err_tok(
+            model_tok,
+            format!("expected a model name, found '{}'", st.text(model_tok)),
+        ));
+    }
+    let model = st.lower(model_tok);
+    let mut on = false;
+    for t in &rest[used + 1..] {
+        match (t.kind == Kind::Word).then(|| st.lower(t)).as_deref() {
+            Some("on") => on = true,
+            Some("off") => on = false,
+            _ => {
+                return Err(st
+                    .err_tok(t, format!("unexpected '{}'", st.text(t)))
+                    .with_hint("a switch takes only ON or OFF after its model name"));
+            }
+        }
+    }
+    Ok(ElementKind::Switch {
+        nodes,
+        control,
+        model,
+        on,
     })
 }
 

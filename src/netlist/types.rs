@@ -300,6 +300,18 @@ pub enum ElementKind {
         /// Other `k=v`.
         params: Vec<(String, Expr)>,
     },
+    /// `S name n+ n- nc+ nc- model [on|off]` (voltage-controlled) or
+    /// `W name n+ n- vctrl model [on|off]` (current-controlled) switch.
+    Switch {
+        /// `[n+, n-]`
+        nodes: [String; 2],
+        /// What controls it.
+        control: SwitchInput,
+        /// Model name (an `SW` model for S, `CSW` for W).
+        model: String,
+        /// `on`: the switch starts on (default off).
+        on: bool,
+    },
     /// `X name n1 ... nk subckt [params:] [k=v ...]`.
     Instance {
         /// Connection nodes, in pin order.
@@ -327,7 +339,8 @@ impl ElementKind {
             | Cccs { nodes, .. }
             | Ccvs { nodes, .. }
             | Behavioral { nodes, .. }
-            | Diode { nodes, .. } => nodes.iter().map(String::as_str).collect(),
+            | Diode { nodes, .. }
+            | Switch { nodes, .. } => nodes.iter().map(String::as_str).collect(),
             Jfet { nodes, .. } => nodes.iter().map(String::as_str).collect(),
             Bjt {
                 nodes, substrate, ..
@@ -399,6 +412,15 @@ pub enum VoltageControl {
         /// `(x, y)` points as written.
         points: Vec<(Expr, Expr)>,
     },
+}
+
+/// What controls a switch.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SwitchInput {
+    /// S: the voltage `[nc+, nc-]`.
+    Voltage([String; 2]),
+    /// W: the current of the voltage source named (lowercase).
+    Current(String),
 }
 
 /// Control law of an `F` or `H` source.

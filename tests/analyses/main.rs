@@ -28,5 +28,6 @@ mod pss;
 mod pss_matrix_free;
 mod solvers;
 mod step_decks;
+mod switch_decks;
 mod vendor_models;
 mod vendor_pss;
