@@ -7,8 +7,8 @@ use std::fmt;
 ///
 /// Display:
 /// ```text
-/// bad.cir:12:1: error: unknown element letter 'w' in "w1 a b 10k"
-///    12 | w1 a b 10k
+/// bad.cir:12:1: error: unknown element letter 'z' in "z1 a b 10k"
+///    12 | z1 a b 10k
 ///       | ^^
 ///   hint: ...
 /// ```

@@ -48,11 +48,11 @@ fn malformed_netlist() {
     let f = data("malformed.cir");
     let err = fails(&f, &[]);
     let want = format!(
-        "{}:4:1: error: unknown element letter 'w' in \"w1 out 0 1k\"\n\
-         \x20   4 | w1 out 0 1k\n\
+        "{}:4:1: error: unknown element letter 'z' in \"z1 out 0 1k\"\n\
+         \x20   4 | z1 out 0 1k\n\
          \x20     | ^^\n\
-         \x20 hint: 'w' is a current-controlled switch in SPICE, which Resona does not support; \
-         supported elements: R C L V I E F G H B D J Q X\n",
+         \x20 hint: 'z' is a MESFET in SPICE, which Resona does not support; \
+         supported elements: R C L V I E F G H B D J Q S W X\n",
         f.display()
     );
     assert_eq!(err, want);

@@ -520,17 +520,17 @@ fn instances() {
 #[test]
 fn unknown_element_letter() {
     let e = parse_str(
-        "t\n* c\n\n   w1 a b 10k\n",
+        "t\n* c\n\n   z1 a b 10k\n",
         "netlists/bad.cir",
         &ParseOptions::default(),
     )
     .unwrap_err();
-    assert_eq!(e.message, "unknown element letter 'w' in \"w1 a b 10k\"");
+    assert_eq!(e.message, "unknown element letter 'z' in \"z1 a b 10k\"");
     assert_eq!(e.loc.to_string(), "netlists/bad.cir:4:4");
     let text = e.to_string();
     assert!(
         text.starts_with(
-            "netlists/bad.cir:4:4: error: unknown element letter 'w' in \"w1 a b 10k\"\n    4 |    w1 a b 10k\n      |    ^^\n  hint: 'w' is a current-controlled switch"
+            "netlists/bad.cir:4:4: error: unknown element letter 'z' in \"z1 a b 10k\"\n    4 |    z1 a b 10k\n      |    ^^\n  hint: 'z' is a MESFET"
         ),
         "{text}"
     );
