@@ -309,7 +309,7 @@ mod tests {
         );
         let dc = AnalysisMode::Dc;
         let none = [0.0, 0.0];
-        assert_eq!(load_at(&mut sw, 0.0, dc, 0.0, &none).0, true);
+        assert!(load_at(&mut sw, 0.0, dc, 0.0, &none).0);
         // Then the control decides: 0 V is below the off level.
         assert_eq!(load_at(&mut sw, 0.0, dc, 0.0, &none), (false, true));
     }
