@@ -29,5 +29,6 @@ mod pss_matrix_free;
 mod solvers;
 mod source_decks;
 mod step_decks;
+mod switch_decks;
 mod vendor_models;
 mod vendor_pss;
