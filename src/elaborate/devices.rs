@@ -37,26 +37,57 @@ pub(super) fn build_device(
     let _ = options;
     Ok(match &fe.element.kind {
         // A value that reads node voltages or branch currents: a nonlinear element.
-        ElementKind::Resistor { value, params, .. }
-            if value
-                .as_ref()
-                .or(param(params, "r"))
-                .is_some_and(Expr::has_probes) =>
+        ElementKind::Resistor {
+            value,
+            model,
+            params,
+            ..
+        } if value
+            .as_ref()
+            .or(param(params, "r"))
+            .is_some_and(Expr::has_probes) =>
         {
             let e = value
                 .as_ref()
                 .or(param(params, "r"))
                 .expect("matched above");
+            let mut ignored = unused_by_nonlinear(params, &["m", "r"]);
+            ignored.extend(model.as_ref().map(|m| format!("model {m}")));
+            warn_unmodelled(
+                warnings,
+                fe.loc(),
+                &format!("resistor '{name}'"),
+                &ignored,
+                "a value of node voltages or currents is a behavioural current",
+            );
             nonlinear_passive(fe, b, [n0, n1], e, params, NonlinearPassive::Resistance)?
         }
-        ElementKind::Capacitor { value, params, .. } if value.has_probes() => nonlinear_passive(
-            fe,
-            b,
-            [n0, n1],
+        ElementKind::Capacitor {
             value,
+            model,
+            ic,
             params,
-            NonlinearPassive::Capacitance,
-        )?,
+            ..
+        } if value.has_probes() => {
+            let mut ignored = unused_by_nonlinear(params, &["m"]);
+            ignored.extend(model.as_ref().map(|m| format!("model {m}")));
+            ignored.extend(ic.as_ref().map(|_| "ic".to_string()));
+            warn_unmodelled(
+                warnings,
+                fe.loc(),
+                &format!("capacitor '{name}'"),
+                &ignored,
+                "a value of node voltages or currents is a behavioural current",
+            );
+            nonlinear_passive(
+                fe,
+                b,
+                [n0, n1],
+                value,
+                params,
+                NonlinearPassive::Capacitance,
+            )?
+        }
         ElementKind::Resistor { .. }
         | ElementKind::Capacitor { .. }
         | ElementKind::Inductor { .. } => super::passive::build_passive(fe, b, options, warnings)?,
@@ -279,6 +310,14 @@ enum NonlinearPassive {
 /// A resistor or capacitor whose value is an expression of node voltages or branch
 /// currents (`R1 a b R='1k*(1 + v(a,b)^2)'`): a behavioural current source, as ngspice
 /// builds it, times `m=`.
+/// The instance parameters of a nonlinear R or C that it does not apply (all but `used`).
+fn unused_by_nonlinear(params: &[(String, Expr)], used: &[&str]) -> Vec<String> {
+    (params.iter())
+        .map(|(k, _)| k.clone())
+        .filter(|k| !used.contains(&k.as_str()))
+        .collect()
+}
+
 fn nonlinear_passive(
     fe: &FlatElement,
     b: &CircuitBuilder,

@@ -321,3 +321,29 @@ fn temper_over_a_temperature_sweep_matches_ngspice() {
         }
     }
 }
+
+/// A nonlinear R or C (a value of node voltages) applies `m=` only: its other instance
+/// parameters, its model and `ic=` are warnings naming the element, not dropped in silence.
+#[test]
+fn nonlinear_passive_parameters_are_warned() {
+    let dir = std::env::temp_dir().join(format!("resona-expr-{}-nlwarn", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("deck.cir");
+    std::fs::write(
+        &p,
+        "t\nV1 a 0 2\nR1 a b R='1k*(1 + v(a,b)^2)' tc1=0.01\nR2 b 0 1k\nC1 b 0 C='1n*(1 + v(b))' ic=1\n.op\n.end\n",
+    )
+    .unwrap();
+    let out = common::resona().arg("run").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("deck.cir:3") && err.contains("resistor 'r1': parameter 'tc1' ignored"),
+        "{err}"
+    );
+    assert!(
+        err.contains("deck.cir:5") && err.contains("capacitor 'c1': parameter 'ic' ignored"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
