@@ -272,10 +272,11 @@ pub(super) fn run_dc(
     })
 }
 
-/// Runs a `.dc` that sweeps a parameter or a resistor (and perhaps a source or TEMP as the
+/// Runs a `.dc` that sweeps a parameter, a resistor or TEMP (and perhaps a source as the
 /// other sweep): at each point the deck of `redo` is elaborated again with the point's
-/// parameter or resistance, and Newton starts from the previous point's solution (the
-/// circuit's unknowns are the same at every point). The CSV is as [`run_dc`]'s.
+/// parameter, resistance or temperature, and Newton starts from the previous point's
+/// solution (the circuit's unknowns are the same at every point). The CSV is as
+/// [`run_dc`]'s.
 pub(super) fn run_dc_elaborated(
     sys: &mut System,
     redo: &super::Redo<'_>,
