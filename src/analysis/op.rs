@@ -1,7 +1,7 @@
 //! DC operating point: Newton–Raphson, then gmin stepping, then source
 //! stepping, as SPICE does.
 
-use super::{NewtonParams, System};
+use super::{NewtonParams, System, Tolerances};
 use crate::devices::{AnalysisMode, Integration};
 use crate::error::SimError;
 
@@ -17,13 +17,12 @@ pub struct OperatingPoint {
 }
 
 fn params(
-    sys: &System,
+    tolerances: Tolerances,
     source_factor: f64,
     gshunt: f64,
     max_iter: usize,
     init: bool,
 ) -> NewtonParams {
-    let _ = sys;
     NewtonParams {
         mode: AnalysisMode::Dc,
         time: 0.0,
@@ -33,6 +32,7 @@ fn params(
         max_iter,
         init_junctions: init,
         modified: false,
+        tolerances,
     }
 }
 
@@ -41,6 +41,16 @@ fn params(
 pub fn operating_point(
     sys: &mut System,
     guess: Option<&[f64]>,
+) -> Result<OperatingPoint, SimError> {
+    let tol = sys.options.tolerances();
+    operating_point_with(sys, guess, tol)
+}
+
+/// [`operating_point`] to the tolerances `tol` instead of the netlist's.
+pub fn operating_point_with(
+    sys: &mut System,
+    guess: Option<&[f64]>,
+    tol: Tolerances,
 ) -> Result<OperatingPoint, SimError> {
     let n = sys.size();
     let start = |g: Option<&[f64]>| -> Vec<f64> {
@@ -64,7 +74,7 @@ pub fn operating_point(
 
     // 1. Plain Newton.
     let mut x = start(guess);
-    let first = match sys.newton(&mut x, &params(sys, 1.0, 0.0, itl1, guess.is_none())) {
+    let first = match sys.newton(&mut x, &params(tol, 1.0, 0.0, itl1, guess.is_none())) {
         Ok(_) => return finish(sys, x, "newton"),
         Err(f) => f,
     };
@@ -85,7 +95,7 @@ pub fn operating_point(
     // 2. gmin stepping: shunt every node with gshunt, decade by decade.
     let mut x = start(guess);
     let mut g = 1e-2;
-    let mut ok = sys.newton(&mut x, &params(sys, 1.0, g, itl1, true)).is_ok();
+    let mut ok = sys.newton(&mut x, &params(tol, 1.0, g, itl1, true)).is_ok();
     if ok {
         let mut factor = 10.0;
         let gmin = sys.options.gmin.max(1e-15);
@@ -95,7 +105,7 @@ pub fn operating_point(
             let g_try = (g / factor).max(gmin * 0.999);
             let mut xt = x.clone();
             if sys
-                .newton(&mut xt, &params(sys, 1.0, g_try, itl2, false))
+                .newton(&mut xt, &params(tol, 1.0, g_try, itl2, false))
                 .is_ok()
             {
                 x = xt;
@@ -111,7 +121,7 @@ pub fn operating_point(
         }
         if ok
             && sys
-                .newton(&mut x, &params(sys, 1.0, 0.0, itl1, false))
+                .newton(&mut x, &params(tol, 1.0, 0.0, itl1, false))
                 .is_ok()
         {
             return finish(sys, x, "gmin stepping");
@@ -124,13 +134,13 @@ pub fn operating_point(
     let mut step: f64 = 0.1;
     let mut steps = 0;
     let mut ok = sys
-        .newton(&mut x, &params(sys, 0.0, 0.0, itl1, true))
+        .newton(&mut x, &params(tol, 0.0, 0.0, itl1, true))
         .is_ok();
     while ok && lambda < 1.0 && steps < 1000 {
         steps += 1;
         let l_try = (lambda + step).min(1.0);
         let mut xt = x.clone();
-        match sys.newton(&mut xt, &params(sys, l_try, 0.0, itl2, false)) {
+        match sys.newton(&mut xt, &params(tol, l_try, 0.0, itl2, false)) {
             Ok(it) => {
                 x = xt;
                 lambda = l_try;

@@ -1,5 +1,7 @@
 //! Simulator options (`.options`), with SPICE defaults.
 
+pub use crate::mna::SolverKind;
+
 /// The time-integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -9,17 +11,6 @@ pub enum Method {
     /// order 2 is L-stable and damps; orders 3–6 are more accurate on smooth
     /// waveforms but lose stability near the imaginary axis.
     Gear,
-}
-
-/// The sparse LU behind every Newton iteration (`.options solver=`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SolverKind {
-    /// Pivot-reusing left-looking LU (AMD order from faer, KLU-style
-    /// refactorisation on the stored pivot sequence); the default.
-    Refactor,
-    /// faer's sparse LU: symbolic analysis once, partial pivoting at every
-    /// numeric factorisation (slower, the reference).
-    Faer,
 }
 
 /// Tolerances and limits, as SPICE's `.options`.
@@ -128,7 +119,31 @@ pub fn format_bytes(bytes: f64) -> String {
     format!("{v:.1} {unit}")
 }
 
+/// The convergence and truncation-error tolerances one solve works to (the
+/// netlist's, or tighter ones an analysis chooses for its inner solves).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance of voltages and currents.
+    pub reltol: f64,
+    /// Absolute voltage tolerance, V.
+    pub vntol: f64,
+    /// Absolute current tolerance, A.
+    pub abstol: f64,
+    /// Truncation-error overestimation factor.
+    pub trtol: f64,
+}
+
 impl SimOptions {
+    /// The netlist's tolerances.
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            reltol: self.reltol,
+            vntol: self.vntol,
+            abstol: self.abstol,
+            trtol: self.trtol,
+        }
+    }
+
     /// The highest order the transient reaches with these options.
     pub fn max_order(&self) -> usize {
         let cap = match self.method {

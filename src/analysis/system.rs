@@ -3,13 +3,12 @@
 //! Newton–Raphson iteration shared by every analysis.
 
 use super::options::{MODIFIED_NEWTON_CONTRACTION, MODIFIED_NEWTON_RESIDUAL};
-use super::{Cancel, SimOptions, SolverKind};
+use super::{Cancel, SimOptions, Tolerances};
 use crate::circuit::Circuit;
 use crate::devices::{AnalysisMode, Binder, Edge, Integration, LoadContext, MAX_ORDER};
 use crate::error::SimError;
 use crate::mna::{
-    LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, SolverError, SparseLuSolver, Stamp,
-    UnknownKind,
+    LinearSolver, MatrixPattern, PatternBuilder, SolverError, Stamp, UnknownKind, new_solver,
 };
 
 /// Conductance (S) that holds a `.ic` node during the operating point.
@@ -43,6 +42,8 @@ pub struct NewtonParams {
     /// Iterations after the first reuse the first one's factorisation
     /// while they contract (modified Newton, see [`SimOptions::modified_newton`]).
     pub modified: bool,
+    /// The convergence tolerances of the solve.
+    pub tolerances: Tolerances,
 }
 
 /// Why a Newton solve stopped without converging.
@@ -146,10 +147,7 @@ impl System {
         let pattern = pb.finish();
         let analyse =
             |e: SolverError| SimError::Circuit(format!("cannot analyse the MNA matrix: {e}"));
-        let solver: Box<dyn LinearSolver> = match options.solver {
-            SolverKind::Refactor => Box::new(RefactorLu::new(&pattern).map_err(analyse)?),
-            SolverKind::Faer => Box::new(SparseLuSolver::new(&pattern).map_err(analyse)?),
-        };
+        let solver = new_solver(options.solver, &pattern).map_err(analyse)?;
         let mut kinds = vec![UnknownKind::Voltage];
         kinds.extend(circuit.unknowns().iter().map(|u| u.kind));
         let nonlinear_devices: Vec<usize> = (circuit.devices().iter().enumerate())
@@ -441,8 +439,8 @@ impl System {
     /// [`NewtonFailure::Interrupted`] once the attached [`Cancel`] fires.
     pub fn newton(&mut self, x: &mut [f64], p: &NewtonParams) -> Result<usize, NewtonFailure> {
         let n = self.size();
-        let opts = &self.options;
-        let (reltol, vntol, abstol) = (opts.reltol, opts.vntol, opts.abstol);
+        let tol = p.tolerances;
+        let (reltol, vntol, abstol) = (tol.reltol, tol.vntol, tol.abstol);
         let mut first = p.init_junctions;
         let mut worst = 1;
         // Modified Newton: whether a factorisation from this solve may be
@@ -615,6 +613,7 @@ impl System {
             max_iter: 1,
             init_junctions: false,
             modified: false,
+            tolerances: self.options.tolerances(),
         };
         // No integration: the charges contribute nothing, the rest is f.
         // Devices are evaluated exactly at x: no junction limiting.

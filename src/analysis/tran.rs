@@ -24,7 +24,7 @@
 //! switches are reported in [`TransientResult::switches`].
 
 use super::{Method, OperatingPoint};
-use super::{NewtonParams, System, operating_point};
+use super::{NewtonParams, System, Tolerances, operating_point_with};
 use crate::devices::{AnalysisMode, EdgeKind, Integration, MAX_ORDER};
 use crate::error::SimError;
 use crate::mna::UnknownKind;
@@ -249,6 +249,20 @@ pub fn transient_from(
     start: &TransientStart,
     sink: &mut TransientSink,
 ) -> Result<TransientResult, SimError> {
+    let tol = sys.options.tolerances();
+    transient_with(sys, opts, start, tol, sink)
+}
+
+/// [`transient_from`] to the tolerances `tol` (Newton at every time point and
+/// at the operating point, and the truncation-error control) instead of the
+/// netlist's.
+pub fn transient_with(
+    sys: &mut System,
+    opts: &TransientOptions,
+    start: &TransientStart,
+    tol: Tolerances,
+    sink: &mut TransientSink,
+) -> Result<TransientResult, SimError> {
     if !(opts.tstop > 0.0 && opts.tstop.is_finite()) {
         return Err(SimError::Analysis(format!(
             "TSTOP must be positive and finite, got {}",
@@ -323,7 +337,7 @@ pub fn transient_from(
         // .ic without UIC holds the named nodes during the operating point;
         // the transient then starts from that solution.
         sys.set_forced_voltages(opts.ic.clone());
-        let op = operating_point(sys, None);
+        let op = operating_point_with(sys, None, tol);
         sys.set_forced_voltages(Vec::new());
         let op = op?;
         let x = op.x.clone();
@@ -340,12 +354,12 @@ pub fn transient_from(
     let mut switches: Vec<MethodSwitch> = Vec::new();
     let mut ringing_steps = 0usize;
     let mut ringing_onset_h = 0.0f64;
-    let (reltol, vntol, abstol, trtol) = (
-        sys.options.reltol,
-        sys.options.vntol,
-        sys.options.abstol,
-        sys.options.trtol,
-    );
+    let Tolerances {
+        reltol,
+        vntol,
+        abstol,
+        trtol,
+    } = tol;
     let atol: Vec<f64> = (0..=n)
         .map(|i| {
             if i > 0 && sys.kind(i) == UnknownKind::Current {
@@ -483,6 +497,7 @@ pub fn transient_from(
             max_iter,
             init_junctions: false,
             modified: sys.options.modified_newton,
+            tolerances: tol,
         };
         if let Err(f) = sys.newton(&mut x, &params) {
             if f == super::NewtonFailure::Interrupted {

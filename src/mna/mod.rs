@@ -13,7 +13,7 @@ mod solver;
 
 pub use pattern::{MatrixPattern, PatternBuilder, Slot};
 pub use refactor_lu::RefactorLu;
-pub use solver::{LinearSolver, SolverError, SparseLuSolver};
+pub use solver::{LinearSolver, SolverError, SolverKind, SparseLuSolver, new_solver};
 
 /// Whether an unknown is a node voltage (V) or a branch current (A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -22,6 +22,29 @@ pub enum SolverError {
     Analysis(String),
 }
 
+/// The sparse LU behind every analysis (`.options solver=`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverKind {
+    /// Pivot-reusing left-looking LU (AMD order from faer, KLU-style
+    /// refactorisation on the stored pivot sequence); the default.
+    Refactor,
+    /// faer's sparse LU: symbolic analysis once, partial pivoting at every
+    /// numeric factorisation (slower, the reference).
+    Faer,
+}
+
+/// A new solver of `kind` for matrices of `pattern` (symbolic analysis done):
+/// every analysis builds its LUs here, so `.options solver=` reaches them all.
+pub fn new_solver(
+    kind: SolverKind,
+    pattern: &MatrixPattern,
+) -> Result<Box<dyn LinearSolver>, SolverError> {
+    Ok(match kind {
+        SolverKind::Refactor => Box::new(super::RefactorLu::new(pattern)?),
+        SolverKind::Faer => Box::new(SparseLuSolver::new(pattern)?),
+    })
+}
+
 /// A linear solver for one fixed sparsity pattern.
 pub trait LinearSolver: Send {
     /// Factors the matrix with the given values (length `nnz + 1`, last is trash).

@@ -99,6 +99,42 @@ fn hb_of_diode_clipper_is_the_limit_of_fine_shooting() {
     assert!((extrapolated_dc - hb_dc).abs() < 1e-6 * hb_amp);
 }
 
+/// `.options solver=faer` reaches the harmonic-balance preconditioner: the
+/// clipper's solve (K = 16) under faer's LU agrees with the refactoring LU's
+/// to 1e-9 of the amplitude (both converge to the Newton tolerance 1e-11 of
+/// the amplitude; the preconditioner changes only the GMRES path). That the
+/// workspace builds faer's LU then is checked beside the code.
+#[test]
+fn hb_preconditioner_follows_the_solver_option() {
+    let solve = |solver: &str| {
+        let el = load_netlist(Path::new("tests/data/hb/diode_clipper.cir"), &[]).unwrap();
+        let a = el.circuit.node("a").unwrap();
+        let mut options = el.options.clone();
+        options.solver = match solver {
+            "faer" => resona::analysis::SolverKind::Faer,
+            _ => resona::analysis::SolverKind::Refactor,
+        };
+        let mut sys = System::new(el.circuit, options).unwrap();
+        let mut ho = HbOptions::new(1e-3, 16);
+        ho.tol = 1e-11;
+        let sol = harmonic_balance(&mut sys, &ho, None).unwrap();
+        assert!(sol.converged, "{solver}: {sol:?}");
+        let (ha, hb) = sol.spectrum.harmonic(a, 1);
+        (
+            ha.hypot(hb),
+            sol.spectrum.harmonic(a, 0).0,
+            sol.linear_iterations,
+        )
+    };
+    let (amp_r, dc_r, it_r) = solve("refactor");
+    let (amp_f, dc_f, it_f) = solve("faer");
+    eprintln!(
+        "refactor: A {amp_r:.12} DC {dc_r:.12} ({it_r} GMRES); faer: A {amp_f:.12} DC {dc_f:.12} ({it_f} GMRES)"
+    );
+    assert!((amp_r - amp_f).abs() < 1e-9 * amp_r);
+    assert!((dc_r - dc_f).abs() < 1e-9 * amp_r);
+}
+
 /// The Duffing pair (netlists/duffing_pair.cir) driven at F = 0.4 V, where
 /// its first resonance is bistable: `fresp` by harmonic balance against
 /// `fresp` by shooting at 800 steps per period, ω·RC 1.0 … 1.6, both

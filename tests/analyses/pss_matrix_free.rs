@@ -64,7 +64,7 @@ fn gmres_shooting_matches_dense_on_the_pair() {
     po.dense_shooting_states = 16;
     let at_orbit = periodic_steady_state(&mut sys, &po, Some((&free.x0, &free.state0))).unwrap();
     assert_eq!(
-        (at_orbit.method, at_orbit.newton_iterations),
+        (at_orbit.method.as_str(), at_orbit.newton_iterations),
         ("shooting", 0)
     );
     eprintln!(

@@ -24,11 +24,18 @@
 //! or a SIN at the drive frequency or a harmonic of it): harmonic balance
 //! finds the response to a periodic drive only.
 
-use super::System;
+mod driver;
+
+pub use driver::HbSettings;
+pub(in crate::analysis) use driver::solve_hb;
+
 use super::krylov::gmres;
 use super::system::SplitEvaluation;
+use super::{System, Tolerances};
 use crate::error::SimError;
-use crate::mna::{LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, UnknownKind};
+use crate::mna::{
+    LinearSolver, MatrixPattern, PatternBuilder, SolverKind, UnknownKind, new_solver,
+};
 use std::f64::consts::PI;
 
 /// Settings of a harmonic-balance solve.
@@ -46,6 +53,9 @@ pub struct HbOptions {
     pub max_newton: usize,
     /// GMRES restart length (default 60; at most 8 cycles per Newton step).
     pub gmres_restart: usize,
+    /// Tolerances of the operating point a solve without a guess starts
+    /// from (default `None`: the netlist's).
+    pub tolerances: Option<Tolerances>,
 }
 
 impl HbOptions {
@@ -57,6 +67,7 @@ impl HbOptions {
             tol: 1e-9,
             max_newton: 50,
             gmres_restart: 60,
+            tolerances: None,
         }
     }
 }
@@ -221,11 +232,13 @@ struct Workspace {
     sin: Vec<f64>,
     samples: usize,
     /// The DC block's LU (pattern of the circuit).
-    dc_lu: RefactorLu,
+    dc_lu: Box<dyn LinearSolver>,
     /// Per value of the circuit's pattern, its four value indices in the
     /// 2n × 2n pattern of a harmonic's real block [[Ḡ, kωC̄], [−kωC̄, Ḡ]].
     block_index: Vec<[usize; 4]>,
-    block_lu: Vec<RefactorLu>,
+    block_lu: Vec<Box<dyn LinearSolver>>,
+    /// The kind of LU built (`.options solver=`).
+    solver: SolverKind,
     block_values: Vec<f64>,
     /// Time-averaged Jacobians.
     g_mean: Vec<f64>,
@@ -256,8 +269,11 @@ impl std::fmt::Debug for HbWorkspace {
 }
 
 impl Workspace {
-    fn fits(&self, p: &MatrixPattern, harmonics: usize) -> bool {
-        self.harmonics == harmonics && self.col_ptr == p.col_ptr() && self.row_idx == p.row_idx()
+    fn fits(&self, p: &MatrixPattern, harmonics: usize, solver: SolverKind) -> bool {
+        self.harmonics == harmonics
+            && self.solver == solver
+            && self.col_ptr == p.col_ptr()
+            && self.row_idx == p.row_idx()
     }
 
     fn new(sys: &System, harmonics: usize) -> Result<Self, SimError> {
@@ -268,6 +284,7 @@ impl Workspace {
                 "cannot analyse the harmonic-balance preconditioner: {e}"
             ))
         };
+        let solver = sys.options.solver;
         let samples = 3 * harmonics + 1;
         let mut cos = vec![0.0; samples * (harmonics + 1)];
         let mut sin = vec![0.0; samples * (harmonics + 1)];
@@ -298,7 +315,7 @@ impl Workspace {
             .map(|s| s.map(|slot| block_pattern.value_index(slot)))
             .collect();
         let block_lu = (0..harmonics)
-            .map(|_| RefactorLu::new(&block_pattern).map_err(analyse))
+            .map(|_| new_solver(solver, &block_pattern).map_err(analyse))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Workspace {
             col_ptr: cp.to_vec(),
@@ -307,7 +324,8 @@ impl Workspace {
             cos,
             sin,
             samples,
-            dc_lu: RefactorLu::new(p).map_err(analyse)?,
+            dc_lu: new_solver(solver, p).map_err(analyse)?,
+            solver,
             block_values: block_pattern.new_values(),
             block_index,
             block_lu,
@@ -605,12 +623,16 @@ pub fn harmonic_balance_in(
             )));
         }
         None => {
-            let op = super::operating_point(sys, None)?;
+            let tol = o.tolerances.unwrap_or_else(|| sys.options.tolerances());
+            let op = super::operating_point_with(sys, None, tol)?;
             Spectrum::constant(&op.x, k)
         }
     }
     .coef;
-    let cached = workspace.0.take().filter(|w| w.fits(sys.pattern(), k));
+    let cached = workspace
+        .0
+        .take()
+        .filter(|w| w.fits(sys.pattern(), k, sys.options.solver));
     let mut ws = match cached {
         Some(w) => w,
         None => Workspace::new(sys, k)?,
@@ -741,6 +763,30 @@ fn newton(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The preconditioner's LUs are the kind `.options solver=` names, and a
+    /// workspace built for one kind is not reused under the other.
+    #[test]
+    fn workspace_builds_the_lu_the_options_name() {
+        for (word, kind) in [
+            ("faer", SolverKind::Faer),
+            ("refactor", SolverKind::Refactor),
+        ] {
+            let deck = format!(
+                "rc\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 1u\n.options solver={word}\n.end\n"
+            );
+            let el = crate::load::load_str(&deck, "hb.cir", &[]).unwrap();
+            let sys = System::new(el.circuit, el.options.clone()).unwrap();
+            let ws = Workspace::new(&sys, 4).unwrap();
+            assert_eq!(ws.solver, kind);
+            assert!(ws.fits(sys.pattern(), 4, kind));
+            let other = match kind {
+                SolverKind::Faer => SolverKind::Refactor,
+                SolverKind::Refactor => SolverKind::Faer,
+            };
+            assert!(!ws.fits(sys.pattern(), 4, other));
+        }
+    }
 
     #[test]
     fn samples_and_coefficients_round_trip() {
