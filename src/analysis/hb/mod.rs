@@ -24,11 +24,20 @@
 //! or a SIN at the drive frequency or a harmonic of it): harmonic balance
 //! finds the response to a periodic drive only.
 
-use super::System;
+mod driver;
+mod spectrum;
+
+pub use driver::HbSettings;
+pub(in crate::analysis) use driver::solve_hb;
+pub use spectrum::Spectrum;
+
 use super::krylov::gmres;
 use super::system::SplitEvaluation;
+use super::{System, Tolerances};
 use crate::error::SimError;
-use crate::mna::{LinearSolver, MatrixPattern, PatternBuilder, RefactorLu, UnknownKind};
+use crate::mna::{
+    LinearSolver, MatrixPattern, PatternBuilder, SolverKind, UnknownKind, new_solver,
+};
 use std::f64::consts::PI;
 
 /// Settings of a harmonic-balance solve.
@@ -46,6 +55,9 @@ pub struct HbOptions {
     pub max_newton: usize,
     /// GMRES restart length (default 60; at most 8 cycles per Newton step).
     pub gmres_restart: usize,
+    /// Tolerances of the operating point a solve without a guess starts
+    /// from (default `None`: the netlist's).
+    pub tolerances: Option<Tolerances>,
 }
 
 impl HbOptions {
@@ -57,137 +69,8 @@ impl HbOptions {
             tol: 1e-9,
             max_newton: 50,
             gmres_restart: 60,
+            tolerances: None,
         }
-    }
-}
-
-/// Fourier coefficients of every unknown over one period (peak values):
-/// for unknown i (1-based), a₀ at `[i − 1]`, aₖ at `[(2k − 1)·n + i − 1]`
-/// and bₖ at `[2k·n + i − 1]`, so that
-/// x_i(t) = a₀ + Σₖ (aₖ cos kωt + bₖ sin kωt).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Spectrum {
-    harmonics: usize,
-    n: usize,
-    coef: Vec<f64>,
-}
-
-impl Spectrum {
-    /// The constant waveform `x` (index 0 = ground) with `harmonics` zero harmonics.
-    pub fn constant(x: &[f64], harmonics: usize) -> Self {
-        let n = x.len().saturating_sub(1);
-        let mut coef = vec![0.0; (2 * harmonics + 1) * n];
-        coef[..n].copy_from_slice(&x[1..]);
-        Spectrum { harmonics, n, coef }
-    }
-
-    /// A spectrum from its coefficients in the layout above; `None` when
-    /// the length is not (2K + 1)·n.
-    pub fn from_coefficients(harmonics: usize, n: usize, coef: Vec<f64>) -> Option<Self> {
-        (coef.len() == (2 * harmonics + 1) * n).then_some(Spectrum { harmonics, n, coef })
-    }
-
-    /// The harmonics K above DC.
-    pub fn harmonics(&self) -> usize {
-        self.harmonics
-    }
-
-    /// Number of unknowns n.
-    pub fn unknowns(&self) -> usize {
-        self.n
-    }
-
-    /// The coefficients (layout above).
-    pub fn coefficients(&self) -> &[f64] {
-        &self.coef
-    }
-
-    /// (aₖ, bₖ) of unknown `i` (1-based); (a₀, 0) for k = 0, (0, 0) above K.
-    pub fn harmonic(&self, i: usize, k: usize) -> (f64, f64) {
-        let n = self.n;
-        if i == 0 || i > n || k > self.harmonics {
-            return (0.0, 0.0);
-        }
-        if k == 0 {
-            (self.coef[i - 1], 0.0)
-        } else {
-            (
-                self.coef[(2 * k - 1) * n + i - 1],
-                self.coef[2 * k * n + i - 1],
-            )
-        }
-    }
-
-    /// The waveform at phase θ = ωt into `out` (length n + 1, index 0 = 0).
-    pub fn value_at(&self, theta: f64, out: &mut [f64]) {
-        let n = self.n;
-        out[0] = 0.0;
-        out[1..=n].copy_from_slice(&self.coef[..n]);
-        for k in 1..=self.harmonics {
-            let (s, c) = ((k as f64) * theta).sin_cos();
-            let a = &self.coef[(2 * k - 1) * n..2 * k * n];
-            let b = &self.coef[2 * k * n..(2 * k + 1) * n];
-            for i in 0..n {
-                out[i + 1] += c * a[i] + s * b[i];
-            }
-        }
-    }
-
-    /// The same waveform with `harmonics` harmonics (truncated or padded with zeros).
-    pub fn with_harmonics(&self, harmonics: usize) -> Spectrum {
-        let n = self.n;
-        let keep = (2 * harmonics.min(self.harmonics) + 1) * n;
-        let mut coef = vec![0.0; (2 * harmonics + 1) * n];
-        coef[..keep].copy_from_slice(&self.coef[..keep]);
-        Spectrum { harmonics, n, coef }
-    }
-
-    /// The first `harmonics` harmonics of the waveform sampled at `samples`
-    /// (each of length n + 1) equally spaced over one period, t = 0 first and
-    /// t = T excluded.
-    pub fn from_samples(samples: &[Vec<f64>], harmonics: usize) -> Spectrum {
-        let m = samples.len();
-        let n = samples.first().map_or(0, |s| s.len().saturating_sub(1));
-        let mut coef = vec![0.0; (2 * harmonics + 1) * n];
-        for (s, x) in samples.iter().enumerate() {
-            let theta = 2.0 * PI * s as f64 / m as f64;
-            for i in 0..n {
-                coef[i] += x[i + 1] / m as f64;
-            }
-            for k in 1..=harmonics {
-                let (sn, c) = ((k as f64) * theta).sin_cos();
-                for i in 0..n {
-                    coef[(2 * k - 1) * n + i] += 2.0 * c * x[i + 1] / m as f64;
-                    coef[2 * k * n + i] += 2.0 * sn * x[i + 1] / m as f64;
-                }
-            }
-        }
-        Spectrum { harmonics, n, coef }
-    }
-
-    /// Largest magnitude of harmonic K over the voltage unknowns (all
-    /// unknowns when `voltage` is `None`) relative to the largest AC
-    /// amplitude among them; 0 for a constant waveform.
-    pub fn truncation(&self, voltage: Option<&dyn Fn(usize) -> bool>) -> f64 {
-        let k_top = self.harmonics;
-        if k_top == 0 {
-            return 0.0;
-        }
-        let (mut top, mut big) = (0.0f64, 0.0f64);
-        for i in 1..=self.n {
-            if voltage.is_some_and(|v| !v(i)) {
-                continue;
-            }
-            for k in 1..=k_top {
-                let (a, b) = self.harmonic(i, k);
-                let mag = a.hypot(b);
-                big = big.max(mag);
-                if k == k_top {
-                    top = top.max(mag);
-                }
-            }
-        }
-        if big > 0.0 { top / big } else { 0.0 }
     }
 }
 
@@ -221,11 +104,13 @@ struct Workspace {
     sin: Vec<f64>,
     samples: usize,
     /// The DC block's LU (pattern of the circuit).
-    dc_lu: RefactorLu,
+    dc_lu: Box<dyn LinearSolver>,
     /// Per value of the circuit's pattern, its four value indices in the
     /// 2n × 2n pattern of a harmonic's real block [[Ḡ, kωC̄], [−kωC̄, Ḡ]].
     block_index: Vec<[usize; 4]>,
-    block_lu: Vec<RefactorLu>,
+    block_lu: Vec<Box<dyn LinearSolver>>,
+    /// The kind of LU built (`.options solver=`).
+    solver: SolverKind,
     block_values: Vec<f64>,
     /// Time-averaged Jacobians.
     g_mean: Vec<f64>,
@@ -256,8 +141,11 @@ impl std::fmt::Debug for HbWorkspace {
 }
 
 impl Workspace {
-    fn fits(&self, p: &MatrixPattern, harmonics: usize) -> bool {
-        self.harmonics == harmonics && self.col_ptr == p.col_ptr() && self.row_idx == p.row_idx()
+    fn fits(&self, p: &MatrixPattern, harmonics: usize, solver: SolverKind) -> bool {
+        self.harmonics == harmonics
+            && self.solver == solver
+            && self.col_ptr == p.col_ptr()
+            && self.row_idx == p.row_idx()
     }
 
     fn new(sys: &System, harmonics: usize) -> Result<Self, SimError> {
@@ -268,6 +156,7 @@ impl Workspace {
                 "cannot analyse the harmonic-balance preconditioner: {e}"
             ))
         };
+        let solver = sys.options.solver;
         let samples = 3 * harmonics + 1;
         let mut cos = vec![0.0; samples * (harmonics + 1)];
         let mut sin = vec![0.0; samples * (harmonics + 1)];
@@ -298,7 +187,7 @@ impl Workspace {
             .map(|s| s.map(|slot| block_pattern.value_index(slot)))
             .collect();
         let block_lu = (0..harmonics)
-            .map(|_| RefactorLu::new(&block_pattern).map_err(analyse))
+            .map(|_| new_solver(solver, &block_pattern).map_err(analyse))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Workspace {
             col_ptr: cp.to_vec(),
@@ -307,7 +196,8 @@ impl Workspace {
             cos,
             sin,
             samples,
-            dc_lu: RefactorLu::new(p).map_err(analyse)?,
+            dc_lu: new_solver(solver, p).map_err(analyse)?,
+            solver,
             block_values: block_pattern.new_values(),
             block_index,
             block_lu,
@@ -605,12 +495,16 @@ pub fn harmonic_balance_in(
             )));
         }
         None => {
-            let op = super::operating_point(sys, None)?;
+            let tol = o.tolerances.unwrap_or_else(|| sys.options.tolerances());
+            let op = super::operating_point_with(sys, None, tol)?;
             Spectrum::constant(&op.x, k)
         }
     }
     .coef;
-    let cached = workspace.0.take().filter(|w| w.fits(sys.pattern(), k));
+    let cached = workspace
+        .0
+        .take()
+        .filter(|w| w.fits(sys.pattern(), k, sys.options.solver));
     let mut ws = match cached {
         Some(w) => w,
         None => Workspace::new(sys, k)?,
@@ -741,6 +635,30 @@ fn newton(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The preconditioner's LUs are the kind `.options solver=` names, and a
+    /// workspace built for one kind is not reused under the other.
+    #[test]
+    fn workspace_builds_the_lu_the_options_name() {
+        for (word, kind) in [
+            ("faer", SolverKind::Faer),
+            ("refactor", SolverKind::Refactor),
+        ] {
+            let deck = format!(
+                "rc\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 1u\n.options solver={word}\n.end\n"
+            );
+            let el = crate::load::load_str(&deck, "hb.cir", &[]).unwrap();
+            let sys = System::new(el.circuit, el.options.clone()).unwrap();
+            let ws = Workspace::new(&sys, 4).unwrap();
+            assert_eq!(ws.solver, kind);
+            assert!(ws.fits(sys.pattern(), 4, kind));
+            let other = match kind {
+                SolverKind::Faer => SolverKind::Refactor,
+                SolverKind::Refactor => SolverKind::Faer,
+            };
+            assert!(!ws.fits(sys.pattern(), 4, other));
+        }
+    }
 
     #[test]
     fn samples_and_coefficients_round_trip() {
