@@ -297,6 +297,12 @@ impl RunObserver for Terminal<'_> {
         }
     }
 
+    fn control_output(&mut self, text: &str) {
+        let mut out = std::io::stdout().lock();
+        let _ = out.write_all(text.as_bytes());
+        let _ = out.flush();
+    }
+
     fn step_failed(&mut self, values: &[(String, f64)], error: &str) {
         eprintln!("step {} failed: {error}", step_label(values));
     }

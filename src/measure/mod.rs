@@ -26,7 +26,7 @@
 
 pub mod four;
 pub mod report;
-mod signal;
+pub(crate) mod signal;
 mod wave;
 
 use crate::expr::{Env, EvalError, Expr};

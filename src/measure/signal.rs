@@ -23,6 +23,25 @@ pub(crate) trait Names {
     /// A scalar by name: a measurement's result or a parameter. `Some(Err(why))` for a
     /// measurement that failed.
     fn scalar(&self, name: &str) -> Option<Result<f64, String>>;
+    /// A complex scalar by name, asked before [`Names::scalar`] (`.control` vectors of one
+    /// point); `None` by default.
+    fn complex(&self, name: &str) -> Option<Complex64> {
+        let _ = name;
+        None
+    }
+}
+
+/// The value of `e` on `plot`, complex: one value (`false`) or one per scale point
+/// (`true`).
+pub(crate) fn eval_complex(
+    e: &Expr,
+    plot: &Plot,
+    names: &dyn Names,
+) -> Result<(Vec<Complex64>, bool), String> {
+    Ok(match eval(e, plot, names, 0)? {
+        Sig::Const(c) => (vec![c], false),
+        Sig::Points(v) => (v, true),
+    })
 }
 
 /// A signal: one value, or one per scale point.
@@ -190,6 +209,9 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
     let d = depth + 1;
     Ok(match e {
         Expr::Number(v) => Sig::Const(real(*v)),
+        Expr::Ident(n) if names.complex(n).is_some() => {
+            Sig::Const(names.complex(n).unwrap_or_default())
+        }
         Expr::Ident(n) => match names.scalar(n) {
             Some(Ok(v)) => Sig::Const(real(v)),
             Some(Err(why)) => return Err(why),
@@ -258,7 +280,9 @@ fn eval(e: &Expr, plot: &Plot, names: &dyn Names, depth: usize) -> Result<Sig, S
             if let Some(vf) = vector_function(f) {
                 let arg = match args.as_slice() {
                     [Expr::Ident(a)]
-                        if names.scalar(a).is_none() && ident_vector(a, plot).is_none() =>
+                        if names.scalar(a).is_none()
+                            && names.complex(a).is_none()
+                            && ident_vector(a, plot).is_none() =>
                     {
                         voltage(plot, a, None)?
                     }

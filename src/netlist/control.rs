@@ -60,7 +60,17 @@ pub(crate) const SUBSET: &[&str] = &[
     "exit",
     "alter",
     "altermod",
+    "unset",
+    "setplot",
+    "show",
 ];
+
+/// Vector functions of the control language besides [`super::stmt::SIGNAL_FUNCS`]: each
+/// takes one vector and gives a scalar.
+pub(crate) const VECTOR_REDUCTIONS: &[&str] = &["length", "mean", "vecmax", "vecmin", "sum"];
+
+/// The function name an indexed vector `x[k]` is parsed into: `Call(INDEX, [x, k])`.
+pub(crate) const INDEX: &str = "[]";
 
 /// Options of ngspice's `plot` that Resona does not read.
 const PLOT_OPTIONS: &[&str] = &[
@@ -93,14 +103,57 @@ fn is_operator(c: char) -> bool {
     "+-*/^<>=!&|?:".contains(c)
 }
 
-/// Expressions separated by blanks at depth 0 or commas.
-fn expr_list(st: &Stmt, toks: &[Token]) -> R<Vec<Expr>> {
+/// A control-language expression over the bytes `start..end` of the line: a waveform
+/// expression ([`Stmt::signal_of`]) that may also call [`VECTOR_REDUCTIONS`] and end in
+/// an index, `v(a)[16]` (0-based, as ngspice).
+fn control_expr(st: &Stmt, start: usize, end: usize) -> R<Expr> {
+    let text = &st.line.text[start..end];
+    let trimmed = text.trim_end();
+    if trimmed.ends_with(']') {
+        let b = trimmed.as_bytes();
+        let mut depth = 0i32;
+        let mut open = None;
+        for k in (0..b.len()).rev() {
+            match b[k] {
+                b']' => depth += 1,
+                b'[' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        open = Some(k);
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        if let Some(k) = open.filter(|&k| k > 0) {
+            let base = control_expr(st, start, start + k)?;
+            let index = control_expr(st, start + k + 1, start + trimmed.len() - 1)?;
+            return Ok(Expr::Call(INDEX.into(), vec![base, index]));
+        }
+    }
+    if let Some(v) = crate::netlist::parse_number(trimmed) {
+        return Ok(Expr::Number(v));
+    }
+    let funcs = st.funcs;
+    st.expr_range_with(start, end, &|n| {
+        funcs.get(n).copied().or_else(|| {
+            (super::stmt::SIGNAL_FUNCS.contains(&n) || VECTOR_REDUCTIONS.contains(&n)).then_some(1)
+        })
+    })
+}
+
+/// Expressions separated by blanks at depth 0 or commas, each with its text as written
+/// (lower case).
+fn expr_list(st: &Stmt, toks: &[Token]) -> R<Vec<(String, Expr)>> {
     let mut out = Vec::new();
     let mut depth = 0i32;
     let mut start = 0;
-    let flush = |from: usize, to: usize, out: &mut Vec<Expr>| -> R<()> {
+    let flush = |from: usize, to: usize, out: &mut Vec<(String, Expr)>| -> R<()> {
         if to > from {
-            out.push(st.signal_of(&toks[from..to])?);
+            let (s, e) = (toks[from].start, toks[to - 1].end);
+            let text = st.line.text[s..e].to_lowercase();
+            out.push((text, control_expr(st, s, e)?));
         }
         Ok(())
     };
@@ -265,8 +318,14 @@ fn altermod(st: &Stmt, head: &Token, toks: &[Token]) -> R<ControlKind> {
     })
 }
 
-/// `plot` / `hardcopy` curves with an optional `vs` abscissa.
-fn plot(st: &Stmt, toks: &[Token], file: Option<String>) -> R<ControlKind> {
+/// `plot` / `hardcopy` curves with an optional `vs` abscissa; the curves' texts go to
+/// `texts`.
+fn plot(
+    st: &Stmt,
+    toks: &[Token],
+    file: Option<String>,
+    texts: &mut Vec<String>,
+) -> R<ControlKind> {
     for t in toks {
         if t.kind == Kind::Word && PLOT_OPTIONS.contains(&st.lower(t).as_str()) {
             return Err(st
@@ -282,15 +341,27 @@ fn plot(st: &Stmt, toks: &[Token], file: Option<String>) -> R<ControlKind> {
             if k + 1 >= toks.len() {
                 return Err(st.err_tok(&toks[k], "'vs' needs an expression"));
             }
-            (&toks[..k], Some(st.signal_of(&toks[k + 1..])?))
+            let (a, b) = (toks[k + 1].start, toks[toks.len() - 1].end);
+            (&toks[..k], Some(control_expr(st, a, b)?))
         }
         None => (toks, None),
     };
-    let vectors = expr_list(st, curves)?;
+    let vectors = split(expr_list(st, curves)?, texts);
     if vectors.is_empty() {
         return Err(st.err_end("plot needs something to plot"));
     }
     Ok(ControlKind::Plot { file, vectors, vs })
+}
+
+/// The expressions of `items`, their texts appended to `texts`.
+fn split(items: Vec<(String, Expr)>, texts: &mut Vec<String>) -> Vec<Expr> {
+    items
+        .into_iter()
+        .map(|(t, e)| {
+            texts.push(t);
+            e
+        })
+        .collect()
 }
 
 /// The "did you mean" hint for an unknown command.
@@ -315,6 +386,7 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
     let loc = st.loc();
     let cmd = st.lower(&head);
     let args = &st.toks[1..];
+    let mut texts = Vec::new();
     let none = |kind: ControlKind| -> R<ControlKind> {
         run(end, args, |t| match t {
             Some(t) => st.err_tok(&t, format!("'{cmd}' takes no arguments")),
@@ -344,7 +416,7 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
         "option" | "options" => ControlKind::Option(option_items(st, args)?),
         "meas" | "measure" => ControlKind::Meas(measure(st, args, "meas")?),
         "print" => {
-            let v = expr_list(st, args)?;
+            let v = split(expr_list(st, args)?, &mut texts);
             if v.is_empty() {
                 return Err(st.err_end("print needs something to print"));
             }
@@ -362,10 +434,10 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
                 (_, None) => return Err(st.err_end(format!("{cmd} needs a file name"))),
                 ("write", Some(f)) => ControlKind::Write {
                     file: Some(file_name(st, f)),
-                    vectors: expr_list(st, &args[1..])?,
+                    vectors: split(expr_list(st, &args[1..])?, &mut texts),
                 },
                 ("wrdata", Some(f)) => {
-                    let vectors = expr_list(st, &args[1..])?;
+                    let vectors = split(expr_list(st, &args[1..])?, &mut texts);
                     if vectors.is_empty() {
                         return Err(st.err_end("wrdata needs vectors to write"));
                     }
@@ -374,10 +446,10 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
                         vectors,
                     }
                 }
-                (_, Some(f)) => plot(st, &args[1..], Some(file_name(st, f)))?,
+                (_, Some(f)) => plot(st, &args[1..], Some(file_name(st, f)), &mut texts)?,
             }
         }
-        "plot" => plot(st, args, None)?,
+        "plot" => plot(st, args, None, &mut texts)?,
         "let" => {
             let grammar = (word, kind(Kind::Eq));
             let (rest, (n, _)) = prefix(grammar, args, |_| {
@@ -389,7 +461,7 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
             }
             ControlKind::Let {
                 name: st.lower(&n),
-                value: st.signal_of(rest)?,
+                value: control_expr(st, rest[0].start, rest[rest.len() - 1].end)?,
             }
         }
         "linearize" => ControlKind::Linearize(vectors_of(st, args)?),
@@ -410,6 +482,45 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
             .collect(),
         ),
         "echo" => ControlKind::Echo(st.line.text[head.end..].trim().to_string()),
+        "unset" => ControlKind::Unset(
+            run(many0(word), args, |t| match t {
+                Some(t) => st.err_tok(&t, format!("unexpected '{}' in unset", st.text(&t))),
+                None => st.err_end("bad unset"),
+            })?
+            .iter()
+            .map(|t| st.lower(t))
+            .collect(),
+        ),
+        "setplot" => match args {
+            [t] if t.kind == Kind::Word => ControlKind::Setplot(st.lower(t)),
+            _ => {
+                return Err(st
+                    .err_tok(&head, "setplot needs one plot name")
+                    .with_hint("setplot tran1 (the plots are named tran1, ac1, op1, dc1, ...)"));
+            }
+        },
+        "show" => {
+            let form = "show ELEMENT [: PARAM ...]";
+            let Some(t) = args.first().filter(|t| t.kind == Kind::Word) else {
+                return Err(st
+                    .err_tok(&head, "show needs an element name")
+                    .with_hint(form));
+            };
+            let rest = &args[1..];
+            let params = match rest.first() {
+                None => Vec::new(),
+                Some(c) if st.text(c) == ":" => rest[1..].iter().map(|p| st.lower(p)).collect(),
+                Some(c) => {
+                    return Err(st
+                        .err_tok(c, format!("unexpected '{}' in show", st.text(c)))
+                        .with_hint(form));
+                }
+            };
+            ControlKind::Show {
+                element: st.lower(t),
+                params,
+            }
+        }
         "alter" => alter(st, &head, args)?,
         "altermod" => altermod(st, &head, args)?,
         other => {
@@ -424,7 +535,7 @@ pub(crate) fn command(st: &Stmt) -> R<ControlCommand> {
                 .with_hint(subset_hint(other)));
         }
     };
-    Ok(ControlCommand { kind, loc })
+    Ok(ControlCommand { kind, loc, texts })
 }
 
 fn clip(s: &str) -> String {

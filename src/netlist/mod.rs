@@ -48,6 +48,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use crate::expr::parse_number;
+pub(crate) use control::{INDEX as CONTROL_INDEX, VECTOR_REDUCTIONS};
 pub use error::NetlistError;
 pub use reader::{MAX_INCLUDE_DEPTH, MAX_STEP_DEPTH};
 pub use types::*;

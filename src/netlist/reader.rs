@@ -230,10 +230,6 @@ impl<'o> Reader<'o> {
                     for cline in &file.lines[i..j] {
                         commands.push(self.control_command(file, cline)?);
                     }
-                    self.warn(
-                        loc.clone(),
-                        ".control ... .endc block skipped (Resona does not run .control commands yet)",
-                    );
                     self.control.push(ControlBlock { commands, loc });
                     i = j + 1;
                 }

@@ -906,6 +906,9 @@ pub struct ControlCommand {
     pub kind: ControlKind,
     /// Its first word.
     pub loc: Loc,
+    /// The text of each expression of `print`, `wrdata`, `write` and `plot`, as written
+    /// (lower case): the names ngspice prints and writes.
+    pub texts: Vec<String>,
 }
 
 /// What `alter` changes.
@@ -1006,6 +1009,17 @@ pub enum ControlKind {
         target: AlterTarget,
         /// The new value.
         value: Expr,
+    },
+    /// `unset name ...`
+    Unset(Vec<String>),
+    /// `setplot NAME`: makes the plot NAME (`tran1`, `ac2`, ...) the current one.
+    Setplot(String),
+    /// `show ELEMENT [: PARAM ...]`: an element's parameters.
+    Show {
+        /// Lowercase element name.
+        element: String,
+        /// The parameters asked for (all when empty).
+        params: Vec<String>,
     },
     /// `altermod MODEL p1=v1 ...` or `altermod @MODEL[p]=v`
     Altermod {

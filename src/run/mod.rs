@@ -24,6 +24,7 @@
 //! # Ok::<(), resona::run::RunError>(())
 //! ```
 
+mod control;
 mod measure;
 mod step;
 mod sweeps;
@@ -190,6 +191,32 @@ pub struct OpResult {
     pub values: Vec<(String, f64)>,
 }
 
+impl OpResult {
+    /// The operating point as a one-point plot in ngspice's layout: no scale of its own,
+    /// the first unknown stands in the scale's place (as in ngspice's raw file).
+    pub fn plot(&self, title: &str) -> crate::output::Plot {
+        let unit = |n: &str| {
+            if n.starts_with("i(") {
+                "current"
+            } else {
+                "voltage"
+            }
+        };
+        let (first, rest) = match self.values.split_first() {
+            Some((f, r)) => (Some(f), r),
+            None => (None, &[][..]),
+        };
+        let name = first.map_or("v(0)", |f| f.0.as_str());
+        let mut p = crate::output::Plot::new(title, crate::output::PlotKind::Op, name);
+        p.scale_unit = unit(name).to_string();
+        p.scale = first.map(|f| vec![f.1]).unwrap_or_default();
+        for (n, v) in rest {
+            p = p.with_real(n, unit(n), vec![*v]);
+        }
+        p
+    }
+}
+
 /// One analysis's result.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AnalysisResult {
@@ -248,6 +275,9 @@ pub trait RunObserver {
     fn step_started(&mut self, _values: &[(String, f64)]) {}
     /// One run of a `.step` deck failed with `error`.
     fn step_failed(&mut self, _values: &[(String, f64)], _error: &str) {}
+    /// Text a `.control` block prints (`print`, `echo`, `meas`, `fft`, `show`): whole
+    /// lines, each ending in a newline, as ngspice prints them on standard output.
+    fn control_output(&mut self, _text: &str) {}
 }
 
 impl RunObserver for () {}
@@ -356,6 +386,13 @@ pub fn run_elaborated(
     opts: RunOptions,
     observer: &mut dyn RunObserver,
 ) -> Result<DeckReport, RunError> {
+    if !deck.control.is_empty() {
+        // The control block says what runs: the dot analyses only with `run`.
+        let (meas_csv, four_csv) = (opts.meas_csv.clone(), opts.four_csv.clone());
+        let report = control::run_control(path, deck, eo, opts, observer)?;
+        write_measure_csvs(&meas_csv, &four_csv, &report.results)?;
+        return Ok(report);
+    }
     el.check_supported(opts.unsupported)
         .map_err(with_source_line)?;
     if !el.steps.is_empty() {
@@ -367,7 +404,12 @@ pub fn run_elaborated(
     let redo = Redo { deck, eo };
     let mut opts = opts;
     let (csv, per_analysis) = (std::mem::take(&mut opts.csv), Vec::new());
-    let run = run_once(path, &redo, el, Plan { csv, per_analysis }, &opts, observer)?;
+    let plan = Plan {
+        csv,
+        per_analysis,
+        keep_plots: false,
+    };
+    let run = run_once(path, &redo, el, plan, &opts, observer)?;
     let report = run.report;
     if let Some(e) = run.error {
         return Err(e);
@@ -433,6 +475,8 @@ pub(crate) struct Redo<'a> {
 pub(crate) struct Plan {
     pub csv: CsvOutput,
     pub per_analysis: Vec<Box<dyn Write>>,
+    /// Keep every analysis's plot in its result (`data`), as a `.control` block needs.
+    pub keep_plots: bool,
 }
 
 /// One run of the analyses: its report, and the error that stopped it (the results before
@@ -442,9 +486,59 @@ pub(crate) struct Ran {
     pub error: Option<RunError>,
 }
 
+/// The raw file's part of analysis `k`: `FILE.aK.part` beside it.
+fn analysis_part(raw: &Path, k: usize) -> PathBuf {
+    let name = raw.file_name().unwrap_or_default().to_string_lossy();
+    raw.with_file_name(format!("{name}.a{k}.part"))
+}
+
 /// Runs the analyses of `el` (read from `path`; `redo` is its deck) with the outputs of
-/// `opts` but the CSVs of `plan`. The `.meas`/`.four` CSVs are the caller's.
+/// `opts` but the CSVs of `plan`. The `.meas`/`.four` CSVs are the caller's. The raw file
+/// holds one plot per analysis, in order (those finished when one fails).
 pub(crate) fn run_once(
+    path: &Path,
+    redo: &Redo<'_>,
+    el: Elaborated,
+    plan: Plan,
+    opts: &RunOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<Ran, RunError> {
+    let n = el.analyses.len().max(1);
+    let ran = run_analyses(path, redo, el, plan, opts, observer);
+    if let Some((raw, _)) = &opts.raw {
+        let io =
+            |e: std::io::Error| RunError::Failed(format!("cannot write {}: {e}", raw.display()));
+        let parts: Vec<PathBuf> = (0..n)
+            .map(|k| analysis_part(raw, k))
+            .filter(|p| p.exists())
+            .collect();
+        if !parts.is_empty() {
+            let mut out = std::io::BufWriter::new(std::fs::File::create(raw).map_err(io)?);
+            for part in &parts {
+                let mut f = std::fs::File::open(part).map_err(io)?;
+                std::io::copy(&mut f, &mut out).map_err(io)?;
+                drop(f);
+                let _ = std::fs::remove_file(part);
+            }
+            out.flush().map_err(io)?;
+        }
+    }
+    ran
+}
+
+/// Writes `plot` as the raw file part of analysis `k` (when a raw file is asked for).
+fn write_raw_part(opts: &RunOptions, k: usize, plot: &crate::output::Plot) -> Result<(), RunError> {
+    let Some((raw, format)) = &opts.raw else {
+        return Ok(());
+    };
+    let part = analysis_part(raw, k);
+    let io = |e: std::io::Error| RunError::Failed(format!("cannot write {}: {e}", raw.display()));
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&part).map_err(io)?);
+    crate::output::write_plot(&mut w, plot, *format).map_err(io)?;
+    w.flush().map_err(io)
+}
+
+fn run_analyses(
     path: &Path,
     redo: &Redo<'_>,
     el: Elaborated,
@@ -538,11 +632,13 @@ pub(crate) fn run_once(
     let has_tran = analyses
         .iter()
         .any(|a| matches!(a, AnalysisRequest::Tran(_)));
-    if !has_tran && (opts.raw.is_some() || opts.plot.is_some()) {
+    if !has_tran && opts.plot.is_some() {
         observer.warning(&RunWarning::Output(
-            "the raw file and the plot are written for a .tran only; this deck has none".into(),
+            "the plot (--plot) is drawn for a .tran only; this deck has none (the raw file -r holds every analysis)".into(),
         ));
     }
+    // The sweeps and the operating point keep their plots for the raw file too.
+    let keep = plan.keep_plots || opts.raw.is_some();
     let mut results = Vec::new();
     for (k, (an, csv_path)) in analyses.iter().zip(&csv_files).enumerate() {
         let writer = match per_analysis[k].as_mut() {
@@ -575,26 +671,31 @@ pub(crate) fn run_once(
                     .enumerate()
                     .map(|(i, u)| (u.vector_name(), op.x[i + 1]))
                     .collect();
-                AnalysisResult::Op(OpResult {
+                let op = OpResult {
                     method: op.method,
                     iterations: op.iterations,
                     values,
-                })
+                };
+                if let Err(e) = write_raw_part(opts, k, &op.plot(&deck.title)) {
+                    return Ok(done(results, sys, e));
+                }
+                AnalysisResult::Op(op)
             }
             AnalysisRequest::Tran(t) => {
+                let raw_part = (opts.raw.as_ref()).map(|(p, f)| (analysis_part(p, k), *f));
                 let outputs = tran::Outputs {
                     csv_path: csv_path.as_deref(),
                     csv_writer: writer,
-                    raw: opts.raw.as_ref(),
+                    raw: raw_part.as_ref(),
                     plot: opts.plot.as_deref(),
-                    measured: (!tran_measures.is_empty() || !fours.is_empty()).then(|| {
-                        tran::Measured {
+                    measured: (!tran_measures.is_empty() || !fours.is_empty() || plan.keep_plots)
+                        .then(|| tran::Measured {
                             vectors: measured_vectors.clone(),
                             measures: &tran_measures,
                             fours: &fours,
                             params: &params,
-                        }
-                    }),
+                            keep: plan.keep_plots,
+                        }),
                 };
                 match tran::run_transient(&mut sys, &deck, t, &vectors, outputs, observer) {
                     Ok(r) => AnalysisResult::Tran(r),
@@ -602,22 +703,31 @@ pub(crate) fn run_once(
                 }
             }
             AnalysisRequest::Ac(a) => {
-                let measured = (!ac_measures.is_empty()).then(|| sweeps::SweepMeasures {
+                let measured = (!ac_measures.is_empty() || keep).then(|| sweeps::SweepMeasures {
                     measures: &ac_measures,
                     params: &params,
                     vectors: &measured_vectors,
+                    keep,
                 });
                 let to = target(csv_path, writer);
                 match sweeps::run_ac(&mut sys, &deck, a, &ac_vectors, measured, to) {
-                    Ok(r) => AnalysisResult::Ac(r),
+                    Ok(r) => {
+                        if let Some(p) = &r.data
+                            && let Err(e) = write_raw_part(opts, k, p)
+                        {
+                            return Ok(done(results, sys, e));
+                        }
+                        AnalysisResult::Ac(r)
+                    }
                     Err(e) => return Ok(done(results, sys, e)),
                 }
             }
             AnalysisRequest::Dc(d) => {
-                let measured = (!dc_measures.is_empty()).then(|| sweeps::SweepMeasures {
+                let measured = (!dc_measures.is_empty() || keep).then(|| sweeps::SweepMeasures {
                     measures: &dc_measures,
                     params: &params,
                     vectors: &measured_vectors,
+                    keep,
                 });
                 let to = target(csv_path, writer);
                 let r = if d.iter().any(|s| s.var.needs_elaboration()) {
@@ -626,7 +736,14 @@ pub(crate) fn run_once(
                     sweeps::run_dc(&mut sys, &deck, d, &vectors, measured, to)
                 };
                 match r {
-                    Ok(r) => AnalysisResult::Dc(r),
+                    Ok(r) => {
+                        if let Some(p) = &r.data
+                            && let Err(e) = write_raw_part(opts, k, p)
+                        {
+                            return Ok(done(results, sys, e));
+                        }
+                        AnalysisResult::Dc(r)
+                    }
                     Err(e) => return Ok(done(results, sys, e)),
                 }
             }

@@ -237,6 +237,7 @@ fn run_one(
                 per_analysis: (bufs.iter())
                     .map(|b| Box::new(b.clone()) as Box<dyn Write>)
                     .collect(),
+                keep_plots: false,
             };
             let redo = Redo { deck: &d, eo: &e };
             run_once(path, &redo, el, plan, &step_opts, &mut ())

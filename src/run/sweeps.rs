@@ -33,6 +33,9 @@ pub struct AcResult {
     pub op_method: &'static str,
     /// The deck's `.meas ac` results, in deck order.
     pub measures: Vec<crate::measure::MeasResult>,
+    /// Every unknown and saved vector at every frequency (complex), when the run kept
+    /// them (for a raw file or a `.control` block).
+    pub data: Option<crate::output::Plot>,
 }
 
 /// What a sweep's `.meas` lines need: the measures, the deck's parameters, and the vectors
@@ -41,6 +44,8 @@ pub(super) struct SweepMeasures<'a> {
     pub measures: &'a [crate::measure::Measure],
     pub params: &'a std::collections::HashMap<String, f64>,
     pub vectors: &'a [OutputVector],
+    /// Also return the plot of every point ([`AcResult::data`], [`DcResult::data`]).
+    pub keep: bool,
 }
 
 impl SweepMeasures<'_> {
@@ -57,20 +62,20 @@ impl SweepMeasures<'_> {
     }
 
     /// The measures on a DC sweep's points (scale `column`; `columns[k]` the values of
-    /// `self.vectors[k]`).
+    /// `self.vectors[k]`), and the plot of those points when `keep`.
     fn on_dc(
         &self,
         title: &str,
         column: &str,
         scale: Vec<f64>,
         columns: Vec<Vec<f64>>,
-    ) -> Vec<crate::measure::MeasResult> {
+    ) -> (Vec<crate::measure::MeasResult>, Option<crate::output::Plot>) {
         let mut p = crate::output::Plot::new(title, crate::output::PlotKind::Dc, column);
         p.scale = scale;
         for (v, c) in self.vectors.iter().zip(columns) {
             p = p.with_real(&v.name, Self::unit(v), c);
         }
-        self.evaluate(&p)
+        (self.evaluate(&p), self.keep.then_some(p))
     }
 }
 
@@ -102,6 +107,9 @@ pub struct DcResult {
     pub stepped: usize,
     /// The deck's `.meas dc` results, in deck order.
     pub measures: Vec<crate::measure::MeasResult>,
+    /// Every unknown and saved vector at every point, when the run kept them (for a raw
+    /// file or a `.control` block).
+    pub data: Option<crate::output::Plot>,
 }
 
 /// A CSV writer over the target, its header written.
@@ -205,7 +213,7 @@ pub(super) fn run_ac(
     });
     let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
-    let measures = match &measured {
+    let (measures, data) = match &measured {
         Some(m) => {
             let mut p =
                 crate::output::Plot::new(&deck.title, crate::output::PlotKind::Ac, "frequency");
@@ -213,15 +221,16 @@ pub(super) fn run_ac(
             for (v, c) in m.vectors.iter().zip(kept.columns) {
                 p = p.with_complex(&v.name, SweepMeasures::unit(v), c);
             }
-            m.evaluate(&p)
+            (m.evaluate(&p), m.keep.then_some(p))
         }
-        None => Vec::new(),
+        None => (Vec::new(), None),
     };
     Ok(AcResult {
         points: summary.points,
         csv: path,
         op_method: summary.op_method,
         measures,
+        data,
     })
 }
 
@@ -254,14 +263,14 @@ pub(super) fn run_dc(
     });
     let rows = out.finish()?;
     let summary = result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
-    let measures = match &measured {
+    let (measures, data) = match &measured {
         Some(m) => m.on_dc(
             &deck.title,
             sweeps[0].var.column(),
             kept.scale,
             kept.columns,
         ),
-        None => Vec::new(),
+        None => (Vec::new(), None),
     };
     Ok(DcResult {
         points: summary.points,
@@ -269,6 +278,7 @@ pub(super) fn run_dc(
         iterations: summary.iterations,
         stepped: summary.stepped,
         measures,
+        data,
     })
 }
 
@@ -341,14 +351,14 @@ pub(super) fn run_dc_elaborated(
     }
     let rows = out.finish()?;
     result.map_err(|e| failed(deck, e, rows, path.as_deref()))?;
-    let measures = match &measured {
+    let (measures, data) = match &measured {
         Some(m) => m.on_dc(
             &deck.title,
             sweeps[0].var.column(),
             kept.scale,
             kept.columns,
         ),
-        None => Vec::new(),
+        None => (Vec::new(), None),
     };
     Ok(DcResult {
         points,
@@ -356,6 +366,7 @@ pub(super) fn run_dc_elaborated(
         iterations,
         stepped,
         measures,
+        data,
     })
 }
 

@@ -37,6 +37,8 @@ pub(super) struct Measured<'a> {
     pub measures: &'a [crate::measure::Measure],
     pub fours: &'a [crate::measure::four::FourRequest],
     pub params: &'a std::collections::HashMap<String, f64>,
+    /// Also return the plot of every accepted point ([`TranResult::data`]).
+    pub keep: bool,
 }
 
 /// A transient's result.
@@ -50,6 +52,9 @@ pub struct TranResult {
     pub stats: Stats,
     /// The plot written, if one was asked for and there were points to draw.
     pub plot: Option<PathBuf>,
+    /// Every unknown and saved vector at every accepted point from TSTART on, when the
+    /// run kept them (for a `.control` block).
+    pub data: Option<crate::output::Plot>,
     /// The deck's transient `.meas` results, in deck order (empty when the transient
     /// failed).
     pub measures: Vec<crate::measure::MeasResult>,
@@ -291,10 +296,12 @@ pub(super) fn run_transient(
         }
     }
     let (mut meas_results, mut four_results) = (Vec::new(), Vec::new());
+    let mut data = None;
     if let (Ok(_), Some(w), Some(m)) = (&result, &measured, &out.measured) {
         let plot = super::measure::plot_of(&deck.title, &m.vectors, w);
         (meas_results, four_results) =
             super::measure::evaluate(&plot, m.measures, m.fours, m.params);
+        data = m.keep.then_some(plot);
     }
     let (switches, error) = match result {
         Ok(r) => (r.switches, None),
@@ -314,6 +321,7 @@ pub(super) fn run_transient(
         switches,
         stats: sys.stats,
         plot: plotted,
+        data,
         measures: meas_results,
         fourier: four_results,
         error,

@@ -576,8 +576,8 @@ fn control_errors() {
     assert_eq!(e.loc.to_string(), "t.cir:3:1");
 }
 
-/// The reader warns about each directive and `.control` block it does not run, so the
-/// caller can refuse or allow them (`.dc` and `.ac` run: no warning).
+/// The reader warns about each directive it does not run, so the caller can refuse or
+/// allow them (`.dc`, `.ac` and `.control` blocks run: no warning).
 #[test]
 fn not_run_warnings() {
     let d = parse(
@@ -586,10 +586,7 @@ fn not_run_warnings() {
     let w: Vec<String> = d.warnings.iter().map(ToString::to_string).collect();
     assert_eq!(
         w,
-        [
-            "t.cir:6:1: warning: '.noise' is not run by Resona (kept as an unexecuted directive)",
-            "t.cir:7:1: warning: .control ... .endc block skipped (Resona does not run .control commands yet)",
-        ]
+        ["t.cir:6:1: warning: '.noise' is not run by Resona (kept as an unexecuted directive)",]
     );
     assert!(
         matches!(&d.body.directives[4], Directive::Other { name, args, .. } if name == ".noise" && args == "v(a) v1 dec 10 1 1k")
@@ -710,4 +707,35 @@ mod soup {
             }
         }
     }
+}
+
+/// The control commands the interpreter adds to the subset (`unset`, `setplot`, `show`),
+/// indexing `x[k]` and the vector reductions; the texts of expression lists.
+#[test]
+fn control_indexing_and_more_commands() {
+    let d = parse(
+        "t\nR1 a 0 1\n.control\nunset units numdgt\nsetplot tran2\nshow r1 : resistance\n\
+         print v(a)[3] length(time) mean(v(a))-1\n.endc\n",
+    );
+    let c = &d.control[0].commands;
+    assert_eq!(
+        c[0].kind,
+        ControlKind::Unset(vec!["units".into(), "numdgt".into()])
+    );
+    assert_eq!(c[1].kind, ControlKind::Setplot("tran2".into()));
+    assert_eq!(
+        c[2].kind,
+        ControlKind::Show {
+            element: "r1".into(),
+            params: vec!["resistance".into()]
+        }
+    );
+    let ControlKind::Print(v) = &c[3].kind else {
+        panic!("{:?}", c[3].kind)
+    };
+    assert_eq!(c[3].texts, ["v(a)[3]", "length(time)", "mean(v(a))-1"]);
+    assert!(matches!(&v[0], Expr::Call(f, a) if f == "[]" && a[1] == Expr::Number(3.0)));
+    assert!(matches!(&v[1], Expr::Call(f, _) if f == "length"));
+    let e = err("t\n.control\nsetplot\n.endc\n");
+    assert_eq!(e.message, "setplot needs one plot name");
 }
