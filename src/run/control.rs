@@ -81,7 +81,8 @@ struct Interp<'a> {
     stats: Stats,
     started: Instant,
     params: HashMap<String, f64>,
-    warned: bool,
+    /// The warnings given so far (each is given once).
+    warned: std::collections::HashSet<String>,
     plot_files: usize,
     deck_info: Option<super::DeckInfo>,
 }
@@ -135,6 +136,26 @@ pub(super) fn run_control(
     }
     let mut base = deck.clone();
     let blocks = std::mem::take(&mut base.control);
+    // The deck as the block finds it: refused before anything runs when it asks for
+    // something unsupported, as any deck.
+    let el = elaborate_with(&base, eo).map_err(with_source_line)?;
+    el.check_supported(opts.unsupported)
+        .map_err(with_source_line)?;
+    if !el.steps.is_empty() {
+        let loc = blocks
+            .first()
+            .map(|b| b.loc.to_string())
+            .unwrap_or_default();
+        return Err(RunError::Failed(format!(
+            "{loc}: a deck with .step or a .temp list and a .control block is not run (the block's analyses would each be several runs); vary with alter or altermod in the block instead"
+        )));
+    }
+    let mut warned = std::collections::HashSet::new();
+    for w in &el.warnings {
+        if warned.insert(w.to_string()) {
+            observer.warning(&RunWarning::Netlist(w.clone()));
+        }
+    }
     let (dot_analyses, kept): (Vec<Directive>, Vec<Directive>) =
         (base.body.directives).drain(..).partition(|d| {
             matches!(
@@ -165,8 +186,8 @@ pub(super) fn run_control(
         results: Vec::new(),
         stats: Stats::default(),
         started: Instant::now(),
-        params: HashMap::new(),
-        warned: false,
+        params: el.params.clone(),
+        warned,
         plot_files: 0,
         deck_info: None,
     };
@@ -423,12 +444,8 @@ impl Interp<'_> {
         el.check_supported(self.opts.unsupported)
             .map_err(with_source_line)
             .map_err(|e| e.to_string())?;
-        if !el.steps.is_empty() {
-            return Err("a .step deck's .control block is not run (step with alter or altermod between runs instead)".into());
-        }
-        if !self.warned {
-            self.warned = true;
-            for w in &el.warnings {
+        for w in &el.warnings {
+            if self.warned.insert(w.to_string()) {
                 observer.warning(&RunWarning::Netlist(w.clone()));
             }
         }

@@ -375,3 +375,42 @@ fn write_and_raw_hold_the_control_plots() {
     let names: Vec<&str> = all.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["Operating Point", "AC Analysis"]);
 }
+
+/// `run` (the deck's `.dc` line), `dc` in the block, `wrdata` without `wr_singlescale`
+/// (the scale before every vector, as ngspice 39), `hardcopy` and `plot` to SVG files,
+/// `rusage`, and `quit` (nothing after it runs). The divider gives v(2) = V1/2 exactly
+/// (1e-12).
+#[test]
+fn run_dc_wrdata_plot_and_quit() {
+    let body = "divider\nV1 1 0 DC 0\nR1 1 2 1k\nR2 2 0 1k\n.dc V1 0 2 0.5\n.control\nrun\n\
+                wrdata two.txt v(1) v(2)\ndc V1 0 1 0.25\nprint v(2)\nhardcopy div.svg v(2) v(1)\n\
+                plot v(2) vs v(1)\nrusage\nsetplot dc1\nprint length(v(2))\nquit\necho after quit\n.endc\n.end\n";
+    let (dir, got) = run_ok("run_dc", Some(body));
+    let text = std::fs::read_to_string(dir.join("two.txt")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 5, "{text}");
+    for r in &rows {
+        assert_eq!(r.len(), 4, "scale, v(1), scale, v(2): {text}");
+        assert_eq!(r[0], r[2]);
+        assert!(
+            (r[1] - r[0]).abs() <= 1e-12 && (r[3] - r[0] / 2.0).abs() <= 1e-12,
+            "{r:?}"
+        );
+    }
+    let t = tables(&got);
+    assert_eq!(t["v-sweep"], [0.0, 0.25, 0.5, 0.75, 1.0], "{got}");
+    for (s, v) in t["v-sweep"].iter().zip(&t["v(2)"]) {
+        assert!((v - s / 2.0).abs() <= 1e-12, "{got}");
+    }
+    assert!(got.contains("\nlength(v(2)) = 5.000000e+00\n"), "{got}");
+    assert!(got.contains("Total elapsed time (seconds) = "), "{got}");
+    assert!(!got.contains("after quit"), "{got}");
+    for svg in ["div.svg", "run_dc.plot1.svg"] {
+        let s = std::fs::read_to_string(dir.join(svg)).unwrap();
+        assert!(s.starts_with("<svg") || s.contains("<svg"), "{svg}");
+        assert!(s.contains("v(2)"), "{svg}: no legend for v(2)");
+    }
+}

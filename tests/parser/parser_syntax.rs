@@ -737,10 +737,8 @@ fn directives() {
     assert!(matches!(&ds[11], Directive::Meas(m) if m.name == "vmax"));
     assert_eq!(ds.len(), 12);
     let w: Vec<&str> = d.warnings.iter().map(|w| w.message.as_str()).collect();
-    // `.four` and `.meas` run (after the transient): only the .control block is warned of.
-    assert_eq!(w.len(), 1, "{w:?}");
-    assert!(w[0].contains(".control ... .endc block skipped"));
-    assert_eq!(d.warnings[0].loc.to_string(), "t.cir:14:1");
+    // `.four`, `.meas` and the .control block run: nothing is warned of.
+    assert!(w.is_empty(), "{w:?}");
 }
 
 /// Unknown directives are errors naming the directive; malformed directives too.

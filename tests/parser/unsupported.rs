@@ -78,14 +78,15 @@ fn deck_file(name: &str, text: &str) -> PathBuf {
 
 /// `resona run` refuses the deck by default (exit 1, the located message with the source
 /// line and caret) and runs its `.op` with `--allow-unsupported`, warning about the rest.
+/// (Without the `.control` block, which runs.)
 #[test]
 fn run_refuses_unless_allowed() {
-    let p = deck_file("ac.cir", DECK);
+    let p = deck_file("ac.cir", &DECK.replace(".control\nrun\n.endc\n", ""));
     let out = crate::common::resona().arg("run").arg(&p).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     let want = format!(
-        "{}:6:1: error: '.noise' is not run by Resona (and 1 more unsupported directive)\n    6 | .noise v(out) v1 dec 10 1 1k\n      | ^^^^^^",
+        "{}:6:1: error: '.noise' is not run by Resona\n    6 | .noise v(out) v1 dec 10 1 1k\n      | ^^^^^^",
         p.display()
     );
     assert!(err.contains(&want), "{err}");
@@ -114,5 +115,35 @@ fn run_refuses_unless_allowed() {
         ["temp,v(in),v(out),i(v1)", "0,1e0,1e0,0", "5e1,1e0,1e0,0"],
         "{stdout}"
     );
+    std::fs::remove_file(&p).ok();
+}
+
+/// A `.control` deck is checked before its block runs: an unsupported directive refuses
+/// it as any deck (nothing printed), and a `.temp` list (runs the block cannot hold) is an
+/// error naming the block.
+#[test]
+fn control_deck_is_checked_before_it_runs() {
+    let p = deck_file("ctl.cir", DECK);
+    let out = crate::common::resona().arg("run").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}:6:1: error: '.noise' is not run by Resona",
+            p.display()
+        )),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+    let out = crate::common::resona()
+        .arg("run")
+        .arg(&p)
+        .arg("--allow-unsupported")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains(&format!("{}:8:1:", p.display())), "{err}");
+    assert!(err.contains(".temp list"), "{err}");
     std::fs::remove_file(&p).ok();
 }
