@@ -8,11 +8,12 @@
 //! amplitude (V) of the drive-frequency harmonic of the probed node and `f` the drive
 //! amplitude (V). Frequencies here are always the dimensionless `ω·RC`.
 
-use crate::analysis::System;
+use crate::analysis::{Cancel, System};
 use crate::campaign::fresp::{ResponsePoint, SweepOptions, sweep_direction};
 use crate::campaign::sweep::{Direction, Directions};
-use crate::duffing::{DrivePhase, DuffingChain, SweepPoint, sweep};
-use crate::elaborate::load::load_netlist;
+use crate::duffing::{DrivePhase, DuffingChain, ShootingOptions, SweepPoint, sweep_cancellable};
+use crate::elaborate::Elaborated;
+use crate::elaborate::load::with_source_line;
 use crate::error::SimError;
 use crate::output::resolve_vectors;
 use crate::signal::response::{Extremum, find_extrema, find_jumps};
@@ -57,6 +58,11 @@ pub struct CompareSetup {
     pub steps: usize,
     /// Periodicity tolerance of the circuit's steady states.
     pub tol: f64,
+    /// Values of the netlist's top-level `.param`s, replacing its own (names as
+    /// [`crate::run::param_overrides`] takes them; an unknown name is an error).
+    pub params: Vec<(String, f64)>,
+    /// Stops both sweeps ([`SimError::Interrupted`]) when fired.
+    pub cancel: Cancel,
 }
 
 /// One grid point of both sweeps.
@@ -99,16 +105,28 @@ impl Comparison {
     }
 }
 
+/// The netlist elaborated with the setup's parameter values.
+fn load(s: &CompareSetup) -> Result<Elaborated, SimError> {
+    let failed = |e: String| SimError::Analysis(format!("{}: {e}", s.netlist.display()));
+    let parse = crate::netlist::ParseOptions {
+        include_dirs: s.include.clone(),
+    };
+    let deck = crate::netlist::parse_file(&s.netlist, &parse).map_err(|e| failed(e.to_string()))?;
+    let eo = crate::run::param_overrides(&deck, &s.params).map_err(|e| failed(e.to_string()))?;
+    crate::elaborate::elaborate_with(&deck, &eo)
+        .map_err(|e| failed(with_source_line(e).to_string()))
+}
+
 fn circuit_sweep(
     s: &CompareSetup,
     omegas_rad: &[f64],
     d: Direction,
     on_point: &(dyn Fn() + Sync),
 ) -> Result<Vec<ResponsePoint>, SimError> {
-    let el = load_netlist(&s.netlist, &s.include)
-        .map_err(|e| SimError::Analysis(format!("{}: {e}", s.netlist.display())))?;
+    let el = load(s)?;
     let probes = resolve_vectors(&el.circuit, &s.probes).map_err(SimError::Analysis)?;
     let mut sys = System::new(el.circuit, el.options)?;
+    sys.set_cancel(s.cancel.clone());
     let o = SweepOptions {
         source: s.source.to_ascii_lowercase(),
         omegas: omegas_rad.to_vec(),
@@ -145,8 +163,7 @@ pub fn compare_with_progress(
     let rc = match s.rc {
         Some(rc) => rc,
         None => {
-            let el = load_netlist(&s.netlist, &s.include)
-                .map_err(|e| SimError::Analysis(format!("{}: {e}", s.netlist.display())))?;
+            let el = load(s)?;
             rc_from_params(&el.params).ok_or_else(|| {
                 SimError::Analysis(format!(
                     "{}: no top-level parameters r and c; give the time scale with --rc",
@@ -162,15 +179,23 @@ pub fn compare_with_progress(
     // The circuit's SIN drive is f·sin(ωt) (the paper's Eq. 12); amplitudes do not depend on it.
     model.drive = DrivePhase::Sin;
     let dirs: Vec<Direction> = s.direction.list().to_vec();
-    let (circ, ode): (Result<Vec<Vec<ResponsePoint>>, SimError>, Vec<SweepPoint>) = rayon::join(
+    type Sweeps = (
+        Result<Vec<Vec<ResponsePoint>>, SimError>,
+        Result<Vec<SweepPoint>, SimError>,
+    );
+    let (circ, ode): Sweeps = rayon::join(
         || {
             dirs.par_iter()
                 .map(|&d| circuit_sweep(s, &rad, d, on_point))
                 .collect()
         },
-        || sweep(&model, &omegas, s.direction),
+        || {
+            let shooting = ShootingOptions::default();
+            sweep_cancellable(&model, &omegas, s.direction, &shooting, &|_| {}, &s.cancel)
+        },
     );
     let circ = circ?;
+    let ode = ode?;
     let mut points = Vec::new();
     for (k, &d) in dirs.iter().enumerate() {
         let mut o: Vec<&SweepPoint> = ode.iter().filter(|p| p.sweep == d).collect();
@@ -254,5 +279,7 @@ pub fn setup_for(netlist: &Path, model: DuffingChain, omegas: Vec<f64>) -> Compa
         direction: Directions::Both,
         steps: 1000,
         tol: 1e-9,
+        params: Vec::new(),
+        cancel: Cancel::new(),
     }
 }

@@ -133,6 +133,8 @@ pub fn run(a: &CompareArgs) -> Result<(), Box<dyn std::error::Error>> {
         direction: a.direction,
         steps: a.steps,
         tol: a.tol,
+        params: Vec::new(),
+        cancel: resona::analysis::Cancel::new(),
     };
     let progress = Progress::new(
         (a.omega.values().len()

@@ -17,6 +17,6 @@ pub use integrate::{Trajectory, simulate};
 pub use model::{Coupling, DrivePhase, DuffingChain};
 pub use shooting::{PeriodicOrbit, Shooter, ShootingOptions, periodic_orbit};
 pub use sweep::{
-    Direction, Directions, PointCallback, SweepDirection, SweepPoint, sweep, sweep_with,
-    sweep_with_callback,
+    Direction, Directions, PointCallback, SweepDirection, SweepPoint, sweep, sweep_cancellable,
+    sweep_with, sweep_with_callback,
 };

@@ -22,6 +22,7 @@
 
 use super::integrate::{Dopri, fixed_dopri};
 use super::model::DuffingChain;
+use crate::analysis::Cancel;
 use nalgebra::{DMatrix, DVector};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
@@ -141,6 +142,9 @@ pub struct Shooter<'a> {
     pub maps: usize,
     /// Number of monodromy matrices evaluated.
     pub monodromies: usize,
+    /// Checked at every Newton iteration and every period of the transient fallback: once it
+    /// fires, [`Shooter::solve`] gives up at once (a non-periodic orbit).
+    cancel: Cancel,
 }
 
 impl<'a> Shooter<'a> {
@@ -159,7 +163,13 @@ impl<'a> Shooter<'a> {
             calib_omega: f64::NAN,
             maps: 0,
             monodromies: 0,
+            cancel: Cancel::new(),
         }
+    }
+
+    /// Stops the solver when `cancel` fires (see [`Shooter::solve`]).
+    pub fn set_cancel(&mut self, cancel: Cancel) {
+        self.cancel = cancel;
     }
 
     fn steps_for(&self, period: f64, h: f64) -> usize {
@@ -279,6 +289,9 @@ impl<'a> Shooter<'a> {
         let mut fresh = false;
         let mut slow = 0;
         for _ in 0..self.opts.max_newton {
+            if self.cancel.is_cancelled() {
+                return None;
+            }
             let tol = self.opts.newton_tol * inf_norm(&z).max(1e-3);
             if nr <= tol {
                 return Some((z, nr));
@@ -378,6 +391,9 @@ impl<'a> Shooter<'a> {
         let mut z = start.to_vec();
         let mut k = 0;
         while k < self.opts.max_transient_periods {
+            if self.cancel.is_cancelled() {
+                return None;
+            }
             let zn = self.map(omega, &z);
             if !inf_norm(&zn).is_finite() {
                 return None;
@@ -402,7 +418,8 @@ impl<'a> Shooter<'a> {
     ///
     /// With `follow_attractor`, an orbit found by Newton that is unstable is rejected in favour
     /// of the attractor reached by integrating forward from `guess` (what a physical sweep does);
-    /// without it, unstable periodic orbits are returned as such (`stable = false`).
+    /// without it, unstable periodic orbits are returned as such (`stable = false`). Once the
+    /// solver's [`Cancel`] has fired it returns promptly with `periodic = false`.
     pub fn solve(&mut self, omega: f64, guess: &[f64], follow_attractor: bool) -> PeriodicOrbit {
         let mut iters = 0;
         self.transport_jacobian(omega, guess);

@@ -9,6 +9,8 @@
 
 use super::model::DuffingChain;
 use super::shooting::{Shooter, ShootingOptions};
+use crate::analysis::Cancel;
+use crate::error::SimError;
 
 pub use crate::campaign::sweep::{Direction, Directions};
 
@@ -38,21 +40,25 @@ pub struct SweepPoint {
     pub state: Vec<f64>,
 }
 
-/// One direction: `omegas` in the given order, continuation from rest.
+/// One direction: `omegas` in the given order, continuation from rest; stops with
+/// [`SimError::Interrupted`] once `cancel` fires.
 fn run_one(
     model: &DuffingChain,
     omegas: &[f64],
     dir: Direction,
     opts: &ShootingOptions,
     on_point: &PointCallback<'_>,
-) -> Vec<SweepPoint> {
+    cancel: &Cancel,
+) -> Result<Vec<SweepPoint>, SimError> {
     let mut sh = Shooter::new(model, opts.clone());
+    sh.set_cancel(cancel.clone());
     let mut z = vec![0.0; model.dim()];
     // Previous periodic point (ω, state) for a secant predictor along the branch.
     let mut prev: Option<(f64, Vec<f64>)> = None;
     let mut last_w = f64::NAN;
     let mut out = Vec::with_capacity(omegas.len());
     for &w in omegas {
+        cancel.check()?;
         let guess = match &prev {
             Some((wp, zp)) if last_w.is_finite() && (last_w - wp) != 0.0 => {
                 let s = (w - last_w) / (last_w - wp);
@@ -73,6 +79,8 @@ fn run_one(
                 o = o2;
             }
         }
+        // A solve cut short by the cancel is no answer.
+        cancel.check()?;
         // A jump (or failure) breaks the branch: no secant across it.
         let smooth = o.periodic
             && o.state
@@ -105,7 +113,7 @@ fn run_one(
         on_point(&point);
         out.push(point);
     }
-    out
+    Ok(out)
 }
 
 /// Called after every computed point, from the thread computing its sweep
@@ -139,19 +147,37 @@ pub fn sweep_with_callback(
     opts: &ShootingOptions,
     on_point: &PointCallback<'_>,
 ) -> Vec<SweepPoint> {
+    match sweep_cancellable(model, omegas, direction, opts, on_point, &Cancel::new()) {
+        Ok(points) => points,
+        Err(e) => unreachable!("a cancel nobody holds fired: {e}"),
+    }
+}
+
+/// [`sweep_with_callback`] that stops once `cancel` fires (checked before each point, at
+/// every Newton iteration and every period of the shooting's transient fallback) with
+/// [`SimError::Interrupted`]; the points finished before are dropped.
+pub fn sweep_cancellable(
+    model: &DuffingChain,
+    omegas: &[f64],
+    direction: Directions,
+    opts: &ShootingOptions,
+    on_point: &PointCallback<'_>,
+    cancel: &Cancel,
+) -> Result<Vec<SweepPoint>, SimError> {
     let mut up: Vec<f64> = omegas.to_vec();
     up.sort_by(|a, b| a.total_cmp(b));
     let down: Vec<f64> = up.iter().rev().copied().collect();
     match direction {
-        Directions::Up => run_one(model, &up, Direction::Up, opts, on_point),
-        Directions::Down => run_one(model, &down, Direction::Down, opts, on_point),
+        Directions::Up => run_one(model, &up, Direction::Up, opts, on_point, cancel),
+        Directions::Down => run_one(model, &down, Direction::Down, opts, on_point, cancel),
         Directions::Both => {
-            let (mut a, b) = rayon::join(
-                || run_one(model, &up, Direction::Up, opts, on_point),
-                || run_one(model, &down, Direction::Down, opts, on_point),
+            let (a, b) = rayon::join(
+                || run_one(model, &up, Direction::Up, opts, on_point, cancel),
+                || run_one(model, &down, Direction::Down, opts, on_point, cancel),
             );
-            a.extend(b);
-            a
+            let mut a = a?;
+            a.extend(b?);
+            Ok(a)
         }
     }
 }
