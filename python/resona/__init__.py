@@ -6,8 +6,9 @@ printed with round-trip precision). Units are SI (V, A, s, Hz for ``.ac`` freque
 frequencies ``omega`` are angular, rad/s, except in the ideal Duffing equations (``duffing``,
 ``hb``), where ω and time are dimensionless. Amplitudes are peak values, never RMS.
 
-Simulations release the GIL; Ctrl-C (``KeyboardInterrupt``) stops a running ``op``,
-``tran``, ``ac``, ``dc`` or ``fresp`` at its next Newton iteration.
+Simulations release the GIL; Ctrl-C (``KeyboardInterrupt``) stops any running call: ``op``,
+``tran``, ``ac``, ``dc``, ``fresp``, ``mc`` and ``compare`` at their next Newton iteration,
+``duffing`` at its next Newton iteration or integrated period, ``hb`` at its next ω.
 """
 
 from __future__ import annotations
@@ -512,14 +513,13 @@ def compare(
     (paper Eq. 1 with these ``n``, ``d``, ``w0sq``, ``beta``, ``delta``, ``f``; ``f`` is also
     the drive's peak amplitude in V) on the dimensionless grid ``omega`` (ω·RC, increasing;
     or ``"LO:HI:N"``). The circuit runs at ω/RC rad/s, ``rc`` in s (default: r·c from the
-    netlist's parameters). ``probes`` default to ``v(v1)``…``v(vn)``."""
+    netlist's parameters, after the circuit's ``params``). ``probes`` default to
+    ``v(v1)``…``v(vn)``. An unknown probe or source raises :class:`NetlistError`."""
     if omega is None:
         raise TypeError("compare() needs omega (dimensionless ω·RC)")
-    if circuit._params:
-        raise ValueError("compare: a circuit loaded with params is not supported yet")
     probes = list(probes) if probes is not None else [f"v(v{i + 1})" for i in range(n)]
     r, pts = _native.compare(
-        circuit._path, circuit._text, circuit._include, source, probes, n, d, w0sq, beta, delta, f,
+        circuit._path, circuit._text, circuit._include, circuit._params, source, probes, n, d, w0sq, beta, delta, f,
         _omega_array(omega), rc=rc, direction=direction, steps=steps, tol=tol,
     )
     return Comparison(r, pts, n)

@@ -105,6 +105,7 @@ def compare(
     path: str,
     text: Optional[str],
     include: List[str],
+    params: Dict[str, float],
     source: str,
     probes: List[str],
     n: int,

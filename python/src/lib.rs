@@ -21,7 +21,10 @@ use resona::elaborate::{
     AnalysisRequest, ElaborateOptions, Elaborated, UnsupportedPolicy, elaborate_with,
 };
 use resona::netlist::{Deck, ParseOptions, parse_file, parse_str};
-use resona::run::{AnalysisResult, CsvOutput, RunError, RunOptions, include_dirs, run_elaborated};
+use resona::output::{is_ac_only, resolve_ac_vectors, resolve_vectors};
+use resona::run::{
+    AnalysisResult, CsvOutput, RunError, RunOptions, include_dirs, param_overrides, run_elaborated,
+};
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -104,9 +107,6 @@ impl Source {
 
     /// The deck as parsed, the elaboration options and the elaborated circuit.
     fn parsed(&self) -> Result<(Deck, ElaborateOptions, Elaborated), String> {
-        let eo = ElaborateOptions {
-            param_overrides: self.params.clone(),
-        };
         let opts = ParseOptions {
             include_dirs: include_dirs(&self.include),
         };
@@ -116,6 +116,8 @@ impl Source {
             None => parse_file(&self.path, &opts),
         }
         .map_err(|e| e.to_string())?;
+        // As the command line's --param: a name the deck does not define is an error.
+        let eo = param_overrides(&deck, &self.param_list()).map_err(|e| format!("{name}: {e}"))?;
         let el = elaborate_with(&deck, &eo).map_err(|e| {
             match &self.text {
                 Some(t) => with_source_text(e, &name, t),
@@ -123,7 +125,51 @@ impl Source {
             }
             .to_string()
         })?;
+        // The saved vectors as the run resolves them (`.save i(r1)` of an element without a
+        // branch current, `.print ac vm(nope)`): a netlist error before anything runs.
+        let real: Vec<String> = (el.saves.iter())
+            .filter(|v| !is_ac_only(v))
+            .cloned()
+            .collect();
+        resolve_vectors(&el.circuit, &real)
+            .map(|_| ())
+            .and_then(|()| resolve_ac_vectors(&el.circuit, &el.saves).map(|_| ()))
+            .map_err(|e| format!("{name}: {e}"))?;
         Ok((deck, eo, el))
+    }
+
+    /// The parameter values as the library's runners take them, sorted by name.
+    fn param_list(&self) -> Vec<(String, f64)> {
+        let mut v: Vec<(String, f64)> = self.params.iter().map(|(k, v)| (k.clone(), *v)).collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    }
+
+    /// Checks what a campaign on this circuit names before it runs, so that a wrong name is
+    /// a [`NetlistError`] as in [`check`]: the netlist itself, the `probes` (output vectors)
+    /// and the driving `source` (a SIN source).
+    fn check_names(&self, probes: &[String], source: Option<&str>) -> PyResult<()> {
+        let el = self.load().map_err(NetlistError::new_err)?;
+        let name = self.path.display();
+        resolve_vectors(&el.circuit, probes)
+            .map_err(|e| NetlistError::new_err(format!("{name}: {e}")))?;
+        if let Some(src) = source {
+            let lower = src.to_ascii_lowercase();
+            match el.circuit.devices().iter().find(|d| d.name() == lower) {
+                None => {
+                    return Err(NetlistError::new_err(format!(
+                        "{name}: no source named '{src}'"
+                    )));
+                }
+                Some(d) if d.frequency().is_none() => {
+                    return Err(NetlistError::new_err(format!(
+                        "{name}: '{src}' is not a SIN source"
+                    )));
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(())
     }
 }
 
@@ -623,9 +669,10 @@ fn fresp<'py>(
     stability_steps: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let src = self::source(path, text, include, params);
+    py.allow_threads(|| src.check_names(&probes, Some(&source)))?;
     let file = NetlistFile::new(&src)?;
     let mut spec = FrespSpec::new(file.path.clone(), &source, linear_grid(&omega)?, probes);
-    spec.params = src.params.iter().map(|(k, v)| (k.clone(), *v)).collect();
+    spec.params = src.param_list();
     spec.include = campaign_include(&src);
     spec.hz = hz;
     spec.directions = directions(direction)?;
@@ -722,9 +769,7 @@ fn duffing<'py>(
     all_driven: bool,
     sine: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use resona::duffing::{
-        Coupling, DrivePhase, DuffingChain, ShootingOptions, sweep_with_callback,
-    };
+    use resona::duffing::{Coupling, DrivePhase, DuffingChain, ShootingOptions, sweep_cancellable};
     if n == 0 {
         return Err(PyValueError::new_err("n must be at least 1"));
     }
@@ -760,8 +805,10 @@ fn duffing<'py>(
     let dir = directions(direction)?;
     let cancel = Cancel::new();
     let pts = run_released(py, &cancel, || {
-        sweep_with_callback(&model, &omega, dir, &ShootingOptions::default(), &|_| {})
-    })?;
+        let shooting = ShootingOptions::default();
+        sweep_cancellable(&model, &omega, dir, &shooting, &|_| {}, &cancel)
+    })?
+    .map_err(|e| SimulationError::new_err(e.to_string()))?;
     let out = PyDict::new(py);
     for sd in [Direction::Up, Direction::Down] {
         let v: Vec<_> = pts.iter().filter(|p| p.sweep == sd).collect();
@@ -833,6 +880,18 @@ fn hb<'py>(
     omega: Vec<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use resona::duffing::hb::{HbParams, HbSolution};
+    if !(d > 0.0 && delta != 0.0 && f != 0.0)
+        || [d, w0sq, beta, delta, f].iter().any(|x| !x.is_finite())
+    {
+        return Err(PyValueError::new_err(format!(
+            "hb: need finite d > 0, delta ≠ 0 and f ≠ 0 (d = {d}, w0sq = {w0sq}, beta = {beta}, delta = {delta}, f = {f})"
+        )));
+    }
+    if omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(PyValueError::new_err(
+            "omega: expected positive finite values",
+        ));
+    }
     let p = HbParams {
         d,
         w0sq,
@@ -841,9 +900,16 @@ fn hb<'py>(
         f,
     };
     let cancel = Cancel::new();
+    // One ω takes about a millisecond: the cancel is checked between them.
     let sols = run_released(py, &cancel, || {
-        omega.iter().flat_map(|&w| p.solve(w)).collect::<Vec<_>>()
-    })?;
+        let mut sols = Vec::new();
+        for &w in &omega {
+            cancel.check()?;
+            sols.extend(p.solve(w));
+        }
+        Ok::<_, resona::error::SimError>(sols)
+    })?
+    .map_err(|e| SimulationError::new_err(e.to_string()))?;
     let out = PyDict::new(py);
     let col = |g: &dyn Fn(&HbSolution) -> f64| sols.iter().map(g).collect::<Vec<f64>>();
     out.set_item("omega", col(&|s| s.omega).into_pyarray(py))?;
@@ -999,8 +1065,14 @@ fn mc(
     Vec<String>,
     String,
 )> {
-    use resona::campaign::mc::{McAnalysisSpec, McSpec, run_mc};
+    use resona::campaign::mc::{McAnalysisSpec, McSpec, measure::parse_measure, run_mc};
     let src = self::source(path, text, include, params);
+    // The vectors measured are checked against the netlist as fresp's probes are.
+    let measured: Vec<String> = (measures.iter())
+        .map(|m| parse_measure(m).map(|m| m.vector))
+        .collect::<Result<_, _>>()
+        .map_err(PyValueError::new_err)?;
+    py.allow_threads(|| src.check_names(&measured, source.as_deref()))?;
     let analysis = match analysis {
         "tran" => McAnalysisSpec::Transient { measures },
         "fresp" => {
@@ -1050,7 +1122,7 @@ fn mc(
         output: None,
         resume: false,
         unit_timeout: None,
-        params: src.params.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        params: src.param_list(),
         cancel: Cancel::new(),
     };
     let cancel = spec.cancel.clone();
@@ -1077,13 +1149,14 @@ fn mc(
 /// dimensionless grid `omega` (ω·RC). Returns (RC in s, per point: sweep, ω, Q circuit, Q
 /// equations, stable circuit, stable equations).
 #[pyfunction]
-#[pyo3(signature = (path, text, include, source, probes, n, d, w0sq, beta, delta, f, omega, rc=None, direction="both", steps=1000, tol=1e-9))]
+#[pyo3(signature = (path, text, include, params, source, probes, n, d, w0sq, beta, delta, f, omega, rc=None, direction="both", steps=1000, tol=1e-9))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn compare(
     py: Python<'_>,
     path: String,
     text: Option<String>,
     include: Vec<String>,
+    params: HashMap<String, f64>,
     source: String,
     probes: Vec<String>,
     n: usize,
@@ -1106,7 +1179,8 @@ fn compare(
             probes.len()
         )));
     }
-    let src = self::source(path, text, include, HashMap::new());
+    let src = self::source(path, text, include, params);
+    py.allow_threads(|| src.check_names(&probes, Some(&source)))?;
     let file = NetlistFile::new(&src)?;
     let setup = CompareSetup {
         netlist: file.path.clone(),
@@ -1119,9 +1193,10 @@ fn compare(
         direction: directions(direction)?,
         steps,
         tol,
+        params: src.param_list(),
+        cancel: Cancel::new(),
     };
-    let cancel = Cancel::new();
-    let out = run_released(py, &cancel, || compare(&setup))?;
+    let out = run_released(py, &setup.cancel, || compare(&setup))?;
     drop(file);
     let c = out.map_err(|e| SimulationError::new_err(e.to_string()))?;
     let pts = c

@@ -30,6 +30,11 @@ def repo() -> Path:
 
 
 @pytest.fixture(scope="session")
+def cli_exe() -> Path:
+    return _cli()
+
+
+@pytest.fixture(scope="session")
 def cli():
     """Runs the command line with the given arguments; returns its standard output."""
     exe = _cli()

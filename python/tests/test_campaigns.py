@@ -227,3 +227,32 @@ def test_compare_equals_cli(repo, cli, tmp_path):
     # Circuit against the equations: within 2e-4 at 1000 steps per period (docs/paper.md:
     # 1.63e-4 at most on this grid).
     assert np.nanmax(up["rel_dev_1"]) < 2e-4
+
+
+def test_compare_with_params_equals_cli_on_the_edited_deck(repo, cli, tmp_path):
+    """``params=`` reach compare as if the deck's ``.param`` lines said so: the CLI on a copy
+    of the deck with C = 1e-7 and F = 0.2 written in gives the same rows, the time scale
+    follows C (r·c = 1e-3 s), and the response differs from the deck's own F = 0.1."""
+    text = (repo / PAIR).read_text()
+    edited = text.replace(".param R=10k C=96.4n", ".param R=10k C=1e-7").replace(".param F=0.1", ".param F=0.2")
+    assert edited.count("C=1e-7") == 1 and edited.count("F=0.2") == 1
+    deck = tmp_path / "pair_edited.cir"
+    deck.write_text(edited)
+    out = tmp_path / "cmp.csv"
+    cli("compare", deck, "--source", "VDRV", "--omega", "0.9:2.0:3", "--probe", "v(v1),v(v2)",
+        "--f", "0.2", "--direction", "up", "-o", out, "-q")
+    header, rows = read_csv(out)
+    c = resona.compare(resona.load(repo / PAIR, params={"C": 1e-7, "F": 0.2}), omega="0.9:2.0:3",
+                       f=0.2, direction="up")
+    assert c.rc == pytest.approx(1e-3, rel=1e-15)
+    for i, row in enumerate(rows):
+        for j, name in enumerate(header[1:], start=1):
+            v = c.up[name][i]
+            if name.startswith("stable"):
+                assert row[j] == str(bool(v)).lower()
+            elif name == "omega":
+                assert float(row[j]) == v
+            else:
+                assert same_digits(v, row[j], ".10f"), name
+    plain = resona.compare(resona.load(repo / PAIR), omega="0.9:2.0:3", direction="up")
+    assert not np.allclose(plain.up["Q1_circuit"], c.up["Q1_circuit"], rtol=1e-3)

@@ -95,3 +95,43 @@ def test_other_threads_run_during_a_simulation(repo):
         t.join()
     # With the GIL held the counter could not tick during the call.
     assert len(ticks) >= 5
+
+
+def _interrupted(call, after=0.5):
+    """Runs `call` with a SIGINT sent `after` s in; returns the seconds from the SIGINT to
+    the KeyboardInterrupt."""
+    sent = []
+
+    def fire():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(after, fire)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+        timer.join()
+    assert sent, "the call ended before the SIGINT: make it longer"
+    return time.monotonic() - sent[0]
+
+
+@pytest.mark.skipif(os.name != "posix", reason="needs POSIX signals")
+def test_sigint_interrupts_duffing_hb_and_compare(repo):
+    # Each call below runs for tens of seconds uninterrupted on this machine (duffing: about
+    # 0.1 ms of shooting per point and direction, hb: about 0.2 ms per ω, compare: 400
+    # circuit steady states per direction). The bound: the 50 ms signal poll plus one
+    # Newton iteration, integrated period or ω; 2 s leaves room for a loaded machine.
+    late = _interrupted(lambda: resona.duffing(omega=np.linspace(0.5, 2.5, 1_000_000)))
+    assert late < 2.0, f"duffing: KeyboardInterrupt {late:.2f} s after SIGINT"
+    late = _interrupted(lambda: resona.hb(omega=np.linspace(0.5, 2.5, 1_000_000)))
+    assert late < 2.0, f"hb: KeyboardInterrupt {late:.2f} s after SIGINT"
+    c = resona.load(repo / PAIR)
+    late = _interrupted(lambda: resona.compare(c, omega=np.linspace(0.8, 2.2, 400)))
+    assert late < 2.0, f"compare: KeyboardInterrupt {late:.2f} s after SIGINT"
+    # Each still works afterwards.
+    assert resona.duffing(omega=[1.0], direction="up").up.periodic[0]
+    assert len(resona.hb(omega=[1.0])["a1"]) >= 1
+    assert resona.compare(c, omega=[1.0], direction="up").up["stable_circuit"][0]
