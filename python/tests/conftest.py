@@ -47,6 +47,19 @@ def cli():
     return run
 
 
+def needs(module, ci=True):
+    """Imports `module` or skips the test, saying why. With RESONA_REQUIRE_PYTHON_EXTRAS=1
+    (set by .ci/run, which installs pandas and matplotlib) a missing module that CI installs
+    (`ci`) fails the test instead."""
+    try:
+        return __import__(module)
+    except ImportError:
+        why = f"{module} is not installed (pip install {module})"
+        if ci and os.environ.get("RESONA_REQUIRE_PYTHON_EXTRAS") == "1":
+            pytest.fail(f"{why}, and RESONA_REQUIRE_PYTHON_EXTRAS=1")
+        pytest.skip(why)
+
+
 def read_csv(path):
     """A CSV as (header, rows of strings)."""
     import csv

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import resona
-from conftest import read_csv
+from conftest import needs, read_csv
 
 PAIR = "netlists/duffing_pair.cir"
 
@@ -110,7 +110,10 @@ def test_include_dirs(tmp_path):
 
 
 def test_to_pandas(repo):
-    pd = pytest.importorskip("pandas")
+    pd = needs("pandas")
     w = resona.load(repo / PAIR).tran(tstop=1e-4)
     df = w.to_pandas()
     assert isinstance(df, pd.DataFrame) and list(df.columns) == w.columns
+    assert len(df) == len(w.time)
+    for name in w.columns:
+        assert df[name].dtype == np.float64 and np.array_equal(df[name].to_numpy(), w[name]), name
