@@ -1,7 +1,7 @@
 //! `resona._native`: the Resona library seen from Python. Every call runs the same library
 //! functions as the `resona` command line (`run::run_elaborated`, `campaign::fresp::run_fresp`,
-//! `duffing::sweep_with_callback`, `duffing::HbParams::solve`, `signal::fourier`,
-//! `output::read_raw_file`, `campaign::mc::run_mc`, `campaign::compare::run_compare`); the
+//! `duffing::sweep_cancellable`, `duffing::HbParams::solve`, `signal::fourier`,
+//! `output::read_raw_file`, `campaign::mc::run_mc`, `campaign::compare::compare`); the
 //! friendlier classes are in `resona/__init__.py`.
 //!
 //! Simulations run on a worker thread with the GIL released; the calling thread waits for it

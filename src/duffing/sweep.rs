@@ -181,3 +181,68 @@ pub fn sweep_cancellable(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn a_cancel_stops_the_sweep_at_the_next_point() {
+        let model = DuffingChain::new(2, 0.1, 1.0, 1.0, 1.0, 0.1);
+        let omegas: Vec<f64> = (0..50).map(|k| 0.8 + 0.02 * k as f64).collect();
+        let opts = ShootingOptions::default();
+        // Not fired: the same points as the sweep without a cancel.
+        let plain = sweep(&model, &omegas, Directions::Up);
+        let with = sweep_cancellable(
+            &model,
+            &omegas,
+            Directions::Up,
+            &opts,
+            &|_| {},
+            &Cancel::new(),
+        )
+        .expect("not cancelled");
+        assert_eq!(with.len(), plain.len());
+        for (a, b) in with.iter().zip(&plain) {
+            assert_eq!(a.q, b.q);
+        }
+        // Fired from the third point's callback (both directions): no point after it is
+        // computed, and the sweep returns the interruption.
+        let cancel = Cancel::new();
+        let seen = AtomicUsize::new(0);
+        let r = sweep_cancellable(
+            &model,
+            &omegas,
+            Directions::Both,
+            &opts,
+            &|_| {
+                if seen.fetch_add(1, Ordering::SeqCst) + 1 == 3 {
+                    cancel.cancel();
+                }
+            },
+            &cancel,
+        );
+        assert!(matches!(r, Err(SimError::Interrupted { .. })), "{r:?}");
+        // The two directions run concurrently: each may finish the point it was on.
+        assert!(
+            seen.load(Ordering::SeqCst) <= 4,
+            "{} points",
+            seen.load(Ordering::SeqCst)
+        );
+    }
+
+    #[test]
+    fn a_fired_cancel_makes_the_shooting_give_up_at_once() {
+        let model = DuffingChain::new(2, 0.1, 1.0, 1.0, 1.0, 0.1);
+        let mut sh = Shooter::new(&model, ShootingOptions::default());
+        let cancel = Cancel::new();
+        cancel.cancel();
+        sh.set_cancel(cancel);
+        let o = sh.solve(1.0, &[0.0; 4], true);
+        assert!(!o.periodic);
+        // At most the one period map before Newton's first check, and no monodromy.
+        assert!(sh.maps <= 2, "{} period maps", sh.maps);
+        assert_eq!(sh.monodromies, 0);
+    }
+}

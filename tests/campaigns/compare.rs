@@ -64,3 +64,42 @@ fn pair_circuit_matches_equations() {
         assert!((a.omega - b.omega).abs() < 2e-3, "{a:?} vs {b:?}");
     }
 }
+
+/// Parameter values reach the circuit and its time scale; an unknown name and a fired cancel
+/// are errors, not a silently different answer.
+#[test]
+fn compare_takes_parameters_and_a_cancel() {
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/duffing_pair.cir");
+    let model = DuffingChain::new(2, 0.1, 1.0, 1.0, 1.0, 0.1);
+    let mut s = setup_for(&deck, model, vec![1.2]);
+    s.direction = SweepDirection::Up;
+    s.steps = 200;
+    let plain = compare(&s).expect("comparison");
+    // R·C = 10k · 1e-7 = 1e-3 s instead of 9.64e-4 s; in ω·RC the circuit is the same.
+    s.params = vec![("c".into(), 1e-7)];
+    let scaled = compare(&s).expect("comparison");
+    assert!((scaled.rc - 1e-3).abs() < 1e-15, "RC = {}", scaled.rc);
+    let (a, b) = (&plain.points[0], &scaled.points[0]);
+    // Op-amp gain 1e6 and the same steps per period: equal to ~1e-6 relative.
+    assert!(
+        (a.q_circuit[0] / b.q_circuit[0] - 1.0).abs() < 1e-5,
+        "{a:?} {b:?}"
+    );
+    // Twice the drive: the circuit's A1 changes (F is the SIN amplitude).
+    s.params = vec![("f".into(), 0.2)];
+    let driven = compare(&s).expect("comparison");
+    assert!((driven.points[0].q_circuit[0] / a.q_circuit[0] - 1.0).abs() > 0.1);
+    s.params = vec![("nosuch".into(), 1.0)];
+    let e = compare(&s).expect_err("unknown parameter").to_string();
+    assert!(
+        e.contains("duffing_pair.cir") && e.contains("'nosuch'"),
+        "{e}"
+    );
+    s.params.clear();
+    s.cancel.cancel();
+    let e = compare(&s).expect_err("cancelled");
+    assert!(
+        matches!(e, resona::error::SimError::Interrupted { .. }),
+        "{e}"
+    );
+}
