@@ -70,9 +70,10 @@ enum Command {
         after_help = "Example:\n  resona fourier pair.csv --vector 'v(v1)' --omega 1120.3 --periods 10 --last"
     )]
     Fourier(fourier::FourierArgs),
-    /// Plot CSV results (frequency responses, waveforms, overlays) as PNG or SVG.
+    /// Plot CSV results or raw files (frequency responses, waveforms, Bode plots,
+    /// overlays) as PNG or SVG.
     #[command(
-        after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot pair.csv --last-periods 5 --omega 1120.3 -o steady.png\n  resona plot circuit.csv ode.csv -o overlay.png"
+        after_help = "Examples:\n  resona plot sweep.csv -o sweep.svg\n  resona plot pair.csv --y 'v(v1)' --title 'oscillator 1'\n  resona plot pair.csv --last-periods 5 --omega 1120.3 -o steady.png\n  resona plot circuit.csv ode.csv -o overlay.png\n  resona plot ngspice.raw --y 'v(out)'\n  resona plot out.csv ngspice.raw --y 'v(out)' -o both.png"
     )]
     Plot(plot::PlotArgs),
     /// A circuit's frequency response against the ideal Duffing equations (ω·RC grid).

@@ -1,4 +1,5 @@
-//! `resona plot`: plots of the CSV files that `resona` writes.
+//! `resona plot`: plots of the CSV files that `resona` writes, and of SPICE raw files
+//! (ngspice, LTspice, Xyce, Resona; told from CSV by their header).
 
 use resona::plot::PlotOptions;
 use resona::plot::table::{CsvPlot, TimeWindow, default_output, plot_csv};
@@ -7,10 +8,12 @@ use std::path::PathBuf;
 /// Arguments of `resona plot`.
 #[derive(clap::Args, Debug)]
 pub struct PlotArgs {
-    /// CSV files: one gives a frequency response (columns sweep, omega, …), a
+    /// CSV or raw files: one gives a frequency response (columns sweep, omega, …), a
     /// Bode plot of an .ac (column frequency: magnitude in dB and phase in
     /// degrees against log frequency) or waveforms (column time); two or more
-    /// give an overlay.
+    /// give an overlay. A raw file (ngspice, LTspice, Xyce, Resona; ASCII or binary)
+    /// is told by its header; its vectors are named as in the file (v(out), V(out),
+    /// time, frequency; any case), a stepped plot draws one trace per run.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// The plot file, .png or .svg (default: the first CSV with .png).
@@ -23,6 +26,10 @@ pub struct PlotArgs {
     /// response, every other column of a transient).
     #[arg(long = "y", value_name = "COLUMN", num_args = 1..)]
     pub y: Vec<String>,
+    /// Of a raw file holding plots of several analyses (op, tran, ac), draw plot N
+    /// (1-based, in file order).
+    #[arg(long, value_name = "N")]
+    pub raw_plot: Option<usize>,
     /// The plot title (default: the file names).
     #[arg(long)]
     pub title: Option<String>,
@@ -126,6 +133,7 @@ pub fn run(a: &PlotArgs) -> Result<(), Box<dyn std::error::Error>> {
             log_y: a.logy,
         },
         window: window(a)?,
+        raw_plot: a.raw_plot,
     };
     plot_csv(&a.files, &out, &req)?;
     if !a.quiet {

@@ -35,14 +35,16 @@ impl PlotKind {
     /// The kind a `Plotname:` names (ngspice, LTspice and Xyce spellings).
     pub fn from_plot_name(name: &str) -> PlotKind {
         let n = name.to_ascii_lowercase();
+        // Xyce's `.step` plots: "Step Analysis: Step 1 of 3 params: ... Transient Analysis".
         if n.contains("transient") {
             PlotKind::Tran
+        } else if n.contains("operating point") {
+            // Also Xyce's "DC operating point".
+            PlotKind::Op
         } else if n.contains("ac analysis") || n.starts_with("ac ") || n == "ac" {
             PlotKind::Ac
         } else if n.contains("dc transfer") || n.starts_with("dc ") || n == "dc" {
             PlotKind::Dc
-        } else if n.contains("operating point") {
-            PlotKind::Op
         } else {
             PlotKind::Other
         }
@@ -236,6 +238,11 @@ mod tests {
             ("AC Analysis", PlotKind::Ac),
             ("DC transfer characteristic", PlotKind::Dc),
             ("Operating Point", PlotKind::Op),
+            ("DC operating point", PlotKind::Op),
+            (
+                "Step Analysis: Step 2 of 3 params:  name = R value = 2000  Transient Analysis",
+                PlotKind::Tran,
+            ),
             ("Noise Spectral Density Curves", PlotKind::Other),
         ] {
             assert_eq!(PlotKind::from_plot_name(n), k, "{n}");

@@ -1,4 +1,5 @@
-//! Reading SPICE raw files: ngspice's, LTspice's, Xyce's (`-r`, ngspice's format) and
+//! Reading SPICE raw files: ngspice's, LTspice's, Xyce's (`-r`, ngspice's format; its
+//! second and later plots have no `Title:`/`Date:` and take the first plot's title) and
 //! Resona's own, ASCII (`Values:`) or binary (`Binary:`), one or several plots per file.
 //!
 //! - **Header**: text lines `Key: value` up to `Values:` or `Binary:`, in UTF-8
@@ -17,8 +18,9 @@
 //!   may hold negated times (its compression marks points so): their magnitude is the
 //!   time.
 //!
-//! A file that ends early, a count that is not a number, or a value that does not parse
-//! is an error naming the plot, the point and the variable.
+//! A file that ends early (also inside an ASCII number: a text file ends with an end of
+//! line), a count that is not a number, or a value that does not parse is an error naming
+//! the plot, the point and the variable.
 
 use super::{Plot, PlotKind, Values, Vector};
 use rustfft::num_complex::Complex64;
@@ -51,7 +53,7 @@ pub fn read_raw(bytes: &[u8]) -> Result<Vec<Plot>, String> {
         pos: 0,
         utf16,
     };
-    let mut plots = Vec::new();
+    let mut plots: Vec<Plot> = Vec::new();
     // Bounded: every plot consumes at least its header line.
     loop {
         r.skip_blank();
@@ -59,7 +61,13 @@ pub fn read_raw(bytes: &[u8]) -> Result<Vec<Plot>, String> {
             break;
         }
         let n = plots.len() + 1;
-        let p = r.plot().map_err(|e| format!("plot {n}: {e}"))?;
+        let mut p = r.plot().map_err(|e| format!("plot {n}: {e}"))?;
+        // Xyce writes `Title:` and `Date:` before the first plot only.
+        if p.title.is_empty()
+            && let Some(prev) = plots.last()
+        {
+            p.title = prev.title.clone();
+        }
         plots.push(p);
     }
     if plots.is_empty() {
@@ -114,6 +122,11 @@ impl Reader<'_> {
         }
         let mut s = String::new();
         if self.utf16 {
+            if self.pos + 1 >= self.bytes.len() {
+                // Half a UTF-16 unit left: the file was cut.
+                self.pos = self.bytes.len();
+                return None;
+            }
             let mut units = Vec::new();
             while self.pos + 1 < self.bytes.len() {
                 let u = u16::from_le_bytes([self.bytes[self.pos], self.bytes[self.pos + 1]]);
@@ -208,7 +221,10 @@ impl Reader<'_> {
         let ltspice = self.utf16 || h.command.to_ascii_lowercase().contains("ltspice");
         let double = h.flags.iter().any(|f| f == "double");
         let fast = h.flags.iter().any(|f| f == "fastaccess");
-        let mut data: Vec<Vec<Complex64>> = vec![Vec::with_capacity(npoints); nvars];
+        // Reserved for no more points than the bytes left could hold (a point takes at
+        // least 4 bytes), so a wrong `No. Points:` is an error below, not an allocation.
+        let room = (self.bytes.len() - self.pos) / (4 * nvars);
+        let mut data: Vec<Vec<Complex64>> = vec![Vec::with_capacity(npoints.min(room)); nvars];
         if binary {
             // Bytes per value of variable `v`.
             let size = |v: usize| -> usize {
@@ -281,6 +297,14 @@ impl Reader<'_> {
                     } else {
                         tok
                     };
+                    if self.pos >= self.bytes.len() {
+                        // Text files end with an end of line: a number running into the
+                        // end of the file may have lost digits.
+                        return Err(format!(
+                            "the file ends inside point {p}'s value of variable {v} ({}): '{tok}'",
+                            h.vars[v].0
+                        ));
+                    }
                     col.push(parse_value(&tok).ok_or_else(|| {
                         format!(
                             "point {p}, variable {} ({}): bad value '{tok}'",

@@ -1,4 +1,12 @@
-//! Plots from the CSV files that `resona` writes.
+//! Plots from the CSV files that `resona` writes, and from SPICE raw files (ngspice,
+//! LTspice, Xyce, Resona; told from CSV by their header, not their name).
+//!
+//! A raw file's plot becomes a table whose columns are its scale (`time`, `frequency`,
+//! `v(v-sweep)`: the default x) and its vectors, named as in the file (`v(out)`, `V(out)`;
+//! columns are found ignoring case); a complex vector `v(out)` gives the columns
+//! `real(v(out))` and `imag(v(out))` (so an `.ac` plot draws as a Bode plot). Each run of a
+//! stepped plot (LTspice `.step`), and each plot of a file that holds several of one
+//! analysis (Resona's `.step` raw files), is a table of its own: drawn as one trace per run.
 //!
 //! Column names are the contract:
 //! - frequency responses: `sweep,omega,freq_hz,A(<probe>)…,stable` (circuit)
@@ -14,7 +22,8 @@ use super::{
 };
 use std::path::{Path, PathBuf};
 
-/// A CSV file read whole: header and text cells, column by column.
+/// A CSV file read whole, or one run of a raw file's plot: header and text cells, column
+/// by column.
 #[derive(Debug, Clone)]
 pub struct Table {
     /// Where it was read from (for messages).
@@ -22,6 +31,11 @@ pub struct Table {
     /// Column names, as in the header (trimmed).
     pub headers: Vec<String>,
     columns: Vec<Vec<String>>,
+    /// The default x column when the names do not tell (a raw plot's scale).
+    pub scale: Option<String>,
+    /// Which run of the file this is, for legends (`run 2`, `r=2e3`); `None` for the
+    /// file's only table.
+    pub run: Option<String>,
 }
 
 /// What a table holds, from its column names.
@@ -67,7 +81,79 @@ impl Table {
             path: path.to_path_buf(),
             headers,
             columns,
+            scale: None,
+            run: None,
         })
+    }
+
+    /// The tables of a file: a CSV gives one; a raw file one per run of the plots chosen
+    /// by [`choose_plots`] (plot `raw_plot`, 1-based, when given).
+    pub fn read_any(path: &Path, raw_plot: Option<usize>) -> Result<Vec<Table>, PlotError> {
+        let err = |msg: String| PlotError::Read {
+            path: path.to_path_buf(),
+            msg,
+        };
+        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        if !crate::output::looks_like_raw(&bytes) {
+            if raw_plot.is_some() {
+                return Err(err(
+                    "--raw-plot chooses a plot of a raw file; this file is not one (no 'Title:' header)".into(),
+                ));
+            }
+            return Ok(vec![Table::read(path)?]);
+        }
+        let plots = crate::output::read_raw(&bytes).map_err(err)?;
+        let chosen = choose_plots(&plots, raw_plot).map_err(err)?;
+        let mut tables = Vec::new();
+        for p in chosen {
+            for r in p.step_ranges() {
+                tables.push(Table::from_plot(path, &p.slice(r)));
+            }
+        }
+        if tables.len() > 1 {
+            for (k, t) in tables.iter_mut().enumerate() {
+                t.run = Some(format!("run {}", k + 1));
+            }
+        }
+        Ok(tables)
+    }
+
+    /// A raw file's plot (one run) as a table: the scale, then each vector (a complex one
+    /// as `real(NAME)` and `imag(NAME)`), numbers written to round-trip.
+    pub fn from_plot(path: &Path, plot: &crate::output::Plot) -> Table {
+        use crate::output::Values;
+        let text = |v: &[f64]| -> Vec<String> { v.iter().map(|x| format!("{x:e}")).collect() };
+        let mut headers = vec![plot.scale_name.clone()];
+        let mut columns = vec![text(&plot.scale)];
+        for v in &plot.vectors {
+            match &v.values {
+                Values::Real(r) => {
+                    headers.push(v.name.clone());
+                    columns.push(text(r));
+                }
+                Values::Complex(c) => {
+                    headers.push(format!("real({})", v.name));
+                    columns.push(text(&c.iter().map(|z| z.re).collect::<Vec<_>>()));
+                    headers.push(format!("imag({})", v.name));
+                    columns.push(text(&c.iter().map(|z| z.im).collect::<Vec<_>>()));
+                }
+            }
+        }
+        Table {
+            path: path.to_path_buf(),
+            headers,
+            columns,
+            scale: Some(plot.scale_name.clone()),
+            run: None,
+        }
+    }
+
+    /// The name of this table in legends: the file's stem, and the run.
+    pub fn legend_name(&self) -> String {
+        match &self.run {
+            Some(r) => format!("{} {r}", stem(&self.path)),
+            None => stem(&self.path),
+        }
     }
 
     /// Number of data rows.
@@ -257,6 +343,47 @@ impl Table {
     }
 }
 
+/// The plots of a raw file to draw: plot `raw_plot` (1-based) when given; else every plot
+/// when they are all of one analysis (several runs), else every plot but the operating
+/// points when the rest are of one analysis; else an error listing them.
+pub fn choose_plots(
+    plots: &[crate::output::Plot],
+    raw_plot: Option<usize>,
+) -> Result<Vec<crate::output::Plot>, String> {
+    use crate::output::PlotKind;
+    let list = || {
+        (plots.iter().enumerate())
+            .map(|(k, p)| format!("{}: {} ({} points)", k + 1, p.name, p.scale.len()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if let Some(k) = raw_plot {
+        return match plots.get(k.wrapping_sub(1)) {
+            Some(p) => Ok(vec![p.clone()]),
+            None => Err(format!(
+                "--raw-plot {k}: the file has {} plot(s): {}",
+                plots.len(),
+                list()
+            )),
+        };
+    }
+    // One analysis: the same kind (Xyce names each `.step` plot after its step).
+    let same = |ps: &[&crate::output::Plot]| ps.windows(2).all(|w| w[0].kind == w[1].kind);
+    let all: Vec<&crate::output::Plot> = plots.iter().collect();
+    let not_op: Vec<&crate::output::Plot> =
+        plots.iter().filter(|p| p.kind != PlotKind::Op).collect();
+    if same(&all) {
+        return Ok(plots.to_vec());
+    }
+    if !not_op.is_empty() && same(&not_op) {
+        return Ok(not_op.into_iter().cloned().collect());
+    }
+    Err(format!(
+        "the file holds plots of different analyses ({}); choose one with --raw-plot N",
+        list()
+    ))
+}
+
 /// The y label for a set of frequency-response columns: [`Q_LABEL`] for
 /// `Q…` columns, [`AMPLITUDE_LABEL`] for `A(…)` columns.
 pub fn response_label(columns: &[String]) -> &'static str {
@@ -357,6 +484,8 @@ pub struct CsvPlot {
     pub opts: PlotOptions,
     /// The stretch of time to plot (waveforms only).
     pub window: TimeWindow,
+    /// Of a raw file holding several plots, draw this one (1-based).
+    pub raw_plot: Option<usize>,
 }
 
 /// The default plot file for a CSV: the same path ending in `.png`.
@@ -377,6 +506,7 @@ fn columns(t: &Table, req: &CsvPlot) -> Result<(String, Vec<String>), PlotError>
         (Some(x), _) => x.clone(),
         (None, TableKind::FrequencyResponse) => "omega".to_string(),
         (None, TableKind::Transient) => "time".to_string(),
+        (None, TableKind::Other) if t.scale.is_some() => t.scale.clone().unwrap_or_default(),
         (None, TableKind::Other) => {
             return Err(PlotError::Read {
                 path: t.path.clone(),
@@ -390,10 +520,10 @@ fn columns(t: &Table, req: &CsvPlot) -> Result<(String, Vec<String>), PlotError>
     };
     let xi = t.index(&x)?;
     let ys = if !req.y.is_empty() {
-        for y in &req.y {
-            t.index(y)?;
-        }
-        req.y.clone()
+        // Named as in the file (the match ignores case).
+        (req.y.iter())
+            .map(|y| Ok(t.headers[t.index(y)?].clone()))
+            .collect::<Result<Vec<_>, PlotError>>()?
     } else if kind == TableKind::FrequencyResponse {
         let ys = t.response_columns();
         if ys.is_empty() {
@@ -426,19 +556,16 @@ fn columns(t: &Table, req: &CsvPlot) -> Result<(String, Vec<String>), PlotError>
     Ok((t.headers[xi].clone(), ys))
 }
 
-/// Plots CSV files to `out` (`.png` or `.svg`): one file gives a frequency
-/// response (with `sweep` and `omega` columns) or waveforms (with `time`);
-/// two or more give an overlay, the first file as lines and the others as
-/// markers.
+/// Plots CSV or raw files to `out` (`.png` or `.svg`): one file gives a frequency
+/// response (with `sweep` and `omega` columns), a Bode plot (a `frequency` column) or
+/// waveforms (with `time`); a raw file's runs give one trace per run; two or more files
+/// give an overlay, the first file as lines and the others as markers.
 pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), PlotError> {
     super::Format::from_path(out)?;
-    let tables = files
+    let sets = files
         .iter()
-        .map(|f| Table::read(f))
+        .map(|f| Table::read_any(f, req.raw_plot))
         .collect::<Result<Vec<_>, _>>()?;
-    let Some(first) = tables.first() else {
-        return Err(PlotError::Data("no CSV file to plot".to_string()));
-    };
     let title = req.title.clone().unwrap_or_else(|| {
         files
             .iter()
@@ -446,8 +573,35 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
             .collect::<Vec<_>>()
             .join(" vs ")
     });
+    plot_tables(&sets, out, &title, req)
+}
+
+/// Plots tables to `out`: each set is one file's tables (its runs, drawn as lines, one
+/// trace per run, named by [`Table::legend_name`]); with several sets, the first set's as
+/// lines and the others' as markers. `req.title` is not used: `title` is.
+pub fn plot_tables(
+    sets: &[Vec<Table>],
+    out: &Path,
+    title: &str,
+    req: &CsvPlot,
+) -> Result<(), PlotError> {
+    super::Format::from_path(out)?;
+    let tables: Vec<(&Table, CurveStyle)> = (sets.iter().enumerate())
+        .flat_map(|(k, set)| {
+            let style = if k == 0 {
+                CurveStyle::Line
+            } else {
+                CurveStyle::Markers
+            };
+            set.iter().map(move |t| (t, style))
+        })
+        .collect();
+    let Some(&(first, _)) = tables.first() else {
+        return Err(PlotError::Data("no file to plot".to_string()));
+    };
+    let title = title.to_string();
     if !req.window.is_whole() {
-        for t in &tables {
+        for (t, _) in &tables {
             if t.kind() != TableKind::Transient {
                 return Err(PlotError::Data(format!(
                     "{}: a time window (--from, --to, --last-periods) applies to waveforms (a 'time' column), not to this file",
@@ -466,10 +620,24 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
             .map(|r| v[r])
             .collect())
     };
-    // An `.ac` CSV (a `frequency` column): a Bode plot.
-    if tables.len() == 1 && req.x.is_none() && first.find("frequency").is_some() {
+    // An `.ac` CSV or raw plot (a `frequency` column): a Bode plot, one trace per run.
+    if sets.len() == 1 && req.x.is_none() && first.find("frequency").is_some() {
         let freq = first.numbers("frequency")?;
-        let curves = super::bode_curves(first, &req.y)?;
+        let mut curves = Vec::new();
+        for (t, _) in &tables {
+            if t.numbers("frequency")? != freq {
+                return Err(PlotError::Data(format!(
+                    "{}: its runs are at different frequencies; draw one with --raw-plot N",
+                    t.path.display()
+                )));
+            }
+            for mut c in super::bode_curves(t, &req.y)? {
+                if let Some(r) = &t.run {
+                    c.label = format!("{}, {r}", c.label);
+                }
+                curves.push(c);
+            }
+        }
         return super::bode(out, &title, &freq, &curves, &req.opts);
     }
     if tables.len() == 1 {
@@ -519,7 +687,7 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
     let mut curves = Vec::new();
     let mut all_ys = Vec::new();
     let mut x_label = String::new();
-    for (k, t) in tables.iter().enumerate() {
+    for (k, &(t, style)) in tables.iter().enumerate() {
         if (t.kind() == TableKind::FrequencyResponse) != (kind == TableKind::FrequencyResponse) {
             return Err(PlotError::Data(format!(
                 "cannot overlay {} on {}: one is a frequency response and the other is not",
@@ -528,12 +696,7 @@ pub fn plot_csv(files: &[PathBuf], out: &Path, req: &CsvPlot) -> Result<(), Plot
             )));
         }
         let (x, ys) = columns(t, req)?;
-        let style = if k == 0 {
-            CurveStyle::Line
-        } else {
-            CurveStyle::Markers
-        };
-        let name = stem(&t.path);
+        let name = t.legend_name();
         if k == 0 {
             x_label = match kind {
                 TableKind::FrequencyResponse => t.freq_axis(&x).label().to_string(),

@@ -91,10 +91,10 @@ impl From<std::io::Error> for RunError {
 }
 
 /// The directories searched for `.include`/`.lib` files after the netlist's own: `given`,
-/// then `RESONA_VENDOR_MODELS` when it is set.
+/// then `RESONA_VENDOR_MODELS` when it is set and not empty (set but empty counts as unset).
 pub fn include_dirs(given: &[PathBuf]) -> Vec<PathBuf> {
     let mut dirs = given.to_vec();
-    if let Some(v) = std::env::var_os("RESONA_VENDOR_MODELS") {
+    if let Some(v) = std::env::var_os("RESONA_VENDOR_MODELS").filter(|v| !v.is_empty()) {
         dirs.push(PathBuf::from(v));
     }
     dirs
@@ -216,6 +216,14 @@ pub enum RunWarning {
     /// An output asked for does not apply to an analysis (the raw file and the plot are the
     /// transient's).
     Output(String),
+    /// A warning some runs of a `.step` deck gave and others did not: those runs' step
+    /// values (`r=1e3, c=2e-9`) and the warning.
+    Steps {
+        /// The step values of each run that gave it.
+        steps: Vec<String>,
+        /// The warning.
+        warning: Box<RunWarning>,
+    },
 }
 
 impl fmt::Display for RunWarning {
@@ -225,6 +233,9 @@ impl fmt::Display for RunWarning {
             RunWarning::LargeCsv(m) => write!(f, "run: warning: {m}"),
             RunWarning::Plot(m) => f.write_str(m),
             RunWarning::Output(m) => write!(f, "run: warning: {m}"),
+            RunWarning::Steps { steps, warning } => {
+                write!(f, "{warning} (in step {})", steps.join("; in step "))
+            }
         }
     }
 }

@@ -8,7 +8,12 @@
 //!   `.op` writes one row per run: the step values, then every unknown);
 //! - the raw file holds one plot per run (its transient), in step order;
 //! - the `.meas` CSV has one row per run: the step values, then each measure's value
-//!   (empty where it failed).
+//!   (empty where it failed);
+//! - the `.four` CSV (`NAME.four.csv`) has every run's rows behind its step values;
+//! - `--plot` draws every run's transient in one plot: one trace per run and vector, the
+//!   legend naming the run by its step values;
+//! - a warning that every run gives is printed once; one that only some runs give is
+//!   printed once, naming those runs' step values.
 //!
 //! A failed run is reported by its step values; the other runs keep their results, and the
 //! run as a whole ends with an error naming the failed steps.
@@ -167,12 +172,23 @@ impl SharedBuf {
     }
 }
 
-/// What one run left: its report (or why it could not start) and its CSVs.
+/// What one run left: its report (or why it could not start), its CSVs and warnings.
 struct Outcome {
     values: Vec<(String, f64)>,
     ran: Result<Ran, RunError>,
     csvs: Vec<Vec<u8>>,
     raw_part: Option<PathBuf>,
+    warnings: Vec<RunWarning>,
+}
+
+/// The observer of one run: keeps its warnings.
+#[derive(Default)]
+struct Warnings(Vec<RunWarning>);
+
+impl RunObserver for Warnings {
+    fn warning(&mut self, w: &RunWarning) {
+        self.0.push(w.clone());
+    }
 }
 
 /// The raw file's part of run `k`: `FILE.stepK.part` beside it.
@@ -228,9 +244,11 @@ fn run_one(
         cancel: None,
     };
     let (d, e) = vary(deck, eo, &set);
+    let mut warnings = Warnings::default();
     let ran = elaborate_with(&d, &e)
         .map_err(|e| RunError::Failed(crate::elaborate::load::with_source_line(e).to_string()))
         .and_then(|mut el| {
+            (warnings.0).extend(el.warnings.iter().cloned().map(RunWarning::Netlist));
             set_sources(&mut el, &set)?;
             let plan = Plan {
                 csv: CsvOutput::None,
@@ -239,13 +257,14 @@ fn run_one(
                     .collect(),
             };
             let redo = Redo { deck: &d, eo: &e };
-            run_once(path, &redo, el, plan, &step_opts, &mut ())
+            run_once(path, &redo, el, plan, &step_opts, &mut warnings)
         });
     Outcome {
         values: named,
         ran,
         csvs: bufs.iter().map(SharedBuf::take).collect(),
         raw_part: part,
+        warnings: warnings.0,
     }
 }
 
@@ -269,23 +288,19 @@ pub(super) fn run_steps(
     } else {
         base.analyses.clone()
     };
-    if opts.plot.is_some() {
-        observer.warning(&RunWarning::Output(
-            "--plot is not drawn for a .step deck (the raw file -r holds every step's transient)"
-                .into(),
-        ));
-    }
-    if !base.fours.is_empty() && opts.four_csv.is_some() {
-        observer.warning(&RunWarning::Output(
-            "the .four tables of a .step deck are printed per step, not written to CSV".into(),
-        ));
-    }
+    let base_warnings: Vec<String> = base.warnings.iter().map(|w| w.to_string()).collect();
     drop(base);
     let mut csv = std::mem::take(&mut opts.csv);
+    // The plot is drawn from the runs' raw parts: written for it when no -r asks for them.
+    let raw = match (&opts.raw, &opts.plot) {
+        (Some(r), _) => Some(r.clone()),
+        (None, Some(p)) => Some((plot_raw_base(p), crate::output::RawFormat::Binary)),
+        (None, None) => None,
+    };
     let shared = Shared {
         include_dirs: opts.include_dirs.clone(),
         max_memory: opts.max_memory,
-        raw: opts.raw.clone(),
+        raw: raw.clone(),
         csv: !matches!(csv, CsvOutput::None),
         analyses: analyses.len(),
     };
@@ -294,6 +309,7 @@ pub(super) fn run_steps(
         .map(|(k, values)| run_one(path, deck, eo, &steps, values, k, &shared))
         .collect();
 
+    report_warnings(&outcomes, &base_warnings, observer);
     // Report in step order.
     let mut stats = Stats::default();
     let mut loaded = false;
@@ -336,11 +352,20 @@ pub(super) fn run_steps(
         .find_map(|o| o.ran.as_ref().ok().map(|r| r.report.deck.clone()));
 
     write_csvs(&mut csv, &analyses, &columns, &outcomes, &runs)?;
-    if let Some((raw, _)) = &opts.raw {
-        join_raw(raw, &outcomes)?;
+    let plotted = match &opts.plot {
+        Some(p) => plot_runs(p, path, &outcomes, &deck_info),
+        None => Ok(()),
+    };
+    match &opts.raw {
+        Some((raw, _)) => join_raw(raw, &outcomes)?,
+        None => remove_parts(&outcomes),
     }
+    plotted?;
     if let Some(p) = &opts.meas_csv {
         write_meas(p, &columns, &runs)?;
+    }
+    if let Some(p) = &opts.four_csv {
+        write_four(p, &columns, &runs)?;
     }
     let failed: Vec<&StepRun> = runs.iter().filter(|r| r.error.is_some()).collect();
     if !failed.is_empty() {
@@ -464,6 +489,122 @@ fn join_raw(raw: &Path, outcomes: &[Outcome]) -> Result<(), RunError> {
     out.flush().map_err(io)
 }
 
+/// Where the runs' raw parts go for `--plot` without `-r`: beside the plot.
+fn plot_raw_base(plot: &Path) -> PathBuf {
+    let name = plot.file_name().unwrap_or_default().to_string_lossy();
+    plot.with_file_name(format!(".{name}.raw"))
+}
+
+/// The runs' raw parts removed (written only for the plot).
+fn remove_parts(outcomes: &[Outcome]) {
+    for part in outcomes.iter().filter_map(|o| o.raw_part.as_ref()) {
+        let _ = std::fs::remove_file(part);
+    }
+}
+
+/// Reports the runs' warnings: each distinct warning once, in order of first appearance,
+/// those the deck's own elaboration gave (already reported) left out; a warning not every
+/// run gives names the runs that did.
+fn report_warnings(outcomes: &[Outcome], reported: &[String], observer: &mut dyn RunObserver) {
+    let mut seen: Vec<(String, RunWarning, Vec<usize>)> = Vec::new();
+    for (k, o) in outcomes.iter().enumerate() {
+        for w in &o.warnings {
+            let text = w.to_string();
+            if reported.contains(&text) {
+                continue;
+            }
+            match seen.iter_mut().find(|(t, _, _)| *t == text) {
+                Some((_, _, runs)) if !runs.contains(&k) => runs.push(k),
+                Some(_) => {}
+                None => seen.push((text, w.clone(), vec![k])),
+            }
+        }
+    }
+    for (_, w, runs) in seen {
+        if runs.len() == outcomes.len() {
+            observer.warning(&w);
+        } else {
+            observer.warning(&RunWarning::Steps {
+                steps: runs.iter().map(|&k| label(&outcomes[k].values)).collect(),
+                warning: Box::new(w),
+            });
+        }
+    }
+}
+
+/// `--plot` of a `.step` deck: the transient of every run that has one (read back from
+/// its raw part), one trace per run and vector, labelled by the run's step values.
+fn plot_runs(
+    plot: &Path,
+    deck: &Path,
+    outcomes: &[Outcome],
+    info: &Option<super::DeckInfo>,
+) -> Result<(), RunError> {
+    use crate::output::PlotKind;
+    use crate::plot::table::{CsvPlot, Table, plot_tables};
+    let mut tables = Vec::new();
+    for o in outcomes {
+        let Some(part) = o.raw_part.as_ref().filter(|p| p.is_file()) else {
+            continue;
+        };
+        let plots = crate::output::read_raw_file(part).map_err(RunError::Failed)?;
+        for p in plots.iter().filter(|p| p.kind == PlotKind::Tran) {
+            let mut t = Table::from_plot(deck, p);
+            t.run = Some(label(&o.values));
+            tables.push(t);
+        }
+    }
+    if tables.is_empty() {
+        return Err(RunError::Failed(format!(
+            "--plot {}: no run of {} has a transient to draw",
+            plot.display(),
+            deck.display()
+        )));
+    }
+    let title = info.as_ref().map_or(String::new(), |d| d.title.clone());
+    plot_tables(&[tables], plot, &title, &CsvPlot::default())
+        .map_err(|e| RunError::Failed(format!("--plot {}: {e}", plot.display())))
+}
+
+/// The `.four` CSV of a `.step` deck (`NAME.four.csv`): the columns of a single run's
+/// ([`crate::measure::four::CSV_HEADER`]) behind the step values, every run's rows in step
+/// order (a run whose `.four` failed has no rows).
+fn write_four(path: &Path, columns: &[String], runs: &[StepRun]) -> Result<(), RunError> {
+    let tables = |r: &StepRun| -> Vec<crate::measure::four::FourTable> {
+        (r.results.iter())
+            .filter_map(|a| match a {
+                AnalysisResult::Tran(t) => Some(t.fourier.clone()),
+                _ => None,
+            })
+            .flatten()
+            .filter_map(|f| f.outcome.ok())
+            .collect()
+    };
+    if runs.iter().all(|r| tables(r).is_empty()) {
+        return Ok(());
+    }
+    let io = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
+    let f = std::fs::File::create(path).map_err(|e| io(&e))?;
+    let mut w = csv::WriterBuilder::new().from_writer(std::io::BufWriter::new(f));
+    w.write_record(
+        (columns.iter().map(String::as_str)).chain(crate::measure::four::CSV_HEADER.split(',')),
+    )
+    .map_err(|e| io(&e))?;
+    for r in runs {
+        let mut bytes = Vec::new();
+        crate::measure::four::write_csv(&mut bytes, &tables(r)).map_err(|e| io(&e))?;
+        let lead: Vec<String> = r.values.iter().map(|(_, v)| format_number(*v)).collect();
+        let mut rd = csv::ReaderBuilder::new().from_reader(&bytes[..]);
+        for rec in rd.records() {
+            let rec = rec.map_err(|e| io(&e))?;
+            w.write_record(lead.iter().map(String::as_str).chain(rec.iter()))
+                .map_err(|e| io(&e))?;
+        }
+    }
+    w.flush().map_err(|e| io(&e))?;
+    Ok(())
+}
+
 /// The `.meas` CSV of a `.step` deck: one row per run, its step values then each measure's
 /// value (empty where the measure failed or the run did not reach it).
 fn write_meas(path: &Path, columns: &[String], runs: &[StepRun]) -> Result<(), RunError> {
@@ -506,6 +647,39 @@ fn write_meas(path: &Path, columns: &[String], runs: &[StepRun]) -> Result<(), R
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn warnings_of_the_runs_are_reported_once_each() {
+        #[derive(Default)]
+        struct Seen(Vec<String>);
+        impl RunObserver for Seen {
+            fn warning(&mut self, w: &RunWarning) {
+                self.0.push(w.to_string());
+            }
+        }
+        let w = |m: &str| RunWarning::Output(m.to_string());
+        let run = |r: f64, ws: Vec<RunWarning>| Outcome {
+            values: vec![("r".to_string(), r)],
+            ran: Err(RunError::Failed("not run".into())),
+            csvs: Vec::new(),
+            raw_part: None,
+            warnings: ws,
+        };
+        let outcomes = [
+            run(1e3, vec![w("all"), w("some"), w("deck"), w("all")]),
+            run(2e3, vec![w("all")]),
+            run(3e3, vec![w("some"), w("all")]),
+        ];
+        let mut seen = Seen::default();
+        report_warnings(&outcomes, &[w("deck").to_string()], &mut seen);
+        assert_eq!(
+            seen.0,
+            [
+                "run: warning: all",
+                "run: warning: some (in step r=1e3; in step r=3e3)"
+            ]
+        );
+    }
 
     #[test]
     fn the_first_step_varies_fastest() {

@@ -507,3 +507,114 @@ fn param_flag_on_mc() {
     assert!(err.contains("no top-level .param 'rbx'"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `.four` of a `.step` deck: `NAME.four.csv` holds every run's rows behind the step column,
+/// in step order, and each run's rows are exactly (text for text) the rows of the single
+/// run with that value given by `--param` (the same computation, not only a close one).
+#[test]
+fn four_csv_of_a_step_deck_has_each_run_behind_its_step_values() {
+    let dir = scratch("four");
+    let (netlist, single_deck) = (dir.join("four.cir"), dir.join("single.cir"));
+    let text = "sine through a diode clipper, stepped amplitude\n.param A=1\nV1 in 0 SIN(0 {A} 1k)\n\
+         R1 in out 1k\nD1 out 0 DX\n.model DX D(IS=1e-14)\n.tran 5u 2m 0 5u\n\
+         .step param A list 0.3 2\n.four 1k v(out)\n.end\n";
+    std::fs::write(&netlist, text).unwrap();
+    std::fs::write(&single_deck, text.replace(".step param A list 0.3 2\n", "")).unwrap();
+    let four = dir.join("out.four.csv");
+    let opts = RunOptions {
+        four_csv: Some(four.clone()),
+        ..RunOptions::default()
+    };
+    run_deck(&netlist, opts, &mut ()).unwrap();
+    let text = std::fs::read_to_string(&four).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        format!("a,{}", resona::measure::four::CSV_HEADER)
+    );
+    let rows: Vec<&str> = lines.collect();
+    for a in ["0.3", "2"] {
+        let single = dir.join(format!("single{a}.four.csv"));
+        let opts = RunOptions {
+            four_csv: Some(single.clone()),
+            params: vec![("a".into(), a.parse().unwrap())],
+            ..RunOptions::default()
+        };
+        run_deck(&single_deck, opts, &mut ()).unwrap();
+        let want: Vec<String> = (std::fs::read_to_string(&single).unwrap().lines())
+            .skip(1)
+            .map(|l| format!("{},{l}", resona::output::format_number(a.parse().unwrap())))
+            .collect();
+        assert_eq!(want.len(), 10, "harmonics 0..=9 of v(out)");
+        let got: Vec<&str> = (rows.iter().copied())
+            .filter(|r| r.starts_with(&format!("{},", resona::output::format_number(a.parse().unwrap()))))
+            .collect();
+        assert_eq!(got, want, "A = {a}");
+    }
+    // Step order: the first run's rows first.
+    assert!(rows[0].starts_with("3e-1,"), "{}", rows[0]);
+    assert_eq!(rows.len(), 20);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The warnings of a `.step` deck's runs: one every run gives (here the stepped JFET model
+/// parameter KF, accepted but not modelled, which only the runs' decks have) is reported
+/// exactly once, not once per run and not lost.
+#[test]
+fn a_warning_every_run_gives_is_reported_once() {
+    #[derive(Default)]
+    struct Seen(Vec<String>);
+    impl resona::run::RunObserver for Seen {
+        fn warning(&mut self, w: &resona::run::RunWarning) {
+            self.0.push(w.to_string());
+        }
+    }
+    let dir = scratch("warn");
+    let netlist = dir.join("j.cir");
+    std::fs::write(
+        &netlist,
+        "jfet\nVD d 0 5\nVG g 0 -0.5\nJ1 d g 0 JM\n.model JM NJF(VTO=-2 BETA=1m)\n\
+         .step NJF JM(KF) list 1e-16 2e-16 3e-16\n.op\n.end\n",
+    )
+    .unwrap();
+    let mut seen = Seen::default();
+    run_deck(&netlist, RunOptions::default(), &mut seen).unwrap();
+    let kf: Vec<&String> = seen.0.iter().filter(|w| w.contains("'kf'")).collect();
+    assert_eq!(kf.len(), 1, "{:?}", seen.0);
+    assert!(
+        kf[0].contains("ignored (accepted but not modelled by Resona)") && !kf[0].contains("in step"),
+        "{}",
+        kf[0]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--plot` on a `.step` deck draws one trace per run, the legend naming each run by its
+/// step value; no raw part is left behind when no raw file was asked for.
+#[test]
+fn plot_of_a_step_deck_has_one_trace_per_run() {
+    let dir = scratch("plot");
+    let svg = dir.join("steps.svg");
+    let st = common::resona()
+        .arg("run")
+        .arg(deck("step/param_lin.cir"))
+        .arg("-o")
+        .arg(dir.join("o.csv"))
+        .arg("--plot")
+        .arg(&svg)
+        .arg("-q")
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for r in ["1e3", "2e3", "1e4"] {
+        assert!(text.contains(&format!("r={r}: v(")), "no trace of r={r}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".part") || n.ends_with(".raw"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -126,6 +126,20 @@ fn missing_include_and_include_dirs() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
+    // Set but empty is unset: not the path "" (which would search the working directory,
+    // here the folder that holds divider.inc).
+    let o = crate::common::resona()
+        .args(["run", f.to_str().unwrap(), "-q"])
+        .env("RESONA_VENDOR_MODELS", "")
+        .current_dir(&models)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot find .include file 'divider.inc'"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -256,3 +256,300 @@ fn fourier_reads_raw_files() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `x` as C's `%.15e` (16 significant digits, a signed two-digit exponent), as ngspice's
+/// `wrdata` prints with `set numdgt=15`.
+fn c_e15(x: f64) -> String {
+    let s = format!("{x:.15e}");
+    let (mant, exp) = s.split_once('e').unwrap();
+    let exp: i32 = exp.parse().unwrap();
+    let sign = if exp < 0 { '-' } else { '+' };
+    format!("{mant}e{sign}{:02}", exp.abs())
+}
+
+/// ngspice's `wrdata` file: the header's names and the rows' number texts.
+fn wrdata(name: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(data(name)).unwrap();
+    let mut lines = text.lines();
+    let names = lines.next().unwrap().split_whitespace().map(String::from);
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(String::from).collect())
+        .collect();
+    (names.collect(), rows)
+}
+
+/// The columns a plot gives in `wrdata`'s order: the scale, then each vector named in
+/// the header (a complex one as its real and imaginary parts, in two columns).
+fn columns_like_wrdata(p: &Plot, names: &[String]) -> Vec<Vec<f64>> {
+    let mut cols = vec![p.scale.clone()];
+    let mut k = 1;
+    while k < names.len() {
+        match &p.vector(&names[k]).unwrap().values {
+            Values::Real(r) => {
+                cols.push(r.clone());
+                k += 1;
+            }
+            Values::Complex(c) => {
+                assert_eq!(names[k], names[k + 1], "wrdata: re and im columns");
+                cols.push(c.iter().map(|z| z.re).collect());
+                cols.push(c.iter().map(|z| z.im).collect());
+                k += 2;
+            }
+        }
+    }
+    cols
+}
+
+/// ngspice's binary raw files of three conformance decks (.tran, complex .ac, .dc), read,
+/// equal ngspice's own printed values of the same run to the last of 16 digits; the ASCII
+/// files of the same runs give exactly the printed numbers. A value read wrong by one
+/// unit in the 16th digit, a point dropped or a column swapped fails.
+#[test]
+fn binary_values_equal_ngspice_printed_values_to_the_last_digit() {
+    let cases = [
+        ("deck_tran", &["binary"][..], PlotKind::Tran),
+        ("deck_ac", &["binary", "ascii"][..], PlotKind::Ac),
+        ("deck_dc", &["binary", "ascii"][..], PlotKind::Dc),
+    ];
+    for (case, types, kind) in cases {
+        let (names, rows) = wrdata(&format!("{case}.wrdata.txt"));
+        assert!(rows.len() > 20, "{case}: {} rows", rows.len());
+        for t in types {
+            let file = format!("{case}_{t}.raw");
+            let p = one(&file);
+            assert_eq!(p.kind, kind, "{file}");
+            let cols = columns_like_wrdata(&p, &names);
+            assert_eq!(cols[0].len(), rows.len(), "{file}: points");
+            for (r, row) in rows.iter().enumerate() {
+                assert_eq!(row.len(), cols.len(), "{file}: row {r}");
+                for (c, text) in row.iter().enumerate() {
+                    let got = cols[c][r];
+                    if *t == "binary" {
+                        assert_eq!(c_e15(got), *text, "{file}: row {r}, column {}", names[c]);
+                    } else {
+                        assert_eq!(got, text.parse::<f64>().unwrap(), "{file}: row {r}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The LTspice-format files of ltspice_gen.py: the float32 vectors are the closed forms
+/// rounded to float32 exactly (read as f64 from the f32), the float64 scale is exact, the
+/// negated times are read as their magnitude, and the two `.step` runs are found.
+#[test]
+fn ltspice_generated_files() {
+    let p = one("ltspice_tran_stepped.raw");
+    assert_eq!(p.kind, PlotKind::Tran);
+    assert_eq!(p.step_ranges(), vec![0..5, 5..10]);
+    let times = [0.0, 0.25e-3, 0.5e-3, 1e-3, 2e-3];
+    for (run, r) in [1e3, 2e3].into_iter().enumerate() {
+        let s = p.slice(run * 5..run * 5 + 5);
+        assert_eq!(s.scale, times, "run {run}");
+        for (k, t) in times.iter().enumerate() {
+            let v = 1.0 - (-t / (r * 1e-6)).exp();
+            let i = (1.0 - v) / r;
+            assert_eq!(real(&s, "v(out)")[k], f64::from(v as f32), "run {run}");
+            assert_eq!(real(&s, "I(c1)")[k], f64::from(i as f32), "run {run}");
+        }
+    }
+    let p = one("ltspice_ac.raw");
+    assert_eq!(p.kind, PlotKind::Ac);
+    assert_eq!(p.scale, [10.0, 100.0, 1e3, 1e4, 1e5]);
+    for (k, f) in p.scale.iter().enumerate() {
+        let h = Complex64::new(1.0, 0.0) / Complex64::new(1.0, f / 1e3);
+        // Python and Rust divide complex numbers with different formulas: a few ulps.
+        assert!((complex(&p, "v(out)")[k] - h).norm() < 1e-15, "{f} Hz");
+    }
+    let p = one("ltspice_dc_double.raw");
+    assert_eq!(p.kind, PlotKind::Dc);
+    assert_eq!(p.scale, [-1.0, -0.5, 0.0, 0.5, 1.0]);
+    assert_eq!(real(&p, "V(OUT)"), [-0.5, -0.25, 0.0, 0.25, 0.5]);
+}
+
+/// Every committed raw file cut short at any length, or with a byte changed in its
+/// header, is read without a panic; a cut file is an error (never fewer points), and
+/// through `read_raw_file` the error names the file.
+#[test]
+fn truncated_and_damaged_files_are_errors_not_panics() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/raw");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "raw"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 14, "{files:?}");
+    for f in &files {
+        let bytes = std::fs::read(f).unwrap();
+        let step = (bytes.len() / 97).max(1);
+        for cut in (0..bytes.len()).step_by(step) {
+            // A cut between two plots (or in the trailing blank lines) reads the plots
+            // before it, whole; any other cut is an error.
+            if let Ok(ps) = read_raw(&bytes[..cut]) {
+                let whole = read_raw(&bytes).unwrap();
+                assert!(
+                    ps.len() <= whole.len() && ps[..] == whole[..ps.len()],
+                    "{}: cut at {cut} read as something else",
+                    f.display()
+                );
+            }
+        }
+        for at in (0..bytes.len().min(400)).step_by(7) {
+            let mut b = bytes.clone();
+            b[at] ^= 0x5a;
+            let _ = read_raw(&b);
+        }
+    }
+    let tmp = std::env::temp_dir().join(format!("resona-raw-cut-{}.raw", std::process::id()));
+    let bytes = std::fs::read(data("deck_ac_binary.raw")).unwrap();
+    std::fs::write(&tmp, &bytes[..bytes.len() - 5]).unwrap();
+    let e = read_raw_file(&tmp).unwrap_err();
+    assert!(e.contains(&tmp.display().to_string()), "{e}");
+    assert!(e.contains("ends after 40 of 41 points"), "{e}");
+    let _ = std::fs::remove_file(&tmp);
+    let e = read_raw(b"Title: x\nPlotname: AC Analysis\nFlags: complex\nNo. Variables: 1\nNo. Points: 99999999999999\nVariables:\n\t0\tfrequency\tfrequency\nBinary:\n").unwrap_err();
+    assert!(e.contains("of 99999999999999 points"), "{e}");
+}
+
+/// Runs `resona plot ARGS` in `dir`.
+fn plot(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    crate::common::resona()
+        .arg("plot")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn text_of(path: &std::path::Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `resona plot` reads raw files as well as CSV, by content: one transient written both
+/// ways by Resona plots to the same SVG, byte for byte; ngspice's complex `.ac` plot draws
+/// as a Bode plot with its vectors named as in the file (chosen ignoring case); a `.dc`
+/// plot's scale is the default x; a raw file named `.csv` is still read as raw.
+#[test]
+fn plot_reads_raw_files_like_csv() {
+    let dir = crate::common::plot::tmp_dir("raw_plot");
+    std::fs::write(
+        dir.join("sine.cir"),
+        "sine\nV1 in 0 SIN(0 1 1k)\nR1 in out 1k\nC1 out 0 100n\n.tran 20u 2m\n.end\n",
+    )
+    .unwrap();
+    let st = crate::common::resona()
+        .args(["run", "sine.cir", "-o", "out.csv", "-r", "out.raw", "-q"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    for f in ["out.csv", "out.raw"] {
+        let st = plot(&dir, &[f, "--title", "T", "-o", &format!("{f}.svg")]);
+        assert!(st.status.success(), "{f}: {}", String::from_utf8_lossy(&st.stderr));
+    }
+    let (a, b) = (text_of(&dir.join("out.csv.svg")), text_of(&dir.join("out.raw.svg")));
+    assert!(a.contains("v(out)"), "no legend");
+    assert_eq!(a, b, "the raw file's plot differs from the CSV's");
+
+    let ac = data("deck_ac_binary.raw");
+    let st = plot(&dir, &[ac.to_str().unwrap(), "-o", "ac.svg"]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    crate::common::plot::has_all(
+        &crate::common::plot::svg_text(&dir.join("ac.svg"), 1200, 800),
+        &["v(out)", "i(v1)", "v(in)"],
+    );
+    std::fs::copy(&ac, dir.join("renamed.csv")).unwrap();
+    let st = plot(&dir, &["renamed.csv", "--y", "V(OUT)", "-o", "one.svg"]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let one = crate::common::plot::svg_text(&dir.join("one.svg"), 1200, 800);
+    assert!(one.contains("v(out)") && !one.contains("i(v1)"), "{one}");
+
+    let dc = data("deck_dc_ascii.raw");
+    let st = plot(&dir, &[dc.to_str().unwrap(), "--y", "v(3)", "-o", "dc.svg"]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    crate::common::plot::has_all(
+        &crate::common::plot::svg_text(&dir.join("dc.svg"), 1200, 800),
+        &["v(v-sweep)", "v(3)"],
+    );
+}
+
+/// A stepped LTspice plot draws one trace per run; a file of several analyses needs
+/// `--raw-plot N`, and the error lists its plots; a damaged raw file is an error naming
+/// the file and what is wrong, exit code 1.
+#[test]
+fn plot_of_stepped_multi_plot_and_broken_raw_files() {
+    let dir = crate::common::plot::tmp_dir("raw_plot_runs");
+    let lt = data("ltspice_tran_stepped.raw");
+    let st = plot(&dir, &[lt.to_str().unwrap(), "--y", "v(out)", "-o", "lt.svg"]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    crate::common::plot::has_all(
+        &crate::common::plot::svg_text(&dir.join("lt.svg"), 1200, 800),
+        &["run 1: V(out)", "run 2: V(out)"],
+    );
+    let multi = data("multi.raw");
+    let m = multi.to_str().unwrap();
+    let st = plot(&dir, &[m, "-o", "m.svg"]);
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("multi.raw")
+            && err.contains("1: Operating Point")
+            && err.contains("2: Transient Analysis")
+            && err.contains("--raw-plot N"),
+        "{err}"
+    );
+    let st = plot(&dir, &[m, "--raw-plot", "2", "-o", "m.svg"]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let st = plot(&dir, &[m, "--raw-plot", "4", "-o", "m.svg"]);
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("--raw-plot 4: the file has 3 plot(s)"), "{err}");
+    let bytes = std::fs::read(data("deck_dc_binary.raw")).unwrap();
+    std::fs::write(dir.join("cut.raw"), &bytes[..bytes.len() / 2]).unwrap();
+    let st = plot(&dir, &["cut.raw", "-o", "cut.svg"]);
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("cut.raw") && err.contains("the binary data ends after") && !err.contains("panicked"),
+        "{err}"
+    );
+}
+
+/// A file in Xyce's layout (its `-r` writer: `Title:`/`Date:` before the first plot only,
+/// upper-case names, a `.step` run's plot named after its step values, `No. Points:`
+/// padded with blanks, a `Version:` line, 8-byte doubles): two transient plots, the
+/// second taking the first's title, vectors found ignoring case.
+#[test]
+fn xyce_layout_two_step_plots() {
+    let mut bytes = Vec::new();
+    for (k, r) in [1e3f64, 2e3].into_iter().enumerate() {
+        if k == 0 {
+            bytes.extend_from_slice(b"Title: rc step\nDate: Mon Dec 21 02:07:06 2026\n");
+        }
+        bytes.extend_from_slice(
+            format!(
+                "Plotname: Step Analysis: Step {} of 2 params:  name = R value = {r}  Transient Analysis\n\
+                 Flags: real\nNo. Variables: 2\nNo. Points: 3                 \n\
+                 Version: 7.8\nVariables:\n\t0\tTIME\ttime\n\t1\tV(OUT)\tvoltage\nBinary:\n",
+                k + 1
+            )
+            .as_bytes(),
+        );
+        for t in [0.0f64, 1e-3, 2e-3] {
+            bytes.extend_from_slice(&t.to_le_bytes());
+            bytes.extend_from_slice(&(1.0 - (-t / (r * 1e-6)).exp()).to_le_bytes());
+        }
+    }
+    assert!(looks_like_raw(&bytes));
+    let ps = read_raw(&bytes).unwrap();
+    assert_eq!(ps.len(), 2);
+    for (p, r) in ps.iter().zip([1e3f64, 2e3]) {
+        assert_eq!(p.kind, PlotKind::Tran);
+        assert_eq!(p.title, "rc step");
+        assert_eq!(p.scale, [0.0, 1e-3, 2e-3]);
+        let want: Vec<f64> = p.scale.iter().map(|t| 1.0 - (-t / (r * 1e-6)).exp()).collect();
+        assert_eq!(real(p, "v(out)"), &want[..]);
+    }
+}

@@ -20,12 +20,13 @@ pub fn root() -> PathBuf {
 }
 
 /// The vendors' TL082/AD633 model files: `$RESONA_VENDOR_MODELS`, default
-/// ../shared/vendor-models. They are third-party and not part of the
+/// ../shared/vendor-models (also when the variable is set but empty). They are third-party and not part of the
 /// repository: when they are missing this prints why the calling test is
 /// skipped and returns `None`, unless `RESONA_REQUIRE_VENDOR_MODELS=1`
 /// (set by `.ci/run`), which makes a missing folder a failure.
 pub fn vendor_models() -> Option<PathBuf> {
     let dir = std::env::var_os("RESONA_VENDOR_MODELS")
+        .filter(|v| !v.is_empty())
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("../shared/vendor-models"));
     if dir.join("TL082.mod").is_file() && dir.join("AD633.sub").is_file() {

@@ -10,6 +10,17 @@
 #   multi.raw         op, tran and ac of one session in one file (set appendwrite),
 #                     binary: three plots
 #
+# From the conformance decks of tests/decks (the deck as it is, run in a .control
+# wrapper that also writes the same run's vectors with wrdata at 16 significant
+# digits, set numdgt=15, for the reader's tests to match to the last digit):
+#
+#   deck_tran_binary.raw + deck_tran.wrdata.txt  op/dc_value_tran.cir (save v(2))
+#   deck_ac_{binary,ascii}.raw + deck_ac.wrdata.txt   ac/rc_lowpass.cir (complex;
+#                     wrdata writes each complex vector as two columns, re and im)
+#   deck_dc_{binary,ascii}.raw + deck_dc.wrdata.txt   dc/vsweep.cir
+#
+# ltspice_*.raw are not ngspice's: ltspice_gen.py writes them (see README.md).
+#
 # Each run's stdout/stderr is dropped; ngspice's version is in ngspice-version.txt.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -56,5 +67,32 @@ run multi.cir
 for f in tran_binary tran_ascii ac_binary ac_ascii dc_binary multi; do
     cp "$f.raw" "$here/$f.raw"
 done
+decks=$here/../../decks
+# CASE DECK 'CONTROL LINES' 'WRDATA VECTORS' 'FILETYPES'
+from_deck() {
+    { sed '/^\.[eE][nN][dD][ 	]*$/d' "$decks/$2.cir"; cat <<END
+.control
+set wr_singlescale
+set wr_vecnames
+set numdgt=15
+$3
+run
+END
+      for t in $5; do echo "set filetype=$t"; echo "write $1_$t.raw"; done
+      cat <<END
+wrdata $1.wrdata.txt $4
+quit
+.endc
+.end
+END
+    } > "$1.ng.cir"
+    run "$1.ng.cir"
+    for t in $5; do cp "$1_$t.raw" "$here/$1_$t.raw"; done
+    cp "$1.wrdata.txt" "$here/$1.wrdata.txt"
+}
+from_deck deck_tran op/dc_value_tran 'save v(2)' 'v(2)' binary
+from_deck deck_ac ac/rc_lowpass '' 'v(out) i(v1)' 'binary ascii'
+from_deck deck_dc dc/vsweep '' 'v(2) v(3) i(v1)' 'binary ascii'
+python3 "$here/ltspice_gen.py" "$here"
 ngspice -v 2>&1 | sed -n '2p' > "$here/ngspice-version.txt"
 dpkg-query -W -f='Debian package: ngspice ${Version}\n' ngspice >> "$here/ngspice-version.txt" 2>/dev/null || true
