@@ -547,7 +547,12 @@ fn four_csv_of_a_step_deck_has_each_run_behind_its_step_values() {
             .collect();
         assert_eq!(want.len(), 10, "harmonics 0..=9 of v(out)");
         let got: Vec<&str> = (rows.iter().copied())
-            .filter(|r| r.starts_with(&format!("{},", resona::output::format_number(a.parse().unwrap()))))
+            .filter(|r| {
+                r.starts_with(&format!(
+                    "{},",
+                    resona::output::format_number(a.parse().unwrap())
+                ))
+            })
             .collect();
         assert_eq!(got, want, "A = {a}");
     }
@@ -582,7 +587,8 @@ fn a_warning_every_run_gives_is_reported_once() {
     let kf: Vec<&String> = seen.0.iter().filter(|w| w.contains("'kf'")).collect();
     assert_eq!(kf.len(), 1, "{:?}", seen.0);
     assert!(
-        kf[0].contains("ignored (accepted but not modelled by Resona)") && !kf[0].contains("in step"),
+        kf[0].contains("ignored (accepted but not modelled by Resona)")
+            && !kf[0].contains("in step"),
         "{}",
         kf[0]
     );
@@ -605,7 +611,11 @@ fn plot_of_a_step_deck_has_one_trace_per_run() {
         .arg("-q")
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let text = std::fs::read_to_string(&svg).unwrap();
     for r in ["1e3", "2e3", "1e4"] {
         assert!(text.contains(&format!("r={r}: v(")), "no trace of r={r}");

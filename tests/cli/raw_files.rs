@@ -445,31 +445,54 @@ fn plot_reads_raw_files_like_csv() {
         .current_dir(&dir)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     for f in ["out.csv", "out.raw"] {
         let st = plot(&dir, &[f, "--title", "T", "-o", &format!("{f}.svg")]);
-        assert!(st.status.success(), "{f}: {}", String::from_utf8_lossy(&st.stderr));
+        assert!(
+            st.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&st.stderr)
+        );
     }
-    let (a, b) = (text_of(&dir.join("out.csv.svg")), text_of(&dir.join("out.raw.svg")));
+    let (a, b) = (
+        text_of(&dir.join("out.csv.svg")),
+        text_of(&dir.join("out.raw.svg")),
+    );
     assert!(a.contains("v(out)"), "no legend");
     assert_eq!(a, b, "the raw file's plot differs from the CSV's");
 
     let ac = data("deck_ac_binary.raw");
     let st = plot(&dir, &[ac.to_str().unwrap(), "-o", "ac.svg"]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     crate::common::plot::has_all(
         &crate::common::plot::svg_text(&dir.join("ac.svg"), 1200, 800),
         &["v(out)", "i(v1)", "v(in)"],
     );
     std::fs::copy(&ac, dir.join("renamed.csv")).unwrap();
     let st = plot(&dir, &["renamed.csv", "--y", "V(OUT)", "-o", "one.svg"]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let one = crate::common::plot::svg_text(&dir.join("one.svg"), 1200, 800);
     assert!(one.contains("v(out)") && !one.contains("i(v1)"), "{one}");
 
     let dc = data("deck_dc_ascii.raw");
     let st = plot(&dir, &[dc.to_str().unwrap(), "--y", "v(3)", "-o", "dc.svg"]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     crate::common::plot::has_all(
         &crate::common::plot::svg_text(&dir.join("dc.svg"), 1200, 800),
         &["v(v-sweep)", "v(3)"],
@@ -483,8 +506,15 @@ fn plot_reads_raw_files_like_csv() {
 fn plot_of_stepped_multi_plot_and_broken_raw_files() {
     let dir = crate::common::plot::tmp_dir("raw_plot_runs");
     let lt = data("ltspice_tran_stepped.raw");
-    let st = plot(&dir, &[lt.to_str().unwrap(), "--y", "v(out)", "-o", "lt.svg"]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let st = plot(
+        &dir,
+        &[lt.to_str().unwrap(), "--y", "v(out)", "-o", "lt.svg"],
+    );
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     crate::common::plot::has_all(
         &crate::common::plot::svg_text(&dir.join("lt.svg"), 1200, 800),
         &["run 1: V(out)", "run 2: V(out)"],
@@ -502,17 +532,26 @@ fn plot_of_stepped_multi_plot_and_broken_raw_files() {
         "{err}"
     );
     let st = plot(&dir, &[m, "--raw-plot", "2", "-o", "m.svg"]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let st = plot(&dir, &[m, "--raw-plot", "4", "-o", "m.svg"]);
     let err = String::from_utf8_lossy(&st.stderr);
-    assert!(err.contains("--raw-plot 4: the file has 3 plot(s)"), "{err}");
+    assert!(
+        err.contains("--raw-plot 4: the file has 3 plot(s)"),
+        "{err}"
+    );
     let bytes = std::fs::read(data("deck_dc_binary.raw")).unwrap();
     std::fs::write(dir.join("cut.raw"), &bytes[..bytes.len() / 2]).unwrap();
     let st = plot(&dir, &["cut.raw", "-o", "cut.svg"]);
     let err = String::from_utf8_lossy(&st.stderr);
     assert_eq!(st.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("cut.raw") && err.contains("the binary data ends after") && !err.contains("panicked"),
+        err.contains("cut.raw")
+            && err.contains("the binary data ends after")
+            && !err.contains("panicked"),
         "{err}"
     );
 }
@@ -549,7 +588,11 @@ fn xyce_layout_two_step_plots() {
         assert_eq!(p.kind, PlotKind::Tran);
         assert_eq!(p.title, "rc step");
         assert_eq!(p.scale, [0.0, 1e-3, 2e-3]);
-        let want: Vec<f64> = p.scale.iter().map(|t| 1.0 - (-t / (r * 1e-6)).exp()).collect();
+        let want: Vec<f64> = p
+            .scale
+            .iter()
+            .map(|t| 1.0 - (-t / (r * 1e-6)).exp())
+            .collect();
         assert_eq!(real(p, "v(out)"), &want[..]);
     }
 }
