@@ -13,6 +13,7 @@ use crate::devices::{
     VoltageSource,
 };
 use crate::devices::{Bjt, BjtModel, Diode, DiodeModel, Jfet, JfetModel, PolyControl, PolySource};
+use crate::devices::{MosGeometry, MosLevel, MosModel, Mosfet};
 use crate::expr::{BinaryOp, Builtin, Expr, Program};
 use crate::netlist::{
     BehavioralOutput, CurrentControl, ElementKind, ModelDef, NetlistError, SwitchInput,
@@ -216,6 +217,7 @@ pub(super) fn build_device(
         ElementKind::Diode { .. } | ElementKind::Jfet { .. } | ElementKind::Bjt { .. } => {
             semiconductor(fe, b, options, warnings)?
         }
+        ElementKind::Mosfet { .. } => mosfet(fe, b, options, warnings)?,
         ElementKind::Switch {
             control, model, on, ..
         } => switch(fe, b, n0, n1, control, model, *on, options, warnings)?,
@@ -842,4 +844,138 @@ pub(super) fn semiconductor(
         }
         _ => unreachable!("only semiconductor elements are built here"),
     }
+}
+
+/// What SPICE's other MOSFET levels are, for the refusal.
+fn mos_level_name(level: f64) -> &'static str {
+    match level as i64 {
+        4 => " (BSIM1)",
+        5 => " (BSIM2)",
+        6 => " (MOS6)",
+        8 | 49 => " (BSIM3)",
+        9 => " (MOS9)",
+        10 | 58 => " (BSIM-SOI)",
+        14 | 54 => " (BSIM4)",
+        44 => " (EKV)",
+        _ => "",
+    }
+}
+
+/// Builds a MOSFET (levels 1, 2, 3) from its `.model NMOS|PMOS` card and its geometry.
+fn mosfet(
+    fe: &FlatElement,
+    b: &mut CircuitBuilder,
+    options: &SimOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<Box<dyn Device>, NetlistError> {
+    let ElementKind::Mosfet {
+        model,
+        off,
+        ic,
+        params,
+        ..
+    } = &fe.element.kind
+    else {
+        unreachable!("only MOSFETs are built here")
+    };
+    let name = fe.name.clone();
+    let card = model_card(fe, model, &["nmos", "pmos"])?;
+    let values = (card.params.iter())
+        .map(|(k, e)| Ok((k.clone(), fe.eval(e)?)))
+        .collect::<Result<Vec<_>, NetlistError>>()?;
+    let mut p = ModelParams::new(values);
+    let level = match p.get(&["level"]).unwrap_or(1.0) {
+        1.0 => MosLevel::One,
+        2.0 => MosLevel::Two,
+        3.0 => MosLevel::Three,
+        l => {
+            return Err(fe
+                .err(format!(
+                    "MOSFET '{name}': model '{}' is LEVEL={l}{}, which Resona does not implement \
+                     (it has MOSFET levels 1, 2 and 3)",
+                    card.name,
+                    mos_level_name(l)
+                ))
+                .with_hint(format!("'{}' is defined at {}", card.name, card.loc)));
+        }
+    };
+    let pol = if card.kind == "nmos" { 1.0 } else { -1.0 };
+    let (md, ignored) = MosModel::from_params(&mut p, pol, level, options.tnom)
+        .map_err(|e| fe.err(format!("model '{}' of '{name}': {e}", card.name)))?;
+    report_unused(warnings, card, &p, &ignored);
+    let mut geo = MosGeometry::default();
+    let mut temp = None;
+    let mut dtemp = None;
+    let mut unknown = Vec::new();
+    for (k, e) in params {
+        let v = fe.eval(e)?;
+        let slot = match k.as_str() {
+            "l" => &mut geo.l,
+            "w" => &mut geo.w,
+            "ad" => &mut geo.ad,
+            "as" => &mut geo.as_,
+            "pd" => &mut geo.pd,
+            "ps" => &mut geo.ps,
+            "nrd" => &mut geo.nrd,
+            "nrs" => &mut geo.nrs,
+            "m" => &mut geo.m,
+            "temp" => {
+                temp = Some(v);
+                continue;
+            }
+            "dtemp" => {
+                dtemp = Some(v);
+                continue;
+            }
+            _ => {
+                unknown.push(k.clone());
+                continue;
+            }
+        };
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(fe.err(format!(
+                "{} = {v} of '{name}' must be zero or positive",
+                k.to_uppercase()
+            )));
+        }
+        *slot = v;
+    }
+    if !positive(geo.m) || !positive(geo.w) {
+        return Err(fe.err(format!("W and M of '{name}' must be positive")));
+    }
+    let leff = geo.l - 2.0 * md.ld;
+    if !positive(leff) {
+        return Err(fe.err(format!(
+            "the effective channel length L − 2·LD of '{name}' is {leff} m; it must be positive"
+        )));
+    }
+    let temp = temp.or(dtemp.map(|d| options.temp + d));
+    warn_unmodelled(
+        warnings,
+        fe.loc(),
+        &format!("MOSFET '{name}'"),
+        &unknown,
+        "not a level 1-3 instance parameter Resona models",
+    );
+    if !ic.is_empty() {
+        warn_once(
+            warnings,
+            fe.loc(),
+            format!("IC= on '{name}' is ignored (MOSFET initial conditions are not used)"),
+        );
+    }
+    let nodes = [fe.node(b, 0), fe.node(b, 1), fe.node(b, 2), fe.node(b, 3)];
+    let (gd, gs) = geo.series_conductances(&md);
+    let dp = internal(b, &name, "drain", nodes[0], gd != 0.0);
+    let sp = internal(b, &name, "source", nodes[2], gs != 0.0);
+    Ok(Box::new(Mosfet::new(
+        name,
+        nodes,
+        [dp, sp],
+        md,
+        geo,
+        *off,
+        temp,
+        options.temp,
+    )))
 }

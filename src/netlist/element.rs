@@ -12,7 +12,7 @@ use nom::combinator::opt;
 use nom::multi::{many0, many1};
 use nom::{Input, Parser};
 
-const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q S W X";
+const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q M S W X";
 
 /// Parses an element statement (the first token is its name).
 pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
@@ -64,16 +64,7 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         'd' | 'j' | 'q' => semiconductor(st, rest, letter)?,
         's' | 'w' => switch(st, rest, letter)?,
         'x' => instance(st, rest)?,
-        'm' => {
-            return Err(st
-                .err_tok(
-                    name_tok,
-                    format!("MOSFET elements are not supported ('{name}')"),
-                )
-                .with_hint(
-                    "Resona has no MOSFET models; replace the device by a macromodel (E/G/B sources)",
-                ));
-        }
+        'm' => mosfet(st, rest)?,
         other => {
             let known = match other {
                 'k' => Some("a coupled-inductor (K) element"),
@@ -850,6 +841,65 @@ fn semiconductor(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
             ic,
             params,
         },
+    })
+}
+
+/// M: `nd ng ns nb model [off] [l=.. w=.. ad=.. as=.. pd=.. ps=.. nrd=.. nrs=.. m=..]
+/// [ic=vds,vgs,vbs]`.
+fn mosfet(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
+    let mut nodes = Vec::with_capacity(4);
+    for what in ["drain node", "gate node", "source node", "bulk node"] {
+        nodes.push(st.node(toks.get(nodes.len()), what)?);
+    }
+    let tail = &toks[4.min(toks.len())..];
+    let k = st.first_kv(tail);
+    let pos = &tail[..k];
+    let is_flag = |t: &Token| t.kind == Kind::Word && st.lower(t) == "off";
+    let Some(model_tok) = pos.first() else {
+        return Err(st
+            .err_end(format!("missing model name in {}", st.quoted()))
+            .with_hint("write 'M1 nd ng ns nb MODEL [L= W= ...]' (four nodes, then the model)"));
+    };
+    if model_tok.kind != Kind::Word || st.is_value(model_tok) || is_flag(model_tok) {
+        return Err(st.err_tok(
+            model_tok,
+            format!("expected a model name, found '{}'", st.text(model_tok)),
+        ));
+    }
+    let model = st.lower(model_tok);
+    let mut off = false;
+    for t in &pos[1..] {
+        if is_flag(t) {
+            off = true;
+        } else {
+            return Err(st
+                .err_tok(t, format!("unexpected '{}'", st.text(t)))
+                .with_hint("MOSFET geometry is given by name: L= W= AD= AS= PD= PS= NRD= NRS="));
+        }
+    }
+    let mut ic = Vec::new();
+    let mut params = Vec::new();
+    for kv in st.kv_groups(&tail[k..])? {
+        match kv.key.as_str() {
+            "ic" => ic = kv.values,
+            _ if kv.values.len() == 1 => params.push((
+                kv.key,
+                kv.values.into_iter().next().unwrap_or(Expr::Number(0.0)),
+            )),
+            _ => return Err(st.err_tok(&kv.tok, format!("'{}' takes one value", kv.key))),
+        }
+    }
+    if ic.len() > 3 {
+        return Err(st.err_end("a MOSFET takes at most three initial conditions (vds, vgs, vbs)"));
+    }
+    let mut it = nodes.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    Ok(ElementKind::Mosfet {
+        nodes: [next(), next(), next(), next()],
+        model,
+        off,
+        ic,
+        params,
     })
 }
 

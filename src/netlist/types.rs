@@ -300,6 +300,19 @@ pub enum ElementKind {
         /// Other `k=v`.
         params: Vec<(String, Expr)>,
     },
+    /// `M name nd ng ns nb model [off] [k=v ...] [ic=vds,vgs,vbs]`.
+    Mosfet {
+        /// `[drain, gate, source, bulk]`
+        nodes: [String; 4],
+        /// Model name.
+        model: String,
+        /// `off` flag.
+        off: bool,
+        /// Initial conditions `vds, vgs, vbs`.
+        ic: Vec<Expr>,
+        /// Other `k=v` (`l`, `w`, `ad`, `m`, ...).
+        params: Vec<(String, Expr)>,
+    },
     /// `S name n+ n- nc+ nc- model [on|off]` (voltage-controlled) or
     /// `W name n+ n- vctrl model [on|off]` (current-controlled) switch.
     Switch {
@@ -342,6 +355,7 @@ impl ElementKind {
             | Diode { nodes, .. }
             | Switch { nodes, .. } => nodes.iter().map(String::as_str).collect(),
             Jfet { nodes, .. } => nodes.iter().map(String::as_str).collect(),
+            Mosfet { nodes, .. } => nodes.iter().map(String::as_str).collect(),
             Bjt {
                 nodes, substrate, ..
             } => nodes

@@ -22,6 +22,7 @@ mod fourier_nonuniform;
 mod harmonic_balance;
 mod jfet_temperature;
 mod meas_decks;
+mod mos_decks;
 mod newton_modes;
 mod passive_decks;
 mod pss;

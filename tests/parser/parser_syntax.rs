@@ -501,9 +501,12 @@ fn semiconductors() {
     );
     assert!(matches!(one("Q1 c b e QX {a}"),
         ElementKind::Bjt { substrate: None, model, area: Some(a), .. } if model == "qx" && a == id("a")));
-    let e = err("t\nM1 d g s b nmos\n");
-    assert_eq!(e.message, "MOSFET elements are not supported ('m1')");
-    assert_eq!(e.loc.to_string(), "t.cir:2:1");
+    assert!(matches!(one("M1 d g s b NM L=2u W=10u off ic=1,2"),
+        ElementKind::Mosfet { nodes, model, off: true, ic, params }
+            if nodes == ["d", "g", "s", "b"] && model == "nm" && ic.len() == 2 && params.len() == 2));
+    let e = err("t\nM1 d g s b NM 2u\n");
+    assert_eq!(e.message, "unexpected '2u'");
+    assert_eq!(e.loc.to_string(), "t.cir:2:17");
     assert_eq!(
         err("t\nD1 a b\n").message,
         "missing model name in \"D1 a b\""
