@@ -176,7 +176,7 @@ impl MosModel {
             Some(1e-7)
         };
         let tox = match tox {
-            Some(t) if t == 0.0 => None,
+            Some(0.0) => None,
             Some(t) => Some(t),
             None => tox_default,
         };
@@ -256,21 +256,21 @@ impl MosModel {
         if level != MosLevel::One {
             m.ext = levels::Extra::from_params(p, &m, nsub);
         }
-        let bad = |x: Option<f64>| x.is_some_and(|v| !(v >= 0.0 && v.is_finite()));
-        if !positive(m.phi)
-            || !positive(m.pb)
-            || !(0.0..1.0).contains(&m.fc)
-            || !(m.is >= 0.0)
-            || !(m.js >= 0.0)
-            || !(0.0..1.0).contains(&m.mj)
-            || !(0.0..1.0).contains(&m.mjsw)
-            || bad(m.rd)
-            || bad(m.rs)
-            || bad(m.rsh)
-            || [m.vto, m.kp, m.gamma, m.lambda, m.ld, m.cgso, m.cgdo, m.cgbo]
+        let resistance_ok = |x: Option<f64>| x.is_none_or(|v| v >= 0.0 && v.is_finite());
+        let ok = positive(m.phi)
+            && positive(m.pb)
+            && (0.0..1.0).contains(&m.fc)
+            && m.is >= 0.0
+            && m.js >= 0.0
+            && (0.0..1.0).contains(&m.mj)
+            && (0.0..1.0).contains(&m.mjsw)
+            && resistance_ok(m.rd)
+            && resistance_ok(m.rs)
+            && resistance_ok(m.rsh)
+            && [m.vto, m.kp, m.gamma, m.lambda, m.ld, m.cgso, m.cgdo, m.cgbo]
                 .iter()
-                .any(|v| !v.is_finite())
-        {
+                .all(|v| v.is_finite());
+        if !ok {
             return Err("MOSFET model needs PHI > 0, PB > 0, 0 ≤ FC < 1, 0 ≤ MJ, MJSW < 1, \
                  IS, JS ≥ 0, RD, RS, RSH ≥ 0 and finite VTO, KP, GAMMA, LAMBDA, LD, CGSO, CGDO, CGBO"
                 .into());
@@ -325,13 +325,8 @@ impl MosGeometry {
     pub fn series_conductances(&self, md: &MosModel) -> (f64, f64) {
         let g = |r: Option<f64>, squares: f64| -> f64 {
             match (r, md.rsh) {
-                (Some(r), _) => {
-                    if r != 0.0 {
-                        self.m / r
-                    } else {
-                        0.0
-                    }
-                }
+                (Some(r), _) if r != 0.0 => self.m / r,
+                (Some(_), _) => 0.0,
                 (None, Some(rsh)) if rsh != 0.0 && squares != 0.0 => self.m / (rsh * squares),
                 _ => 0.0,
             }

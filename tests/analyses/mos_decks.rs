@@ -206,6 +206,47 @@ fn level2_inverter_transient_matches_ngspice() {
     inverter_against_golden("l2_inverter");
 }
 
+/// Level-1 common-source amplifier `.ac`: the small-signal model with the Meyer
+/// capacitances (2 × half + overlap at the operating point) and the junction
+/// capacitances. 2e-5 relative in vm and 2e-5 rad in vp (README): the operating points
+/// agree to 1e-12, but `.ac` forms the capacitance matrix as (G + C) − G, which loses
+/// ε·G/C ≈ 1e-6 of fF capacitances beside 0.1 mS conductances (measured 4.5e-6 at
+/// 100 GHz, where the capacitances set the gain).
+#[test]
+fn level1_amplifier_ac_matches_ngspice() {
+    let case = "l1_amp_ac";
+    let (gh, grows) = common::read_table(&deck(case).with_extension("txt"));
+    let (h, rows) = run(&deck(case), case);
+    assert_eq!(rows.len(), grows.len(), "{case}: points");
+    let (mut worst_m, mut worst_p) = (0.0f64, 0.0f64);
+    for name in ["vm(out)", "vp(out)"] {
+        let k = gh.iter().position(|n| n == name).unwrap();
+        let got = column(&h, &rows, name);
+        for (i, (g, a)) in grows.iter().zip(&got).enumerate() {
+            let f = column(&h, &rows, "frequency")[i];
+            assert!(
+                (f - g[0]).abs() <= 1e-12 * g[0],
+                "{case}: frequency {f} vs {}",
+                g[0]
+            );
+            let err = (a - g[k]).abs();
+            let (limit, worst) = if name == "vm(out)" {
+                (2e-5 * g[k].abs(), &mut worst_m)
+            } else {
+                (2e-5, &mut worst_p)
+            };
+            assert!(
+                err <= limit,
+                "{case}: {name} at {} Hz: {a} vs ngspice {}",
+                g[0],
+                g[k]
+            );
+            *worst = worst.max(err);
+        }
+    }
+    eprintln!("{case}: largest |Δvm| = {worst_m:e} V, largest |Δvp| = {worst_p:e} rad");
+}
+
 /// Runs `text` as `name` with the binary and returns (exit success, stderr).
 fn run_text(name: &str, text: &str) -> (bool, String) {
     let p = scratch(name).join(name);

@@ -367,6 +367,7 @@ wr mos/l1_temp 'i(VDS)'
 wr mos/l1_inverter 'v(in) v(out) i(VDD)'
 wr mos/l2_inverter 'v(in) v(out) i(VDD)'
 wr mos/l3_inverter 'v(in) v(out) i(VDD)'
+wr mos/l1_amp_ac 'vm(out) vp(out)'
 
 
 # 9. devices: switches
