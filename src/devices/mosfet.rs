@@ -275,7 +275,13 @@ impl MosModel {
                  IS, JS ≥ 0, RD, RS, RSH ≥ 0 and finite VTO, KP, GAMMA, LAMBDA, LD, CGSO, CGDO, CGBO"
                 .into());
         }
-        let ignored = p.ignore(&["kf", "af"]);
+        // Noise, and level 2's UTRA (which ngspice 39 does not read either).
+        let unmodelled: &[&str] = if level == MosLevel::Two {
+            &["kf", "af", "utra"]
+        } else {
+            &["kf", "af"]
+        };
+        let ignored = p.ignore(unmodelled);
         Ok((m, ignored))
     }
 }
@@ -643,22 +649,6 @@ impl Mosfet {
         }
     }
 
-    /// DC drain current (A, into the drain terminal d′, polarity as the terminals) at
-    /// terminal voltages `vgs`, `vds`, `vbs` of the intrinsic device (V), at `temp` (°C),
-    /// with `gmin` (S) across each junction.
-    pub fn drain_current(&mut self, vgs: f64, vds: f64, vbs: f64, temp: f64, gmin: f64) -> f64 {
-        self.scale(temp);
-        let pol = self.model.polarity;
-        let (vgs, vds, vbs) = (pol * vgs, pol * vds, pol * vbs);
-        let (cbd, _) = self.junction(vbs - vds, self.scaled.isd, gmin);
-        let ch = if vds >= 0.0 {
-            self.channel(vgs, vds, vbs).id
-        } else {
-            -self.channel(vgs - vds, -vds, vbs - vds).id
-        };
-        pol * (ch - cbd)
-    }
-
     /// A bulk junction's current and conductance at `v` (V) with saturation current `is`.
     fn junction(&self, v: f64, is: f64, gmin: f64) -> (f64, f64) {
         let vt = self.scaled.vt;
@@ -1014,8 +1004,8 @@ mod tests {
         assert_eq!(fetlim(-5.0, 2.0, vto), 0.5);
         assert_eq!(fetlim(9.0, 2.0, vto), 5.0);
         assert_eq!(fetlim(3.0, 2.0, vto), 3.0);
-        // A PMOS threshold is used as the normalised (positive) value: the same law.
-        assert_eq!(fetlim(-10.0, 0.7, 0.7), 0.7 - 2.0);
+        // At the threshold itself the middle region's clamp applies.
+        assert!((fetlim(-10.0, 0.7, 0.7) - 0.2).abs() < 1e-15);
     }
 
     /// A level-1 device's limiting, as a Newton iterate jumps from off to far on: vgs

@@ -877,9 +877,22 @@ fn mosfet(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
                 .with_hint("MOSFET geometry is given by name: L= W= AD= AS= PD= PS= NRD= NRS="));
         }
     }
+    // SPICE writes OFF after the geometry (`L=1u W=2u OFF IC=...`): take it out of the
+    // k=v list wherever it stands.
+    let rest = &tail[k..];
+    let mut kv_toks = Vec::with_capacity(rest.len());
+    for (i, t) in rest.iter().enumerate() {
+        let after_eq = i > 0 && rest[i - 1].kind == Kind::Eq;
+        let before_eq = rest.get(i + 1).is_some_and(|n| n.kind == Kind::Eq);
+        if is_flag(t) && !after_eq && !before_eq {
+            off = true;
+        } else {
+            kv_toks.push(*t);
+        }
+    }
     let mut ic = Vec::new();
     let mut params = Vec::new();
-    for kv in st.kv_groups(&tail[k..])? {
+    for kv in st.kv_groups(&kv_toks)? {
         match kv.key.as_str() {
             "ic" => ic = kv.values,
             _ if kv.values.len() == 1 => params.push((

@@ -504,9 +504,15 @@ fn semiconductors() {
     assert!(matches!(one("M1 d g s b NM L=2u W=10u off ic=1,2"),
         ElementKind::Mosfet { nodes, model, off: true, ic, params }
             if nodes == ["d", "g", "s", "b"] && model == "nm" && ic.len() == 2 && params.len() == 2));
+    assert!(matches!(one("M1 d g s b NM off L=2u"),
+        ElementKind::Mosfet { off: true, params, .. } if params.len() == 1));
+    assert!(matches!(
+        one("M1 d g s b NM L=2u"),
+        ElementKind::Mosfet { off: false, .. }
+    ));
     let e = err("t\nM1 d g s b NM 2u\n");
     assert_eq!(e.message, "unexpected '2u'");
-    assert_eq!(e.loc.to_string(), "t.cir:2:17");
+    assert_eq!(e.loc.to_string(), "t.cir:2:15");
     assert_eq!(
         err("t\nD1 a b\n").message,
         "missing model name in \"D1 a b\""

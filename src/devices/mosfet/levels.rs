@@ -75,7 +75,6 @@ impl Extra {
             e.uexp = p.or(&["uexp"], 0.0);
             e.neff = p.or(&["neff"], 1.0);
             e.narrow = e.delta;
-            p.ignore(&["utra"]);
         }
         if let Some(n) = nsub {
             e.alpha = 2.0 * eps_si / (CHARGE * n * 1e6);
