@@ -185,6 +185,10 @@ impl CircuitBuilder {
     pub fn add_boxed(&mut self, device: Box<dyn Device>) {
         self.circuit.devices.push(device);
     }
+    /// The devices added so far.
+    pub fn devices(&self) -> &[Box<dyn Device>] {
+        &self.circuit.devices
+    }
     /// Whether a device of that name exists.
     pub fn has_device(&self, name: &str) -> bool {
         self.circuit.devices.iter().any(|d| d.name() == name)

@@ -1,6 +1,6 @@
 //! Linear inductor (a branch-current unknown).
 
-use super::{AnalysisMode, Binder, Device, Edge, EdgeKind, LoadContext};
+use super::{AnalysisMode, Binder, CoupledInductor, Device, Edge, EdgeKind, LoadContext};
 use crate::mna::{Slot, Stamp};
 
 /// A linear inductor between `a` and `b`, inductance in H; its branch current
@@ -89,6 +89,13 @@ impl Device for Inductor {
     }
     fn branch(&self) -> Option<usize> {
         Some(self.branch)
+    }
+    fn coupled_inductor(&self) -> Option<CoupledInductor> {
+        Some(CoupledInductor {
+            branch: self.branch,
+            inductance: self.inductance,
+            ic: self.ic,
+        })
     }
     fn scale_value(&mut self, factor: f64) -> bool {
         self.inductance *= factor;

@@ -12,6 +12,7 @@ mod diode;
 mod inductor;
 mod isource;
 mod jfet;
+mod mutual;
 mod poly;
 mod resistor;
 pub mod semiconductor;
@@ -32,6 +33,7 @@ pub use diode::{Diode, DiodeEval, DiodeModel};
 pub use inductor::Inductor;
 pub use isource::CurrentSource;
 pub use jfet::{Jfet, JfetModel};
+pub use mutual::{CoupledInductor, Mutual};
 pub use poly::{PolyControl, PolyKind, PolySource, spice2_terms};
 pub use resistor::Resistor;
 pub use switch::{Switch, SwitchControl, SwitchModel};
@@ -334,6 +336,11 @@ pub trait Device: Send + Sync + std::fmt::Debug {
     fn edges(&self, _out: &mut Vec<Edge>) {}
     /// Branch-current unknowns the device owns (for `I(name)` outputs).
     fn branch(&self) -> Option<usize> {
+        None
+    }
+    /// An inductor's branch, inductance and `IC=`, for a `K` coupling; `None`
+    /// for any other device.
+    fn coupled_inductor(&self) -> Option<CoupledInductor> {
         None
     }
     /// Sets the frequency (Hz) of a sinusoidal independent source; an error

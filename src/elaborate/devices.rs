@@ -32,7 +32,7 @@ pub(super) fn build_device(
     warnings: &mut Vec<Warning>,
 ) -> Result<Box<dyn Device>, NetlistError> {
     let name = fe.name.clone();
-    let n0 = fe.node(b, 0);
+    let n0 = if fe.nodes.is_empty() { 0 } else { fe.node(b, 0) };
     let n1 = if fe.nodes.len() > 1 { fe.node(b, 1) } else { 0 };
     let _ = options;
     Ok(match &fe.element.kind {
@@ -219,6 +219,10 @@ pub(super) fn build_device(
         ElementKind::Switch {
             control, model, on, ..
         } => switch(fe, b, n0, n1, control, model, *on, options, warnings)?,
+        ElementKind::Coupling {
+            inductors,
+            coefficient,
+        } => super::coupling::build_coupling(fe, b, inductors, coefficient)?,
         ElementKind::Instance { .. } => unreachable!("instances are flattened"),
     })
 }

@@ -18,6 +18,7 @@ use crate::netlist::{
 use std::collections::{HashMap, HashSet};
 
 mod checks;
+mod coupling;
 mod devices;
 mod flatten;
 pub mod load;
@@ -303,7 +304,15 @@ fn elaborate_sampled(
         ),
         None => (0.0, 0.0),
     };
-    for fe in &flat {
+    // Couplings (K) last: they read the inductors they name.
+    let is_coupling = |fe: &&flatten::FlatElement| {
+        matches!(fe.element.kind, crate::netlist::ElementKind::Coupling { .. })
+    };
+    let in_order = flat
+        .iter()
+        .filter(|fe| !is_coupling(fe))
+        .chain(flat.iter().filter(is_coupling));
+    for fe in in_order {
         let dev = build_device(
             fe,
             &mut b,

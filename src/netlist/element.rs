@@ -12,7 +12,7 @@ use nom::combinator::opt;
 use nom::multi::{many0, many1};
 use nom::{Input, Parser};
 
-const SUPPORTED: &str = "supported elements: R C L V I E F G H B D J Q S W X";
+const SUPPORTED: &str = "supported elements: R C L K V I E F G H B D J Q S W X";
 
 /// Parses an element statement (the first token is its name).
 pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
@@ -33,6 +33,7 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         'r' => passive(st, rest, 'r')?,
         'c' => passive(st, rest, 'c')?,
         'l' => passive(st, rest, 'l')?,
+        'k' => coupling(st, rest)?,
         'v' | 'i' => {
             let nodes = two_nodes(st, rest)?;
             let source = source_spec(st, &rest[2..], letter)?;
@@ -76,7 +77,6 @@ pub(crate) fn parse_element(st: &Stmt) -> R<Element> {
         }
         other => {
             let known = match other {
-                'k' => Some("a coupled-inductor (K) element"),
                 't' | 'o' | 'u' => Some("a transmission line"),
                 'z' => Some("a MESFET"),
                 'a' => Some("an XSPICE code model"),
@@ -898,6 +898,63 @@ fn switch(st: &Stmt, toks: &[Token], letter: char) -> R<ElementKind> {
         control,
         model,
         on,
+    })
+}
+
+/// `K name L1 L2 [L3 ...] coefficient`: the inductors named, every pair coupled with the one
+/// coefficient (two inductors as SPICE, more as LTspice). PSpice's magnetic-core form (a
+/// model name after the coefficient) is refused.
+fn coupling(st: &Stmt, toks: &[Token]) -> R<ElementKind> {
+    let hint = "write 'K1 L1 L2 k' (or 'K1 L1 L2 L3 k': every pair coupled by k), |k| <= 1";
+    for t in toks {
+        if !matches!(t.kind, Kind::Word | Kind::Brace | Kind::Quote) {
+            return Err(st
+                .err_tok(t, format!("unexpected '{}' in a K element", st.text(t)))
+                .with_hint(hint));
+        }
+    }
+    // The coefficient is the first token that can only be a value, or else the last one.
+    let at = toks
+        .iter()
+        .position(|t| st.is_value(t))
+        .unwrap_or(toks.len().saturating_sub(1));
+    if let Some(extra) = toks.get(at + 1) {
+        return Err(st
+            .err_tok(
+                extra,
+                format!(
+                    "'{}' after the coupling coefficient: magnetic core models (PSpice's 'K … k MODEL') are not supported",
+                    st.text(extra)
+                ),
+            )
+            .with_hint(hint));
+    }
+    if at < 2 {
+        return Err(st
+            .err_end(format!(
+                "a K element needs two or more inductors and a coupling coefficient: {}",
+                st.quoted()
+            ))
+            .with_hint(hint));
+    }
+    let mut inductors: Vec<String> = Vec::with_capacity(at);
+    for t in &toks[..at] {
+        let name = st.lower(t);
+        if !name.starts_with('l') {
+            return Err(st
+                .err_tok(t, format!("'{}' is not an inductor name (L…)", st.text(t)))
+                .with_hint(hint));
+        }
+        if inductors.contains(&name) {
+            return Err(st
+                .err_tok(t, format!("inductor '{}' is named twice", st.text(t)))
+                .with_hint(hint));
+        }
+        inductors.push(name);
+    }
+    Ok(ElementKind::Coupling {
+        inductors,
+        coefficient: st.value(&toks[at])?,
     })
 }
 

@@ -312,6 +312,14 @@ pub enum ElementKind {
         /// `on`: the switch starts on (default off).
         on: bool,
     },
+    /// `K name L1 L2 [L3 ...] k`: mutual inductance M = k·sqrt(Li·Lj) between every pair
+    /// of the inductors named.
+    Coupling {
+        /// Lowercase inductor names, as written (in the element's scope).
+        inductors: Vec<String>,
+        /// Coupling coefficient k (dimensionless, |k| <= 1).
+        coefficient: Expr,
+    },
     /// `X name n1 ... nk subckt [params:] [k=v ...]`.
     Instance {
         /// Connection nodes, in pin order.
@@ -350,6 +358,7 @@ impl ElementKind {
                 .chain(substrate.as_deref())
                 .collect(),
             Instance { nodes, .. } => nodes.iter().map(String::as_str).collect(),
+            Coupling { .. } => Vec::new(),
         }
     }
 }

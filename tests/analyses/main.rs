@@ -11,6 +11,7 @@ mod analytic_netlists;
 mod cancel;
 mod chain_generate;
 mod cond_decks;
+mod coupled_decks;
 mod controlled_sources;
 mod current_convergence;
 mod devices;
