@@ -2,7 +2,9 @@
 //! evaluate it (level 1). Transport current with Early effect and high-level
 //! injection, B–E and B–C leakage, gmin across both junctions (in the base
 //! current, where ngspice puts it), RB/RC/RE on internal nodes, depletion
-//! charges (FC linearised) and diffusion charges TF·I/qb and TR·I.
+//! charges (FC linearised), diffusion charges TF·I/qb (TF's bias dependence
+//! through XTF, VTF, ITF) and TR·I, the substrate junction's depletion charge
+//! (CJS), and the base resistance falling from RB to RBM with qb or through IRB.
 
 use super::semiconductor::{
     CTOK, Depletion, Linearisation, ModelParams, bind_vccs, junction_current, junction_temp,
@@ -13,8 +15,7 @@ use crate::mna::{ConductanceSlots, Slot, Stamp};
 
 /// Gummel–Poon parameters Resona accepts but does not model.
 pub const IGNORED_BJT_PARAMS: &[&str] = &[
-    "irb", "rbm", "xtf", "vtf", "itf", "ptf", "xcjc", "cjs", "ccs", "vjs", "ps", "mjs", "ms", "kf",
-    "af", "iss", "ns", "nk", "quasimod", "rco", "vo", "gamma", "qco",
+    "ptf", "xcjc", "kf", "af", "iss", "ns", "nk", "quasimod", "rco", "vo", "gamma", "qco",
 ];
 
 /// Where the substrate junction sits (ngspice's SUBS): on the collector of a
@@ -58,8 +59,13 @@ pub struct BjtModel {
     pub isc: f64,
     /// B–C leakage emission coefficient NC (2).
     pub nc: f64,
-    /// Base resistance RB, Ω (0).
+    /// Zero-bias base resistance RB, Ω (0).
     pub rb: f64,
+    /// Minimum base resistance at high current RBM, Ω (RB).
+    pub rbm: f64,
+    /// Base current where the base resistance is halfway from RB to RBM, IRB, A
+    /// (∞: RB falls with 1/qb instead).
+    pub irb: f64,
     /// Emitter resistance RE, Ω (0).
     pub re: f64,
     /// Collector resistance RC, Ω (0).
@@ -78,6 +84,18 @@ pub struct BjtModel {
     pub mjc: f64,
     /// Ideal forward transit time TF, s (0).
     pub tf: f64,
+    /// TF bias coefficient XTF (0).
+    pub xtf: f64,
+    /// TF dependence on vbc, VTF, V (∞: none).
+    pub vtf: f64,
+    /// TF dependence on the forward current, ITF, A (0: none).
+    pub itf: f64,
+    /// Zero-bias substrate capacitance CJS (CCS, CSUB), F (0).
+    pub cjs: f64,
+    /// Substrate junction potential VJS (PS), V (0.75).
+    pub vjs: f64,
+    /// Substrate junction grading MJS (MS) (0).
+    pub mjs: f64,
     /// Ideal reverse transit time TR, s (0).
     pub tr: f64,
     /// Forward-bias depletion coefficient FC (0.5).
@@ -126,6 +144,8 @@ impl BjtModel {
             isc: p.or(&["isc"], 0.0),
             nc: p.or(&["nc"], 2.0),
             rb: p.or(&["rb"], 0.0),
+            rbm: p.get(&["rbm"]).unwrap_or_else(|| p.or(&["rb"], 0.0)),
+            irb: p.or(&["irb"], 0.0),
             re: p.or(&["re"], 0.0),
             rc: p.or(&["rc"], 0.0),
             cje: p.or(&["cje"], 0.0),
@@ -135,6 +155,12 @@ impl BjtModel {
             vjc: p.or(&["vjc", "pc"], 0.75),
             mjc: p.or(&["mjc", "mc"], 0.33),
             tf: p.or(&["tf"], 0.0),
+            xtf: p.or(&["xtf"], 0.0),
+            vtf: p.or(&["vtf"], 0.0),
+            itf: p.or(&["itf"], 0.0),
+            cjs: p.or(&["cjs", "ccs", "csub"], 0.0),
+            vjs: p.or(&["vjs", "ps"], 0.75),
+            mjs: p.or(&["mjs", "ms"], 0.0),
             tr: p.or(&["tr"], 0.0),
             fc: p.or(&["fc"], 0.5),
             eg: p.or(&["eg"], 1.11),
@@ -158,13 +184,20 @@ impl BjtModel {
             return Err("BJT model needs IS, BF, BR, NF, NR > 0".into());
         }
         if m.rb < 0.0
+            || m.rbm < 0.0
+            || m.irb < 0.0
+            || m.xtf < 0.0
+            || m.itf < 0.0
+            || m.cjs < 0.0
+            || !positive(m.vjs)
+            || !(0.0..1.0).contains(&m.mjs)
             || m.re < 0.0
             || m.rc < 0.0
             || !positive(m.vje)
             || !positive(m.vjc)
             || !(0.0..1.0).contains(&m.fc)
         {
-            return Err("BJT model needs RB, RE, RC ≥ 0, VJE, VJC > 0 and 0 ≤ FC < 1".into());
+            return Err("BJT model needs RB, RBM, IRB, RE, RC, XTF, ITF, CJS ≥ 0, VJE, VJC, VJS > 0, 0 ≤ FC < 1 and 0 ≤ MJS < 1".into());
         }
         Ok((m, ignored))
     }
@@ -182,6 +215,7 @@ struct Scaled {
     vcrit: f64,
     be: Depletion,
     bc: Depletion,
+    sub: Depletion,
 }
 
 /// One evaluation of the transistor at polarity-normalised vbe, vbc (V).
@@ -207,6 +241,9 @@ pub struct BjtEval {
     pub qbc: f64,
     /// ∂qbc/∂vbc, F.
     pub cbc: f64,
+    /// Conductance of the base resistance b→b′ (RBM + (RB − RBM)/qb, or IRB's
+    /// form), S; 0 without RB. Held constant within an iteration, as ngspice does.
+    pub gx: f64,
 }
 
 /// A bipolar transistor: collector, base, emitter and their internal nodes.
@@ -308,6 +345,11 @@ impl Bjt {
             vcrit: vcrit(vt, csat),
             be: Depletion::new(md.cje * fe * self.area, pe, md.mje, md.fc),
             bc: Depletion::new(md.cjc * fcc * self.area, pc, md.mjc, md.fc),
+            // The substrate junction has no FC: its charge is continued from 0 V.
+            sub: {
+                let (ps, fs) = junction_temp(md.vjs, md.mjs, tnom, t);
+                Depletion::new(md.cjs * fs * self.area, ps, md.mjs, 0.0)
+            },
         };
     }
 
@@ -357,13 +399,46 @@ impl Bjt {
         // Charges.
         let (mut qf, mut cf, mut cf_bc) = (md.tf * cbe, md.tf * gbe, 0.0);
         if md.tf != 0.0 && vbe > 0.0 {
-            let c = cbe / qb;
+            // TF·(1 + XTF·(IF/(IF + ITF))²·exp(vbc/(1.44·VTF))): argtf multiplies
+            // IF, arg2 is its vbe derivative's factor, arg3 the vbc one's.
+            let (mut argtf, mut arg2, mut arg3) = (0.0, 0.0, 0.0);
+            if md.xtf != 0.0 {
+                let vbc_factor = inv(1.44 * md.vtf);
+                argtf = md.xtf * (vbc * vbc_factor).exp();
+                arg2 = argtf;
+                if md.itf != 0.0 {
+                    let r = cbe / (cbe + md.itf * self.area);
+                    argtf *= r * r;
+                    arg2 = argtf * (3.0 - r - r);
+                }
+                arg3 = cbe * argtf * vbc_factor;
+            }
+            let c = cbe * (1.0 + argtf) / qb;
             qf = md.tf * c;
-            cf = md.tf * (gbe - c * dqbdve) / qb;
-            cf_bc = -md.tf * c * dqbdvc / qb;
+            cf = md.tf * (gbe * (1.0 + arg2) - c * dqbdve) / qb;
+            cf_bc = md.tf * (arg3 - c * dqbdvc) / qb;
         }
         let (qje, cje) = s.be.eval(vbe);
         let (qjc, cjc) = s.bc.eval(vbc);
+        // Base resistance (ngspice's rbpr, rbpi, xjrb), area-scaled.
+        let gx = if md.rb == 0.0 {
+            0.0
+        } else {
+            let rbpr = md.rbm / self.area;
+            let rbpi = md.rb / self.area - rbpr;
+            let irb = md.irb * self.area;
+            let rx = if irb != 0.0 {
+                // DC base current (with gmin), as ngspice's cb.
+                let cb = cbe / s.bf + cben + cbc / s.br + cbcn;
+                let a1 = (cb / irb).max(1e-9);
+                let z = (-1.0 + (1.0 + 14.59025 * a1).sqrt()) / 2.4317 / a1.sqrt();
+                let tz = z.tan();
+                rbpr + 3.0 * rbpi * (tz - z) / z / tz / tz
+            } else {
+                rbpr + rbpi / qb
+            };
+            if rx != 0.0 { 1.0 / rx } else { 0.0 }
+        };
         BjtEval {
             it,
             dit: [gm + go, -go],
@@ -375,6 +450,7 @@ impl Bjt {
             cbe: [cf + cje, cf_bc],
             qbc: md.tr * cbc + qjc,
             cbc: md.tr * gbc + cjc,
+            gx,
         }
     }
 
@@ -389,6 +465,15 @@ impl Bjt {
     fn has_charge(&self) -> bool {
         let m = &self.model;
         m.cje != 0.0 || m.cjc != 0.0 || m.tf != 0.0 || m.tr != 0.0
+    }
+
+    /// +1 or −1: the substrate junction voltage is this times v(sub) − v(conn)
+    /// (ngspice's type·SUBS).
+    fn sub_sign(&self) -> f64 {
+        match self.model.subs {
+            Substrate::Vertical => self.model.polarity,
+            Substrate::Lateral => -self.model.polarity,
+        }
     }
 }
 
@@ -413,8 +498,9 @@ impl Device for Bjt {
         ];
         self.sub_slots = b.conductance(self.sub, self.sub_node());
         // qbe, its current, qbc, its current, then vbe and vbc as used (the
-        // limiting references at the next time point).
-        self.state = b.states(6);
+        // limiting references at the next time point), then the substrate
+        // charge and its current.
+        self.state = b.states(8);
     }
     fn load(&mut self, ctx: &LoadContext, out: &mut Stamp) {
         self.scale(ctx.temp);
@@ -425,8 +511,18 @@ impl Device for Bjt {
             self.vbe_old = ctx.history[0][self.state + 4];
             self.vbc_old = ctx.history[0][self.state + 5];
         }
-        // The substrate junction (no saturation current modelled) is its gmin.
-        out.conductance(&self.sub_slots, ctx.gmin);
+        // The substrate junction (no saturation current modelled) is its gmin,
+        // with its depletion charge (CJS) beside it.
+        let mut gsub = ctx.gmin;
+        if self.model.cjs != 0.0 {
+            let ss = self.sub_sign();
+            let vsub = ss * ctx.vd(self.sub, self.sub_node());
+            let (q, c) = s.sub.eval(vsub);
+            let (c0, i) = ctx.integrate(out.state, self.state + 6, q);
+            gsub += c0 * c;
+            out.current(self.sub, self.sub_node(), ss * (i - c0 * c * vsub));
+        }
+        out.conductance(&self.sub_slots, gsub);
         let (vbe, vbc) = if ctx.init_junctions {
             if self.off { (0.0, 0.0) } else { (s.vcrit, 0.0) }
         } else if !ctx.limiting {
@@ -469,11 +565,11 @@ impl Device for Bjt {
             },
         ];
         let md = &self.model;
-        let rs = [md.rc, md.rb, md.re];
+        let gs = [self.area / md.rc, ev.gx, self.area / md.re];
         let pairs = [(self.c, self.cp), (self.b, self.bp), (self.e, self.ep)];
         for k in 0..3 {
             if pairs[k].0 != pairs[k].1 {
-                out.conductance(&self.r_slots[k], self.area / rs[k]);
+                out.conductance(&self.r_slots[k], gs[k]);
             }
         }
         let [s_it_be, s_it_bc, s_be, s_be_bc, s_bc] = &self.slots;
@@ -511,6 +607,9 @@ impl Device for Bjt {
         state[self.state + 3] = 0.0;
         state[self.state + 4] = pol * (x[self.bp] - x[self.ep]);
         state[self.state + 5] = pol * (x[self.bp] - x[self.cp]);
+        let vsub = self.sub_sign() * (x[self.sub] - x[self.sub_node()]);
+        state[self.state + 6] = self.scaled.sub.eval(vsub).0;
+        state[self.state + 7] = 0.0;
     }
     fn edges(&self, out: &mut Vec<Edge>) {
         let c = EdgeKind::Conductive;
@@ -528,5 +627,88 @@ impl Device for Bjt {
                 out.push(Edge { a, b, kind: c });
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(extra: &[(&str, f64)]) -> BjtModel {
+        let mut v: Vec<(String, f64)> = vec![("is".into(), 1e-15), ("tf".into(), 0.3e-9)];
+        v.extend(extra.iter().map(|(k, x)| (k.to_string(), *x)));
+        let mut p = ModelParams::new(v);
+        BjtModel::from_params(&mut p, 1.0, 27.0).unwrap().0
+    }
+
+    fn bjt(m: BjtModel) -> Bjt {
+        Bjt::new("q1", [1, 2, 3, 0], [1, 2, 3], m, 1.0, false, None, 27.0)
+    }
+
+    /// With XTF, VTF, ITF the forward charge's capacitances are its derivatives:
+    /// central differences of qbe in vbe and vbc agree to 1e-6 relative.
+    #[test]
+    fn transit_time_bias_dependence_has_consistent_derivatives() {
+        let mut q = bjt(model(&[
+            ("xtf", 4.0),
+            ("vtf", 6.0),
+            ("itf", 30e-3),
+            ("ikf", 20e-3),
+            ("vaf", 80.0),
+        ]));
+        let (vbe, vbc, h) = (0.72, -3.0, 1e-6);
+        let ev = q.evaluate(vbe, vbc, 27.0, 0.0);
+        let d_be = (q.evaluate(vbe + h, vbc, 27.0, 0.0).qbe
+            - q.evaluate(vbe - h, vbc, 27.0, 0.0).qbe)
+            / (2.0 * h);
+        let d_bc = (q.evaluate(vbe, vbc + h, 27.0, 0.0).qbe
+            - q.evaluate(vbe, vbc - h, 27.0, 0.0).qbe)
+            / (2.0 * h);
+        assert!(
+            (ev.cbe[0] - d_be).abs() <= 1e-6 * d_be.abs(),
+            "{} vs {d_be}",
+            ev.cbe[0]
+        );
+        assert!(
+            (ev.cbe[1] - d_bc).abs() <= 1e-6 * d_bc.abs(),
+            "{} vs {d_bc}",
+            ev.cbe[1]
+        );
+        // The charge is TF·IF/qb times 1 + XTF·(IF/(IF + ITF))²·exp(vbc/(1.44·VTF)).
+        let plain = bjt(model(&[("ikf", 20e-3), ("vaf", 80.0)])).evaluate(vbe, vbc, 27.0, 0.0);
+        let i_f = 1e-15 * ((vbe / thermal_voltage(27.0 + CTOK)).exp() - 1.0);
+        let r = i_f / (i_f + 30e-3);
+        let factor = 1.0 + 4.0 * r * r * (vbc / (1.44 * 6.0)).exp();
+        let got = ev.qbe / plain.qbe;
+        assert!((got - factor).abs() < 1e-12, "{got} vs {factor}");
+    }
+
+    /// The base resistance: RB at zero current, falling towards RBM, through IRB's
+    /// form (RB − RBM halves near IB ≈ IRB) or, without IRB, as RBM + (RB − RBM)/qb.
+    #[test]
+    fn base_resistance_falls_from_rb_to_rbm() {
+        let mut q = bjt(model(&[("rb", 200.0), ("rbm", 20.0), ("irb", 1e-3)]));
+        let r_low = 1.0 / q.evaluate(0.3, -1.0, 27.0, 0.0).gx;
+        assert!((r_low - 200.0).abs() < 0.01, "{r_low}");
+        let r_high = 1.0 / q.evaluate(0.95, -1.0, 27.0, 0.0).gx;
+        assert!(r_high > 20.0 && r_high < 60.0, "{r_high}");
+        // Without RBM the resistance is RB whatever the bias.
+        let mut c = bjt(model(&[("rb", 200.0), ("ikf", 1e-3)]));
+        assert!((1.0 / c.evaluate(0.9, -1.0, 27.0, 0.0).gx - 200.0).abs() < 1e-9);
+        // RBM without IRB: RBM + (RB − RBM)/qb, qb > 1 at high injection.
+        let mut d = bjt(model(&[("rb", 200.0), ("rbm", 20.0), ("ikf", 1e-3)]));
+        let r = 1.0 / d.evaluate(0.9, -1.0, 27.0, 0.0).gx;
+        assert!(r > 20.0 && r < 150.0, "{r}");
+    }
+
+    /// CJS is the substrate junction's zero-bias capacitance; MJS = 0 (the default)
+    /// keeps it constant under reverse bias.
+    #[test]
+    fn substrate_capacitance_is_cjs() {
+        let q = bjt(model(&[("ccs", 2e-12)]));
+        let (qs, cs) = q.scaled.sub.eval(-5.0);
+        assert!((cs - 2e-12).abs() < 1e-24);
+        assert!((qs + 1e-11).abs() < 1e-22);
+        assert_eq!(q.sub_sign(), 1.0);
     }
 }

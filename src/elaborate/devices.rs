@@ -32,7 +32,11 @@ pub(super) fn build_device(
     warnings: &mut Vec<Warning>,
 ) -> Result<Box<dyn Device>, NetlistError> {
     let name = fe.name.clone();
-    let n0 = if fe.nodes.is_empty() { 0 } else { fe.node(b, 0) };
+    let n0 = if fe.nodes.is_empty() {
+        0
+    } else {
+        fe.node(b, 0)
+    };
     let n1 = if fe.nodes.len() > 1 { fe.node(b, 1) } else { 0 };
     let _ = options;
     Ok(match &fe.element.kind {

@@ -306,7 +306,10 @@ fn elaborate_sampled(
     };
     // Couplings (K) last: they read the inductors they name.
     let is_coupling = |fe: &&flatten::FlatElement| {
-        matches!(fe.element.kind, crate::netlist::ElementKind::Coupling { .. })
+        matches!(
+            fe.element.kind,
+            crate::netlist::ElementKind::Coupling { .. }
+        )
     };
     let in_order = flat
         .iter()

@@ -269,9 +269,7 @@ fn uic_with_inductor_ic_follows_the_coupled_equations() {
         for at in [10e-6, 50e-6, 200e-6 - 1e-12] {
             let (w1, w2) = rk4_pair(at, 20000);
             let (g1, g2) = (interp(&t, &i1, at), interp(&t, &i2, at));
-            eprintln!(
-                "uic {method} t = {at:e}: i1 {g1:e} vs {w1:e}, i2 {g2:e} vs {w2:e}"
-            );
+            eprintln!("uic {method} t = {at:e}: i1 {g1:e} vs {w1:e}, i2 {g2:e} vs {w2:e}");
             assert!(
                 (g1 - w1).abs() <= 1e-6 && (g2 - w2).abs() <= 1e-6,
                 "{method} at {at}: ({g1}, {g2}) vs RK4 ({w1}, {w2})"
@@ -334,16 +332,33 @@ fn cli(text: &str, tag: &str) -> (i32, String) {
 fn bad_k_lines_are_errors_naming_file_line_and_element() {
     let head = "bad K\nV1 in 0 AC 1\nR1 in p 50\nL1 p 0 1m\nL2 s 0 4m\nRL s 0 1k\n";
     let cases: [(&str, &str, &[&str]); 7] = [
-        ("k_big", "K1 L1 L2 1.2", &["deck.cir:7", "k1", "k = 1.2", "-1 <= k <= 1"]),
+        (
+            "k_big",
+            "K1 L1 L2 1.2",
+            &["deck.cir:7", "k1", "k = 1.2", "-1 <= k <= 1"],
+        ),
         ("k_neg", "K1 L1 L2 -1.5", &["deck.cir:7", "k1", "k = -1.5"]),
         (
             "missing",
             "K1 L1 L3 0.9",
-            &["deck.cir:7", "'k1' couples 'l3'", "not an inductor", "did you mean 'l1'"],
+            &[
+                "deck.cir:7",
+                "'k1' couples 'l3'",
+                "not an inductor",
+                "did you mean 'l1'",
+            ],
         ),
-        ("not_l", "K1 L1 R1 0.9", &["deck.cir:7", "'R1' is not an inductor name"]),
+        (
+            "not_l",
+            "K1 L1 R1 0.9",
+            &["deck.cir:7", "'R1' is not an inductor name"],
+        ),
         ("one", "K1 L1 0.9", &["deck.cir:7", "two or more inductors"]),
-        ("core", "K1 L1 L2 0.9 KCORE", &["deck.cir:7", "magnetic core models"]),
+        (
+            "core",
+            "K1 L1 L2 0.9 KCORE",
+            &["deck.cir:7", "magnetic core models"],
+        ),
         ("twice", "K1 L1 L1 0.9", &["deck.cir:7", "named twice"]),
     ];
     for (tag, line, wants) in cases {

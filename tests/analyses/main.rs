@@ -8,11 +8,12 @@ mod common;
 
 mod ac_dc_decks;
 mod analytic_netlists;
+mod bjt_decks;
 mod cancel;
 mod chain_generate;
 mod cond_decks;
-mod coupled_decks;
 mod controlled_sources;
+mod coupled_decks;
 mod current_convergence;
 mod devices;
 mod eigen_props;

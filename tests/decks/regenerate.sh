@@ -135,6 +135,15 @@ wrv() {
     wr_run "$(dirname "$c")/$b$2" "$5"
 }
 
+# wrm CASE SUFFIX 'LINES' 'VECTORS': a variant of a deck made by control LINES
+# before run (altermod ...), as wr, into CASE$SUFFIX.txt.
+wrm() {
+    want "$1" || return 0
+    c=$1; d=$(dir_of "$1"); b=$(basename "$1")
+    cp "$d/$b.cir" "$d/$b$2.cir"
+    wr_run "$(dirname "$c")/$b$2" "$4" "$3"
+}
+
 pr() {
     want "$1" || return 0
     d=$(dir_of "$1"); b=$(basename "$1")
@@ -395,6 +404,7 @@ since coupled/transformer_tran 4e-3
 # 9. devices: BJT
 wr bjt/ccs 'vr(c1) vi(c1) vr(c2) vi(c2) vdb(c1) vdb(c2)'
 wr bjt/amp_ac 'vdb(out) vp(out) vr(out) vi(out)'
+wrm bjt/amp_ac .noptf 'altermod qamp ptf = 0' 'vdb(out) vp(out) vr(out) vi(out)'
 out bjt/amp_tran
 wr bjt/amp_tran 'v(out)'
 since bjt/amp_tran 3.99e-3
