@@ -643,6 +643,11 @@ fn voltage_control(st: &Stmt, toks: &[Token], letter: char) -> R<VoltageControl>
         }
         return Ok(VoltageControl::Table { input, points });
     }
+    if matches!(w.as_str(), "and" | "nand" | "or" | "nor" | "xor" | "xnor")
+        && next_kind == Some(Kind::LParen)
+    {
+        return gate(st, toks, &w);
+    }
     if matches!(w.as_str(), "laplace" | "freq" | "chebyshev") {
         return Err(st.err_tok(
             first,
@@ -670,6 +675,85 @@ fn voltage_control(st: &Stmt, toks: &[Token], letter: char) -> R<VoltageControl>
             .err_end(format!("expected 'nc+ nc- gain' in {}", st.quoted()))
             .with_hint("linear form: E/G name n+ n- nc+ nc- gain; or POLY(k), VALUE={..}, TABLE")),
     }
+}
+
+/// PSpice's analog gate forms `AND(n) in1+ in1- … inn+ inn- (x1,y1) (x2,y2) …` (also
+/// `NAND`, `OR`, `NOR`): the table of the smallest control voltage (AND, NAND) or the
+/// largest (OR, NOR), as ngspice 39 reads them (NAND and NOR invert only through the
+/// table written). `XOR`/`XNOR` are refused.
+fn gate(st: &Stmt, toks: &[Token], w: &str) -> R<VoltageControl> {
+    let form = w.to_uppercase();
+    let hint = format!(
+        "write '{form}(n) in1+ in1- ... inn+ inn- (x1,y1) (x2,y2) ...': the table of the {} control voltage",
+        if matches!(w, "and" | "nand") {
+            "smallest"
+        } else {
+            "largest"
+        }
+    );
+    if matches!(w, "xor" | "xnor") {
+        return Err(st
+            .err_tok(
+                &toks[0],
+                format!("the PSpice gate form {form}(n) is not supported"),
+            )
+            .with_hint("AND(n), NAND(n), OR(n) and NOR(n) are; write XOR as a B source or a VALUE expression"));
+    }
+    let (n, i) = match (toks.get(2), toks.get(3)) {
+        (Some(k), Some(close)) if k.kind == Kind::Word && close.kind == Kind::RParen => {
+            let n = st
+                .text(k)
+                .parse::<usize>()
+                .ok()
+                .filter(|n| (1..=32).contains(n))
+                .ok_or_else(|| {
+                    st.err_tok(k, format!("bad {form} input count '{}'", st.text(k)))
+                        .with_hint(hint.clone())
+                })?;
+            (n, 4)
+        }
+        _ => {
+            return Err(st
+                .err_tok(&toks[0], format!("{form} needs an input count: {form}(n)"))
+                .with_hint(hint));
+        }
+    };
+    let mut inputs: Vec<Expr> = Vec::with_capacity(n);
+    for k in 0..n {
+        let a = st.node(toks.get(i + 2 * k), "gate input node")?;
+        let b = st.node(toks.get(i + 2 * k + 1), "gate input node")?;
+        let ground = b == "0" || b == "gnd";
+        inputs.push(Expr::Voltage(a, (!ground).then_some(b)));
+    }
+    let rest = &toks[(i + 2 * n).min(toks.len())..];
+    let vals = st.flat_values(rest)?;
+    if vals.len() < 4 || vals.len() % 2 != 0 {
+        return Err(st
+            .err_tok(
+                &toks[0],
+                format!(
+                    "{form}({n}) needs a table of two or more (x,y) points after its {} input nodes, got {} value(s)",
+                    2 * n,
+                    vals.len()
+                ),
+            )
+            .with_hint(hint));
+    }
+    let pick = if matches!(w, "and" | "nand") {
+        "min"
+    } else {
+        "max"
+    };
+    let input = inputs
+        .into_iter()
+        .reduce(|acc, v| Expr::Call(pick.to_string(), vec![acc, v]))
+        .expect("n >= 1 inputs");
+    let mut it = vals.into_iter();
+    let mut points = Vec::new();
+    while let (Some(a), Some(b)) = (it.next(), it.next()) {
+        points.push((a, b));
+    }
+    Ok(VoltageControl::Table { input, points })
 }
 
 /// The expression from `toks[i]` on: one braced/quoted token, or the raw rest of the line.

@@ -16,6 +16,7 @@ mod controlled_sources;
 mod coupled_decks;
 mod current_convergence;
 mod devices;
+mod digital_decks;
 mod eigen_props;
 mod engine_builder;
 mod expr_decks;
