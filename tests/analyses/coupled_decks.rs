@@ -22,7 +22,10 @@ fn scratch(tag: &str) -> PathBuf {
 
 /// Runs deck `text` (its `.print` lines replaced by `print`, put before `.end`) and returns
 /// the CSV of its one swept analysis, and the transient `.meas` values if any.
-fn run_csv(text: &str, print: &str, tag: &str) -> (Vec<String>, Vec<Vec<f64>>, Vec<(String, f64)>) {
+/// A run's CSV header, its rows, and its transient `.meas` values by name.
+type RunCsv = (Vec<String>, Vec<Vec<f64>>, Vec<(String, f64)>);
+
+fn run_csv(text: &str, print: &str, tag: &str) -> RunCsv {
     let dir = scratch(tag);
     let mut out = String::new();
     for line in text.lines() {

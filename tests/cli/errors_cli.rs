@@ -52,7 +52,7 @@ fn malformed_netlist() {
          \x20   4 | z1 out 0 1k\n\
          \x20     | ^^\n\
          \x20 hint: 'z' is a MESFET in SPICE, which Resona does not support; \
-         supported elements: R C L V I E F G H B D J Q S W X\n",
+         supported elements: R C L K V I E F G H B D J Q S W X\n",
         f.display()
     );
     assert_eq!(err, want);
