@@ -95,8 +95,8 @@ fn resona_phasors(text: &str, node: &str, tag: &str) -> Vec<(f64, Complex64)> {
 /// ngspice's ratio (README's ratio tolerance; measured 8.7e-9). Against the closed form
 /// 1/(1 + j f/fp), fp = 1/(2π 4.7k 2p), ngspice's ratio is off by 4.7e-9 (one gmin across
 /// the collector node, 4.7k·1e-12) and Resona's by 1.34e-8 at 1 GHz: printed, and bounded
-/// here at 2e-8 (the extra 8.7e-9, independent of RELTOL, is not explained; see the
-/// report of this change).
+/// here at 2e-8 (the extra 8.7e-9, independent of RELTOL and present only with CCS, is not
+/// explained yet).
 #[test]
 fn ccs_puts_the_substrate_pole_on_the_collector() {
     let text = std::fs::read_to_string(deck("ccs.cir")).unwrap();
