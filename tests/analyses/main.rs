@@ -8,13 +8,16 @@ mod common;
 
 mod ac_dc_decks;
 mod analytic_netlists;
+mod bjt_decks;
 mod cancel;
 mod chain_generate;
 mod cond_decks;
 mod control_decks;
 mod controlled_sources;
+mod coupled_decks;
 mod current_convergence;
 mod devices;
+mod digital_decks;
 mod eigen_props;
 mod engine_builder;
 mod expr_decks;
