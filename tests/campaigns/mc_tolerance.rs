@@ -154,3 +154,71 @@ fn a_sample_depends_only_on_seed_and_index() {
     let v: HashMap<String, f64> = n.passives.into_iter().map(|p| (p.name, p.value)).collect();
     assert_eq!((v["rag"], v["rl2"], v["cd"]), (1e3, 3e3, 2e-6));
 }
+
+/// A Monte Carlo sample of a K-coupled transformer (tests/decks/coupled/transformer.cir)
+/// with 10 % uniform inductor tolerances: the mutual inductance follows the sampled
+/// inductances, M = k·√(L1·L2). Each of 20 samples' `.ac` response at 1 kHz equals the
+/// two-port closed form evaluated at that sample's L1 and L2 to 1e-9 (the nominal check in
+/// tests/analyses/coupled_decks.rs holds to 8e-15), and differs from the nominal response
+/// by more than 1e-4, so a sampler that left M at its nominal value would fail.
+#[test]
+fn coupled_inductors_follow_their_sampled_inductances() {
+    use resona::analysis::{AcOptions, AcSpacing, System, ac_analysis};
+    use rustfft::num_complex::Complex64;
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/decks/coupled/transformer.cir");
+    let d = parse_file(&p, &ParseOptions::default()).unwrap();
+    let h = |l1: f64, l2: f64| {
+        let (r1, k, rl) = (50.0, 0.98, 1e3);
+        let w = 2.0 * std::f64::consts::PI * 1e3;
+        let m = k * f64::sqrt(l1 * l2);
+        let z1 = Complex64::new(r1, w * l1);
+        let z2 = Complex64::new(rl, w * l2);
+        let jwm = Complex64::new(0.0, w * m);
+        rl * jwm / (z1 * z2 - jwm * jwm)
+    };
+    let nominal = h(1e-3, 4e-3);
+    let tol = [KindTolerance {
+        kind: PassiveKind::L,
+        rel: 0.1,
+        spread: Spread::Uniform,
+    }];
+    for k in 0..20 {
+        let s = ToleranceSettings {
+            draws: Draws::Random { seed: 5, sample: k },
+            overrides: tol.to_vec(),
+        };
+        let out = elaborate_toleranced(&d, &ElaborateOptions::default(), &s).unwrap();
+        let value = |name: &str| {
+            out.passives
+                .iter()
+                .find(|p| p.name == name)
+                .map(|p| p.value)
+                .unwrap()
+        };
+        let (l1, l2) = (value("l1"), value("l2"));
+        let el = out.elaborated;
+        let node = el.circuit.node("s").unwrap();
+        let mut sys = System::new(el.circuit, el.options).unwrap();
+        let opts = AcOptions {
+            spacing: AcSpacing::Lin,
+            points: 1,
+            fstart: 1e3,
+            fstop: 1e3,
+        };
+        let mut got = Complex64::new(f64::NAN, f64::NAN);
+        ac_analysis(&mut sys, &opts, &mut |_, x| {
+            got = x[node];
+            Ok(())
+        })
+        .unwrap();
+        let want = h(l1, l2);
+        assert!(
+            (got - want).norm() <= 1e-9 * want.norm(),
+            "sample {k}: L1 = {l1}, L2 = {l2}: {got} vs {want}"
+        );
+        assert!(
+            (got - nominal).norm() > 1e-4 * nominal.norm(),
+            "sample {k}: L1 = {l1}, L2 = {l2} give the nominal response"
+        );
+    }
+}
