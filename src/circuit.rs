@@ -203,12 +203,37 @@ impl CircuitBuilder {
     }
 }
 
-/// The candidate closest to `name` by edit distance, if any is close enough
-/// to be a plausible misspelling (for "did you mean" hints).
+/// The candidate closest to `name` by edit distance (one swap of adjacent letters,
+/// `rlaod` for `rload`, counts as one edit), if any is close enough to be a plausible
+/// misspelling (at most a third of its letters): for "did you mean" hints. `name` itself
+/// is not offered; ties go to the alphabetically first.
 pub fn closest_name<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    let mut cands: Vec<&str> = candidates.filter(|c| *c != name).collect();
+    cands.sort_unstable();
+    cands.dedup();
     let limit = (name.len() / 3).max(1);
-    candidates
-        .map(|c| (edit_distance(name, c), c))
+    let swapped = |c: &str| {
+        let (a, b) = (name.as_bytes(), c.as_bytes());
+        a.len() == b.len() && {
+            let diff: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+            diff.len() == 2
+                && diff[1] == diff[0] + 1
+                && a[diff[0]] == b[diff[1]]
+                && a[diff[1]] == b[diff[0]]
+        }
+    };
+    cands
+        .iter()
+        .map(|c| {
+            (
+                if swapped(c) {
+                    1
+                } else {
+                    edit_distance(name, c)
+                },
+                *c,
+            )
+        })
         .filter(|(d, _)| *d <= limit)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
@@ -228,4 +253,21 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
         std::mem::swap(&mut prev, &mut cur);
     }
     prev[b.len()]
+}
+
+#[cfg(test)]
+mod closest_name_tests {
+    use super::closest_name;
+
+    #[test]
+    fn swaps_ties_and_the_name_itself() {
+        let names = ["rload", "rl", "r3", "r1", "vin"];
+        // One swap of adjacent letters is one edit.
+        assert_eq!(closest_name("rlaod", names.into_iter()), Some("rload"));
+        // Equal distances: the alphabetically first.
+        assert_eq!(closest_name("r2", names.into_iter()), Some("r1"));
+        // The name itself is never offered, and a far name gets no hint.
+        assert_eq!(closest_name("vin", ["vin"].into_iter()), None);
+        assert_eq!(closest_name("xyz", names.into_iter()), None);
+    }
 }

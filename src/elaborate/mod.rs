@@ -9,7 +9,8 @@ use crate::analysis::{
     AcOptions, AcSpacing, DcSpacing, DcSweep, DcVariable, SimOptions, TransientOptions,
     sweep_values,
 };
-use crate::circuit::{Circuit, CircuitBuilder, edit_distance};
+use crate::circuit::closest_name;
+use crate::circuit::{Circuit, CircuitBuilder};
 use crate::diag::Loc;
 use crate::expr::Expr;
 use crate::netlist::{
@@ -796,40 +797,6 @@ fn positive(v: f64, what: &str, loc: &Loc) -> Result<f64, NetlistError> {
         )
         .with_hint(".tran TSTEP TSTOP [TSTART [TMAX]] [UIC], times in seconds"))
     }
-}
-
-/// The candidate closest to `name` (as [`crate::circuit::closest_name`], ties broken
-/// alphabetically), also accepting one swap of adjacent letters (`rlaod` for `rload`).
-fn closest_name<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    let mut cands: Vec<&str> = candidates.filter(|c| *c != name).collect();
-    cands.sort_unstable();
-    cands.dedup();
-    let limit = (name.len() / 3).max(1);
-    let swapped = |c: &str| {
-        let (a, b) = (name.as_bytes(), c.as_bytes());
-        a.len() == b.len() && {
-            let diff: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
-            diff.len() == 2
-                && diff[1] == diff[0] + 1
-                && a[diff[0]] == b[diff[1]]
-                && a[diff[1]] == b[diff[0]]
-        }
-    };
-    cands
-        .iter()
-        .map(|c| {
-            (
-                if swapped(c) {
-                    1
-                } else {
-                    edit_distance(name, c)
-                },
-                *c,
-            )
-        })
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c)
 }
 
 fn unknown_node(c: &Circuit, node: &str, what: &str, loc: &Loc) -> NetlistError {
